@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>ir_terrain</name>
+  <version>0.1.0</version>
+  <description>
+    Terrain segmentation of cross-country infrared images (grass and shrubs, trees, road) with
+    upright SURF features, NN and MLP classifiers, feature tracking and camera pose prediction.
+    A ROS-free core library, command-line tools, an IR drive simulator and a nodelet.
+  </description>
+  <maintainer email="ir-terrain@example.com">ir_terrain developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>roscpp</depend>
+  <depend>rosbag</depend>
+  <depend>cv_bridge</depend>
+  <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>tf2_msgs</depend>
+  <depend>libopencv-dev</depend>
+  <depend>eigen</depend>
+
+  <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+
+  <export>
+  </export>
+</package>

@@ -1,0 +1,135 @@
+#include "ir_terrain/common/camera_intrinsics.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "ir_terrain/common/errors.h"
+
+namespace ir_terrain {
+
+CameraIntrinsics CameraIntrinsics::fromFieldOfView(int width, int height, double hfov_deg) {
+  if (!(hfov_deg > 1.0 && hfov_deg < 179.0)) {
+    throw InvalidParameter("horizontal field of view = " + std::to_string(hfov_deg) +
+                           " deg: must be in (1, 179)");
+  }
+  CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = 0.5 * width / std::tan(0.5 * hfov_deg * M_PI / 180.0);
+  // Principal point at the geometric centre in OpenCV's pixel-centre convention.
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  return k;
+}
+
+void CameraIntrinsics::validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw InvalidParameter("camera intrinsics: " + field + " = " + std::to_string(value) + ": " +
+                           rule);
+  };
+  if (width < 1 || width > 16384) fail("width", width, "must be in [1, 16384]");
+  if (height < 1 || height > 16384) fail("height", height, "must be in [1, 16384]");
+  if (!std::isfinite(fx) || fx <= 0) fail("fx", fx, "must be finite and > 0");
+  if (!std::isfinite(fy) || fy <= 0) fail("fy", fy, "must be finite and > 0");
+  if (!std::isfinite(cx) || cx < 0 || cx > width) fail("cx", cx, "must lie inside the image");
+  if (!std::isfinite(cy) || cy < 0 || cy > height) fail("cy", cy, "must lie inside the image");
+}
+
+bool CameraIntrinsics::project(const Eigen::Vector3d& p, Eigen::Vector2d* uv) const {
+  if (p.z() <= 1e-9) return false;
+  *uv = {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+  return true;
+}
+
+namespace {
+
+void writeMatrix(std::ostream& out, const std::string& name, int rows, int cols,
+                 const std::vector<double>& data) {
+  out << name << ":\n  rows: " << rows << "\n  cols: " << cols << "\n  data: [";
+  for (size_t i = 0; i < data.size(); ++i) out << (i ? ", " : "") << data[i];
+  out << "]\n";
+}
+
+std::vector<double> readMatrix(const cv::FileNode& root, const std::string& path,
+                               const std::string& name, size_t expected) {
+  const cv::FileNode data = root[name]["data"];
+  if (data.empty() || !data.isSeq()) {
+    throw FileFormatError(path + ": field '" + name + ".data' is missing or not a list");
+  }
+  std::vector<double> values;
+  for (const auto& v : data) {
+    if (!v.isReal() && !v.isInt()) {
+      throw FileFormatError(path + ": field '" + name + ".data' holds a value that is not a number");
+    }
+    values.push_back(static_cast<double>(v));
+  }
+  if (expected && values.size() != expected) {
+    throw FileFormatError(path + ": field '" + name + ".data' has " +
+                          std::to_string(values.size()) + " values, expected " +
+                          std::to_string(expected));
+  }
+  return values;
+}
+
+}  // namespace
+
+void writeCameraYaml(const std::string& path, const CameraIntrinsics& k) {
+  std::ofstream out(path);
+  if (!out) throw FileFormatError(path + ": cannot be written");
+  out << std::setprecision(12);
+  out << "image_width: " << k.width << "\nimage_height: " << k.height
+      << "\ncamera_name: " << k.camera_name << "\n";
+  writeMatrix(out, "camera_matrix", 3, 3, {k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1});
+  out << "distortion_model: " << k.distortion_model << "\n";
+  writeMatrix(out, "distortion_coefficients", 1, static_cast<int>(k.distortion.size()),
+              k.distortion);
+  writeMatrix(out, "rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  writeMatrix(out, "projection_matrix", 3, 4, {k.fx, 0, k.cx, 0, 0, k.fy, k.cy, 0, 0, 0, 1, 0});
+  if (!out) throw FileFormatError(path + ": write failed");
+}
+
+CameraIntrinsics readCameraYaml(const std::string& path) {
+  // ROS writes these files without the "%YAML:1.0" directive that OpenCV's reader wants first,
+  // so the text is read and handed to FileStorage from memory with the directive added.
+  std::ifstream in(path);
+  if (!in) throw FileFormatError(path + ": cannot be opened");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n---\n" + text;
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw FileFormatError(path + ": not a valid camera_info YAML (" + e.msg + ")");
+  }
+  if (!fs.isOpened()) throw FileFormatError(path + ": not a valid camera_info YAML");
+  const cv::FileNode root = fs.root();
+  CameraIntrinsics k;
+  if (root["image_width"].empty() || root["image_height"].empty()) {
+    throw FileFormatError(path + ": field 'image_width' or 'image_height' is missing");
+  }
+  k.width = static_cast<int>(root["image_width"]);
+  k.height = static_cast<int>(root["image_height"]);
+  if (!root["camera_name"].empty()) k.camera_name = static_cast<std::string>(root["camera_name"]);
+  const auto m = readMatrix(root, path, "camera_matrix", 9);
+  k.fx = m[0];
+  k.cx = m[2];
+  k.fy = m[4];
+  k.cy = m[5];
+  if (!root["distortion_model"].empty()) {
+    k.distortion_model = static_cast<std::string>(root["distortion_model"]);
+  }
+  if (!root["distortion_coefficients"].empty()) {
+    k.distortion = readMatrix(root, path, "distortion_coefficients", 0);
+  }
+  try {
+    k.validate();
+  } catch (const InvalidParameter& e) {
+    throw FileFormatError(path + ": " + e.what());
+  }
+  return k;
+}
+
+}  // namespace ir_terrain

@@ -1,0 +1,107 @@
+// Plays the simulator's bag with rosbag play and checks what a subscriber sees: every image
+// with its camera_info and ground-truth tf, stamped at the recorded rate, arriving in real time.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <map>
+#include <mutex>
+#include <vector>
+
+namespace {
+
+struct Recorder {
+  std::mutex mutex;
+  std::vector<ros::Time> image_stamps, info_stamps;
+  std::vector<ros::WallTime> image_arrivals;
+  std::map<ros::Time, geometry_msgs::TransformStamped> gt_tf;
+  std::string encoding, frame_id;
+  unsigned width = 0, height = 0;
+  double fx = 0;
+};
+
+TEST(SimulatorBag, PlaysImagesCameraInfoAndTfAtTheRecordedRate) {
+  ros::NodeHandle nh, pnh("~");
+  const int expected_frames = pnh.param("expected_frames", 60);
+  const double expected_rate = pnh.param("expected_rate", 30.0);
+  Recorder rec;
+  auto image_sub = nh.subscribe<sensor_msgs::Image>(
+      "/ir/image_raw", 100, [&](const sensor_msgs::ImageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        rec.image_stamps.push_back(m->header.stamp);
+        rec.image_arrivals.push_back(ros::WallTime::now());
+        rec.encoding = m->encoding;
+        rec.frame_id = m->header.frame_id;
+        rec.width = m->width;
+        rec.height = m->height;
+      });
+  auto info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
+      "/ir/camera_info", 100, [&](const sensor_msgs::CameraInfoConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        rec.info_stamps.push_back(m->header.stamp);
+        rec.fx = m->K[0];
+      });
+  auto tf_sub = nh.subscribe<tf2_msgs::TFMessage>("/tf", 100, [&](const tf2_msgs::TFMessageConstPtr& m) {
+    std::lock_guard<std::mutex> lock(rec.mutex);
+    for (const auto& t : m->transforms) {
+      if (t.header.frame_id == "world" && t.child_frame_id == "ir_optical_gt") {
+        rec.gt_tf[t.header.stamp] = t;
+      }
+    }
+  });
+
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(60.0);
+  while (ros::WallTime::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(rec.mutex);
+      if (static_cast<int>(rec.image_stamps.size()) >= expected_frames &&
+          static_cast<int>(rec.gt_tf.size()) >= expected_frames) {
+        break;
+      }
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  ros::WallDuration(0.3).sleep();  // let the last camera_info arrive
+  spinner.stop();
+
+  std::lock_guard<std::mutex> lock(rec.mutex);
+  ASSERT_EQ(static_cast<int>(rec.image_stamps.size()), expected_frames);
+  EXPECT_EQ(rec.encoding, "mono8");
+  EXPECT_EQ(rec.frame_id, "ir_optical");
+  EXPECT_EQ(rec.width, 640u);
+  EXPECT_EQ(rec.height, 512u);
+  EXPECT_GT(rec.fx, 600.0);
+  ASSERT_EQ(rec.info_stamps.size(), rec.image_stamps.size());
+  EXPECT_EQ(rec.info_stamps, rec.image_stamps);
+  // Recorded rate: stamps exactly 1 / rate apart.
+  for (size_t i = 1; i < rec.image_stamps.size(); ++i) {
+    EXPECT_NEAR((rec.image_stamps[i] - rec.image_stamps[i - 1]).toSec(), 1.0 / expected_rate,
+                1e-6);
+  }
+  // Played in real time: the arrival rate matches the recorded one.
+  const double span = (rec.image_arrivals.back() - rec.image_arrivals.front()).toSec();
+  const double arrival_rate = (rec.image_arrivals.size() - 1) / span;
+  EXPECT_NEAR(arrival_rate, expected_rate, 0.15 * expected_rate);
+  // A ground-truth transform at every image stamp, with a unit quaternion at camera height.
+  for (const auto& stamp : rec.image_stamps) {
+    const auto it = rec.gt_tf.find(stamp);
+    ASSERT_NE(it, rec.gt_tf.end()) << "no tf at " << stamp;
+    const auto& q = it->second.transform.rotation;
+    EXPECT_NEAR(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w, 1.0, 1e-6);
+    EXPECT_NEAR(it->second.transform.translation.z, 1.6, 0.2);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_simulator_bag");
+  const int result = RUN_ALL_TESTS();
+  ros::shutdown();
+  return result;
+}
