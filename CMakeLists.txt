@@ -9,15 +9,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag cv_bridge sensor_msgs std_msgs geometry_msgs tf2_msgs)
+set(IR_TERRAIN_CATKIN_DEPS
+  roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
+  tf2_msgs)
+find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS})
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ir_terrain_core ir_terrain_ros
-  CATKIN_DEPENDS roscpp rosbag cv_bridge sensor_msgs std_msgs geometry_msgs tf2_msgs
+  CATKIN_DEPENDS ${IR_TERRAIN_CATKIN_DEPS}
   DEPENDS OpenCV)
 
 # --- Core library: OpenCV and Eigen only, no ROS ------------------------------------------
@@ -34,6 +36,28 @@ add_library(ir_terrain_core
   src/core/simulation/ir_renderer.cpp
   src/core/simulation/drive_simulation.cpp
   src/core/visualization/contact_sheet.cpp
+  src/core/features/integral_image.cpp
+  src/core/features/fast_hessian.cpp
+  src/core/features/grid_selection.cpp
+  src/core/features/usurf_descriptor.cpp
+  src/core/features/usurf.cpp
+  src/core/features/detector_evaluation.cpp
+  src/core/learning/descriptor_index.cpp
+  src/core/learning/training_set.cpp
+  src/core/learning/nearest_neighbor_classifier.cpp
+  src/core/learning/mlp.cpp
+  src/core/learning/mlp_training.cpp
+  src/core/learning/rprop_trainer.cpp
+  src/core/learning/levenberg_marquardt_trainer.cpp
+  src/core/learning/mlp_classifier.cpp
+  src/core/learning/classifier_training.cpp
+  src/core/learning/terrain_model.cpp
+  src/core/learning/class_separation.cpp
+  src/core/evaluation/confusion_matrix.cpp
+  src/core/segmentation/membership_segmenter.cpp
+  src/core/evaluation/segmentation_evaluation.cpp
+  src/core/pipeline/gain_control.cpp
+  src/core/pipeline/terrain_pipeline.cpp
 )
 target_include_directories(ir_terrain_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
@@ -41,19 +65,44 @@ target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
 # --- ROS layer: message conversion, bag I/O -----------------------------------------------
 add_library(ir_terrain_ros
   src/ros/drive_bag_writer.cpp
+  src/ros/image_conversion.cpp
 )
 target_include_directories(ir_terrain_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
+
+# The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
+add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
+target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
+add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
+target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
+add_executable(ir_terrain_bag_montage src/ros/bag_montage.cpp)
+target_link_libraries(ir_terrain_bag_montage PRIVATE ir_terrain_ros)
 
 # --- Command-line tools on the core --------------------------------------------------------
 add_executable(ir_terrain_cli
   src/tools/ir_terrain_main.cpp
   src/tools/argument_parser.cpp
   src/tools/progress_bar.cpp
+  src/tools/feature_options.cpp
   src/tools/simulate_command.cpp
+  src/tools/features_command.cpp
+  src/tools/compare_command.cpp
+  src/tools/train_command.cpp
+  src/tools/analyze_command.cpp
+  src/tools/evaluate_command.cpp
 )
 set_target_properties(ir_terrain_cli PROPERTIES OUTPUT_NAME ir_terrain)
 target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_core ir_terrain_ros)
+
+# --- Benchmarks (Google Benchmark): ir_terrain_bench, see doc/benchmarks.md ------------------
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
+    bench/bench_terrain.cpp)
+  target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_core benchmark::benchmark)
+  target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # --- Tests ---------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -63,8 +112,21 @@ if(CATKIN_ENABLE_TESTING)
     test/core/main.cpp
     test/core/simulation/test_simulation.cpp
     test/core/dataset/test_dataset.cpp
+    test/core/features/test_integral_image.cpp
+    test/core/features/test_fast_hessian.cpp
+    test/core/features/test_grid_selection.cpp
+    test/core/features/test_usurf_descriptor.cpp
+    test/core/features/test_detector_evaluation.cpp
+    test/core/features/test_graffiti.cpp
+    test/core/learning/test_nearest_neighbor.cpp
+    test/core/learning/test_mlp.cpp
+    test/core/learning/test_terrain_model.cpp
+    test/core/segmentation/test_membership_segmenter.cpp
+    test/core/learning/test_shipped_models.cpp
   )
   target_link_libraries(ir_terrain_core_tests ir_terrain_core)
+  target_compile_definitions(ir_terrain_core_tests PRIVATE
+    IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
   # Command-line checks: bad options are refused with messages naming them.
   catkin_add_gtest(ir_terrain_cli_tests test/core/main.cpp test/tools/test_cli.cpp)
@@ -97,5 +159,10 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_simulator_bag.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_terrain_nodelet test/ros/terrain_nodelet.test
+    test/ros/test_terrain_nodelet.cpp
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag dataset:=${IR_TERRAIN_TEST_DATA}/short_drive
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
   add_dependencies(tests ir_terrain_test_data)
 endif()

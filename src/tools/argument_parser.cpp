@@ -133,12 +133,16 @@ std::string ArgumentParser::usage() const {
     if (s.kind == Kind::kValue) left += " VALUE";
     if (s.kind == Kind::kRepeated) left += " VALUE (repeatable)";
     out << left;
-    if (left.size() < 32) out << std::string(32 - left.size(), ' ');
-    else out << "\n" << std::string(32, ' ');
+    if (left.size() < 32)
+      out << std::string(32 - left.size(), ' ');
+    else
+      out << "\n" << std::string(32, ' ');
     out << s.help;
     if (s.kind == Kind::kValue) {
-      if (!s.default_value.empty()) out << " [default: " << s.default_value << "]";
-      else if (!s.optional) out << " [required]";
+      if (!s.default_value.empty())
+        out << " [default: " << s.default_value << "]";
+      else if (!s.optional)
+        out << " [required]";
     }
     out << "\n";
   }

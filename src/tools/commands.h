@@ -10,5 +10,10 @@ namespace ir_terrain::tools {
 using Arguments = std::vector<std::string>;
 
 int runSimulate(const Arguments& args);
+int runTrain(const Arguments& args);
+int runAnalyze(const Arguments& args);
+int runFeatures(const Arguments& args);
+int runCompare(const Arguments& args);
+int runEvaluate(const Arguments& args);
 
 }  // namespace ir_terrain::tools

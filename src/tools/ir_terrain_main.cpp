@@ -19,6 +19,11 @@ const std::map<std::string, Command>& commands() {
   using namespace ir_terrain::tools;
   static const std::map<std::string, Command> table = {
       {"simulate", {runSimulate, "render an IR drive: dataset folder, optional rosbag"}},
+      {"features", {runFeatures, "U-SURF keypoints and descriptors of an image"}},
+      {"compare", {runCompare, "detector comparison of an image pair: U-SURF, ORB, SIFT"}},
+      {"train", {runTrain, "train a terrain classifier (nn, mlp-rprop, mlp-lm) into a model file"}},
+      {"evaluate", {runEvaluate, "per-image error table of models on a dataset's splits"}},
+      {"analyze", {runAnalyze, "class-separation tables and PCA plots of a training set"}},
   };
   return table;
 }

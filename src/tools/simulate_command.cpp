@@ -35,8 +35,10 @@ int runSimulate(const Arguments& args) {
                    "Renders an IR drive along a track through grass and trees, with exact ground\n"
                    "truth: images/, labels/, camera.yaml, poses.txt, train.txt, test.txt.");
   p.addOption("out", "dataset folder to write", "");
-  p.addOption("frames", "number of frames", "240");
-  p.addOption("seed", "seed of the world, the drive and the noise", "1");
+  using simulation::DefaultDrive;
+  p.addOption("frames", "number of frames", std::to_string(DefaultDrive::kFrames));
+  p.addOption("seed", "seed of the world, the drive and the noise",
+              std::to_string(DefaultDrive::kSeed));
   p.addOption("width", "image width in pixels", "640");
   p.addOption("height", "image height in pixels", "512");
   p.addOption("hfov", "horizontal field of view in degrees", "50");
@@ -51,9 +53,12 @@ int runSimulate(const Arguments& args) {
   p.addOption("bit-depth", "8 (mono8) or 16 (mono16, a narrow band of raw counts)", "8");
   p.addRepeated("texture", "CLASS=PNG: tile a grayscale image over class grass, trees or road");
   p.addOption("texture-tile", "metres covered by the width of a --texture image", "2");
-  p.addOption("train", "frames in the default training split", "70");
-  p.addOption("test", "frames in the default test split", "10");
-  p.addOption("guard", "frames kept out of training on each side of a test frame", "4");
+  p.addOption("train", "frames in the default training split",
+              std::to_string(DefaultDrive::kTrainFrames));
+  p.addOption("test", "frames in the default test split",
+              std::to_string(DefaultDrive::kTestFrames));
+  p.addOption("guard", "frames kept out of training on each side of a test frame",
+              std::to_string(DefaultDrive::kGuardFrames));
   p.addOption("bag", "also write a rosbag with /ir/image_raw, /ir/camera_info and /tf", "", true);
   p.addOption("contact-sheet", "write a PNG of a few frames beside their label maps", "", true);
   p.addOption("threads", "rendering threads (0 = all cores)", "0");
@@ -68,7 +73,8 @@ int runSimulate(const Arguments& args) {
                      ": must be in [1, 100000]");
   }
   const int seed = p.getInt("seed");
-  if (seed < 0) throw UsageError("ir_terrain simulate: --seed = " + p.get("seed") + ": must be >= 0");
+  if (seed < 0)
+    throw UsageError("ir_terrain simulate: --seed = " + p.get("seed") + ": must be >= 0");
   requireRange(p, "fps", 0.1, 1000);
   requireRange(p, "speed", 0, 40);
   requireRange(p, "camera-height", 0.3, 20);
@@ -79,7 +85,8 @@ int runSimulate(const Arguments& args) {
   requireRange(p, "texture-tile", 0.01, 1000);
   const int bit_depth = p.getInt("bit-depth");
   if (bit_depth != 8 && bit_depth != 16) {
-    throw UsageError("ir_terrain simulate: --bit-depth = " + p.get("bit-depth") + ": must be 8 or 16");
+    throw UsageError("ir_terrain simulate: --bit-depth = " + p.get("bit-depth") +
+                     ": must be 8 or 16");
   }
 
   simulation::SimulationParams params;
@@ -92,7 +99,8 @@ int runSimulate(const Arguments& args) {
   } else {
     const int width = p.getInt("width"), height = p.getInt("height");
     if (width < 16 || width > 8192) {
-      throw UsageError("ir_terrain simulate: --width = " + p.get("width") + ": must be in [16, 8192]");
+      throw UsageError("ir_terrain simulate: --width = " + p.get("width") +
+                       ": must be in [16, 8192]");
     }
     if (height < 16 || height > 8192) {
       throw UsageError("ir_terrain simulate: --height = " + p.get("height") +

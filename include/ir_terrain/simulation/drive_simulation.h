@@ -33,6 +33,18 @@ struct SimulationParams {
   void fitWorldToDrive(int frames);
 };
 
+/// The default drive, the project's bundled data: what `ir_terrain simulate` renders with no
+/// options, what the shipped models are trained on and what scripts/demo replays.
+struct DefaultDrive {
+  static constexpr int kFrames = 240;
+  static constexpr int kTrainFrames = 70;
+  static constexpr int kTestFrames = 10;
+  static constexpr int kGuardFrames = 4;
+  static constexpr std::uint32_t kSeed = 1;
+  /// SimulationParams of the default drive (seeded and sized for kFrames).
+  static SimulationParams params();
+};
+
 class DriveSimulation {
  public:
   explicit DriveSimulation(const SimulationParams& params);

@@ -19,6 +19,13 @@ void SimulationParams::fitWorldToDrive(int frames) {
   world.y_half_extent_m = std::min(render.max_range_m, 200.0);
 }
 
+SimulationParams DefaultDrive::params() {
+  SimulationParams p;
+  p.setSeed(kSeed);
+  p.fitWorldToDrive(kFrames);
+  return p;
+}
+
 DriveSimulation::DriveSimulation(const SimulationParams& params) : params_(params) {
   params_.intrinsics.validate();
   world_ = std::make_unique<TerrainWorld>(params_.world);

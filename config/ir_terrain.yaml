@@ -1,0 +1,21 @@
+# Parameters of ir_terrain/TerrainNodelet (loaded by the launch files into the nodelet's
+# private namespace). `model` is set by the launch files' `model` argument.
+
+# Segmentation (see include/ir_terrain/segmentation/membership_segmenter.h)
+radius_px: 40.0     # r: features farther than this from a pixel do not count
+sigma_px: 20.0      # standard deviation of the distance weighting
+threshold: 0.1      # t: smallest winning membership that gives a label (else 0, unknown)
+grid_factor: 4      # splatting grid step in pixels
+
+# Gain control of 16-bit (thermal) images; 8-bit images pass through
+gain_mode: adaptive          # adaptive | fixed (frozen after gain_freeze_after_frames) | manual
+gain_low_percentile: 1.0
+gain_high_percentile: 99.0
+gain_adaptation: 0.1         # share of the way to the measured stretch per frame
+gain_freeze_after_frames: 30
+gain_manual_low: 0           # manual mode: counts mapped to 0 and 255
+gain_manual_high: 65535
+
+# Outputs and input queue
+overlay_alpha: 0.45  # opacity of the class colours on labels_color
+queue_size: 5

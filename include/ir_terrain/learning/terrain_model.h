@@ -1,0 +1,66 @@
+// A trained terrain model: the classifier, the feature settings it was trained with (a model is
+// only valid for descriptors computed the same way), the class names and a training summary.
+//
+// Model files are OpenCV FileStorage YAML (add .gz to the name for a compressed file), one
+// versioned format for all three classifiers:
+//
+//   format: ir_terrain_model          version: 1
+//   type: nn | mlp-rprop | mlp-lm      name: free text (defaults to the type)
+//   class_names: [grass, trees, road]
+//   features: {hessian_threshold, octaves, layers_per_octave, initial_sampling_step,
+//              grid_selection, cell_size_px, max_features, subregions, descriptor_size}
+//   training: {dataset, split, frames, extracted: [per class], kept: [per class], seconds,
+//              min_label_purity, editing_k, editing_min_agreeing, held_out_split,
+//              held_out_accuracy}
+//   nn:  {k, sigma_factor, trees, checks, typical_distance, descriptors, labels}
+//   mlp: {layer_sizes, weights, input_mean, input_scale, epochs, best_validation_mse}
+//
+// loadModel() checks every field and refuses, with a message naming the file and the field,
+// a file that is truncated, of another format or version, inconsistent (sizes that disagree,
+// labels out of range) or holding non-finite numbers.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ir_terrain/common/terrain_class.h"
+#include "ir_terrain/features/usurf.h"
+#include "ir_terrain/learning/terrain_classifier.h"
+
+namespace ir_terrain::learning {
+
+constexpr int kModelFormatVersion = 1;
+
+struct TrainingSummary {
+  std::string dataset;
+  std::string split;
+  int frames = 0;
+  std::array<int, kNumClasses> extracted{};  ///< features per class before editing
+  std::array<int, kNumClasses> kept{};       ///< after editing
+  double seconds = 0;                        ///< training time (extraction excluded)
+  double min_label_purity = 0;
+  int editing_k = 0;
+  int editing_min_agreeing = 0;
+  /// Feature-level accuracy (0-1) on held_out_split when the model was made; -1 if not measured.
+  double held_out_accuracy = -1;
+  std::string held_out_split;
+};
+
+struct TerrainModel {
+  std::string name;
+  USurfParams features;
+  TrainingSummary training;
+  std::shared_ptr<TerrainClassifier> classifier;
+
+  std::string type() const { return classifier ? classifier->type() : ""; }
+};
+
+/// Writes the model; throws FileFormatError naming the file if it cannot be written.
+void saveModel(const std::string& path, const TerrainModel& model);
+
+/// Reads and checks a model file; throws FileFormatError naming the file and the field.
+TerrainModel loadModel(const std::string& path);
+
+}  // namespace ir_terrain::learning

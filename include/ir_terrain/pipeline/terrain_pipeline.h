@@ -1,0 +1,67 @@
+// The per-frame terrain pipeline: gain control (16-bit cameras) -> U-SURF features (with the
+// settings the model was trained with) -> per-feature memberships -> dense segmentation.
+// Shared by `ir_terrain evaluate`, the benchmarks and the nodelet. One instance per thread;
+// buffers are reused from frame to frame.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ir_terrain/features/usurf.h"
+#include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/pipeline/gain_control.h"
+#include "ir_terrain/segmentation/membership_segmenter.h"
+
+namespace ir_terrain {
+
+struct TerrainPipelineParams {
+  SegmentationParams segmentation;
+  GainControlParams gain;
+  void validate() const;
+};
+
+/// Wall-clock time of each stage of the last frame, milliseconds.
+struct StageTimes {
+  double gain_ms = 0, features_ms = 0, classify_ms = 0, segment_ms = 0;
+  double total() const { return gain_ms + features_ms + classify_ms + segment_ms; }
+};
+
+struct FrameResult {
+  cv::Mat image8;  ///< the 8-bit image the features were computed on
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;  ///< CV_32F, one row per keypoint
+  cv::Mat memberships;  ///< CV_32F, keypoints x kNumClasses
+  Segmentation segmentation;
+  StageTimes times;
+};
+
+class TerrainPipeline {
+ public:
+  TerrainPipeline(std::shared_ptr<const learning::TerrainModel> model,
+                  const TerrainPipelineParams& params = {});
+
+  /// Processes one CV_8UC1 or CV_16UC1 frame. Throws InvalidInput for an empty frame or another
+  /// type; the pipeline stays usable for the next frame.
+  void process(const cv::Mat& image, FrameResult& out);
+
+  /// Changes the runtime parameters (segmentation, gain) between frames.
+  void setParams(const TerrainPipelineParams& params);
+  /// Changes the feature detector's settings between frames (threshold, cell size); the
+  /// descriptor layout must stay the model's.
+  void setFeatureParams(const USurfParams& params);
+
+  const TerrainPipelineParams& params() const { return params_; }
+  const learning::TerrainModel& model() const { return *model_; }
+
+ private:
+  std::shared_ptr<const learning::TerrainModel> model_;
+  TerrainPipelineParams params_;
+  GainControl gain_;
+  USurf usurf_;
+  MembershipSegmenter segmenter_;
+  std::vector<cv::Point2f> positions_;
+};
+
+}  // namespace ir_terrain

@@ -1,0 +1,41 @@
+// ir_terrain/TerrainNodelet: subscribes to an IR camera (image + camera_info through
+// image_transport), runs the terrain pipeline with the model named by ~model, and publishes
+//   labels        mono8, values 0 (unknown) 1 grass 2 trees 3 road, the input's header
+//   labels_color  bgr8, the image with a colour overlay of the classes (for rviz)
+//   confidence    mono8, the winning membership x 255
+// Takes mono8, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
+// with a throttled error naming them. Never throws out of a callback.
+#pragma once
+
+#include <memory>
+#include <mutex>
+
+#include <image_transport/image_transport.h>
+#include <nodelet/nodelet.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+
+#include "ir_terrain/pipeline/terrain_pipeline.h"
+
+namespace ir_terrain::ros_io {
+
+class TerrainNodelet : public nodelet::Nodelet {
+ public:
+  TerrainNodelet() = default;
+
+ private:
+  void onInit() override;
+  void onImage(const sensor_msgs::ImageConstPtr& image,
+               const sensor_msgs::CameraInfoConstPtr& info);
+  TerrainPipelineParams readParams(ros::NodeHandle& pnh) const;
+
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  image_transport::CameraSubscriber camera_sub_;
+  image_transport::Publisher labels_pub_, color_pub_, confidence_pub_;
+  std::unique_ptr<TerrainPipeline> pipeline_;
+  FrameResult result_;
+  double overlay_alpha_ = 0.45;
+  std::mutex mutex_;
+};
+
+}  // namespace ir_terrain::ros_io

@@ -1,0 +1,19 @@
+<launch>
+  <!-- Replays the default drive (scripts/demo renders it) through the terrain nodelet.
+       bag:     the drive's bag
+       record:  if set, a bag to record the nodelet's outputs into
+       model:   the model file -->
+  <arg name="bag"/>
+  <arg name="record" default=""/>
+  <arg name="model" default="$(find ir_terrain)/config/models/mlp-lm.yml"/>
+  <arg name="rate" default="1.0"/>
+
+  <include file="$(find ir_terrain)/launch/ir_terrain.launch">
+    <arg name="image" value="/ir/image_raw"/>
+    <arg name="model" value="$(arg model)"/>
+  </include>
+  <node pkg="rosbag" type="play" name="player" required="true"
+        args="--delay 3 -r $(arg rate) $(arg bag)"/>
+  <node unless="$(eval record == '')" pkg="rosbag" type="record" name="recorder"
+        args="-O $(arg record) /labels /labels_color /confidence"/>
+</launch>

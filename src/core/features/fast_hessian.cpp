@@ -1,0 +1,507 @@
+#include "ir_terrain/features/fast_hessian.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <type_traits>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <opencv2/core/hal/intrin.hpp>
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+#include "ir_terrain/common/errors.h"
+
+namespace ir_terrain {
+
+namespace {
+
+void requireRange(const char* field, int value, int lo, int hi) {
+  if (value < lo || value > hi)
+    throw InvalidParameter(std::string("FastHessianParams.") + field + " = " +
+                           std::to_string(value) + ": must be in [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "]");
+}
+
+// Geometry of one layer's box filter, see the header for the definition of the lobes.
+struct LayerGeometry {
+  int size = 0;                          // L
+  int lobe = 0;                          // l0 = L / 3 (odd)
+  int radius = 0;                        // L / 2: the filter covers [x - radius, x + radius]
+  int half = 0;                          // l0 / 2
+  int j0 = 0, j1 = -1, i0 = 0, i1 = -1;  // valid sample range (inclusive), empty if j1 < j0
+};
+
+template <typename Sum>
+const Sum* tableOf(const IntegralImage& ii);
+template <>
+const uint32_t* tableOf<uint32_t>(const IntegralImage& ii) {
+  return ii.data32();
+}
+template <>
+const int64_t* tableOf<int64_t>(const IntegralImage& ii) {
+  return ii.data64();
+}
+
+// Raw (unnormalised, integer) Dxx and Dyy at pixel (x, y) for filter size L; the filter must lie
+// inside the image. Used for the sign of the Laplacian.
+template <typename Sum>
+void rawSecondDerivatives(const Sum* t, int stride, int x, int y, const LayerGeometry& g,
+                          std::make_signed_t<Sum>& dxx, std::make_signed_t<Sum>& dyy) {
+  using S = std::make_signed_t<Sum>;
+  auto at = [&](int r, int c) { return t[static_cast<size_t>(r) * stride + c]; };
+  auto box = [&](int x0, int y0, int x1, int y1) {
+    return at(y1, x1) - at(y0, x1) - at(y1, x0) + at(y0, x0);
+  };
+  const int l0 = g.lobe, r = g.radius, b = g.half;
+  dyy = static_cast<S>(box(x - l0 + 1, y - r, x + l0, y + r + 1) -
+                       Sum(3) * box(x - l0 + 1, y - b, x + l0, y + b + 1));
+  dxx = static_cast<S>(box(x - r, y - l0 + 1, x + r + 1, y + l0) -
+                       Sum(3) * box(x - b, y - l0 + 1, x + b + 1, y + l0));
+}
+
+// Column-decimated ("phase") view of the integral table for sampling step s: entry (row, column c)
+// is stored at row * row_len + (c mod s) * phase_len + c / s, so that for any fixed column
+// offset the entries read by consecutive samples x = j * s are contiguous. For s = 1 this is the
+// table itself.
+template <typename Sum>
+struct PhaseView {
+  const Sum* base = nullptr;
+  size_t row_len = 0;
+  int phase_len = 0;
+  int step = 1;
+  // Address of the entry read by sample j0 at table row `row`, column j0 * step + off.
+  const Sum* at(int row, int j0, int off) const {
+    const int q = off >= 0 ? off / step : -((-off + step - 1) / step);  // floor(off / step)
+    const int phase = off - q * step;
+    return base + static_cast<size_t>(row) * row_len + static_cast<size_t>(phase) * phase_len +
+           (j0 + q);
+  }
+};
+
+// dst[phase * phase_len + q] = src[q * step + phase] for the `stride` entries of one table row.
+template <typename Sum>
+void deinterleave(const Sum* src, int stride, int step, Sum* dst, int phase_len) {
+  int q = 0;
+  if constexpr (std::is_same_v<Sum, uint32_t>) {
+    if (step == 2) {
+      for (; (q + 4) * 2 <= stride; q += 4) {
+        cv::v_uint32x4 a, b;
+        cv::v_load_deinterleave(src + 2 * q, a, b);
+        cv::v_store(dst + q, a);
+        cv::v_store(dst + phase_len + q, b);
+      }
+    } else if (step == 4) {
+      for (; (q + 4) * 4 <= stride; q += 4) {
+        cv::v_uint32x4 a, b, c, d;
+        cv::v_load_deinterleave(src + 4 * q, a, b, c, d);
+        cv::v_store(dst + q, a);
+        cv::v_store(dst + phase_len + q, b);
+        cv::v_store(dst + 2 * phase_len + q, c);
+        cv::v_store(dst + 3 * phase_len + q, d);
+      }
+    }
+  }
+  for (int phase = 0; phase < step; ++phase) {
+    Sum* d = dst + static_cast<size_t>(phase) * phase_len;
+    for (int c = q * step + phase, k = q; c < stride; c += step) d[k++] = src[c];
+  }
+}
+
+template <typename Sum>
+PhaseView<Sum> makePhaseView(const Sum* table, int stride, int rows, int step,
+                             std::vector<Sum>& buffer) {
+  PhaseView<Sum> v;
+  v.step = step;
+  if (step == 1) {
+    v.base = table;
+    v.row_len = static_cast<size_t>(stride);
+    v.phase_len = stride;
+    return v;
+  }
+  v.phase_len = (stride + step - 1) / step;
+  v.row_len = static_cast<size_t>(v.phase_len) * step;
+  const size_t need = v.row_len * rows;
+  if (buffer.size() < need) buffer.resize(need);
+  for (int r = 0; r < rows; ++r) {
+    const Sum* src = table + static_cast<size_t>(r) * stride;
+    Sum* dst = buffer.data() + static_cast<size_t>(r) * v.row_len;
+    deinterleave(src, stride, step, dst, v.phase_len);
+  }
+  v.base = buffer.data();
+  return v;
+}
+
+// The 32 table entries of the three box filters for one sample, as pointers valid for the first
+// sample of a row segment; sample j of the segment reads p[k][j].
+//   p[0..3]   Dyy outer box (rows y-r, y+r+1) x (cols x-l0+1, x+l0)
+//   p[4..7]   Dyy middle lobe (rows y-b, y+b+1), same columns
+//   p[8..11]  Dxx outer box (rows y-l0+1, y+l0) x (cols x-r, x+r+1)
+//   p[12..15] Dxx middle lobe, columns (x-b, x+b+1)
+//   p[16..31] Dxy grid rows (y-l0, y, y+1, y+l0+1) x cols (x-l0, x, x+1, x+l0+1), row-major
+// Each box is ordered (top-left, top-right, bottom-left, bottom-right).
+template <typename Sum>
+void filterTaps(const PhaseView<Sum>& v, const LayerGeometry& g, int y, int j0, const Sum* p[32]) {
+  const int l0 = g.lobe, r = g.radius, b = g.half;
+  auto box = [&](const Sum** q, int r0, int r1, int c0, int c1) {
+    q[0] = v.at(r0, j0, c0);
+    q[1] = v.at(r0, j0, c1);
+    q[2] = v.at(r1, j0, c0);
+    q[3] = v.at(r1, j0, c1);
+  };
+  box(p + 0, y - r, y + r + 1, -l0 + 1, l0);
+  box(p + 4, y - b, y + b + 1, -l0 + 1, l0);
+  box(p + 8, y - l0 + 1, y + l0, -r, r + 1);
+  box(p + 12, y - l0 + 1, y + l0, -b, b + 1);
+  const int rows[4] = {y - l0, y, y + 1, y + l0 + 1};
+  const int cols[4] = {-l0, 0, 1, l0 + 1};
+  for (int a = 0; a < 4; ++a)
+    for (int c = 0; c < 4; ++c) p[16 + 4 * a + c] = v.at(rows[a], j0, cols[c]);
+}
+
+// Scalar kernel: det(H) for samples [from, n) of a row segment.
+template <typename Sum>
+void hessianRowScalar(const Sum* const p[32], int from, int n, float norm, float* out) {
+  using S = std::make_signed_t<Sum>;
+  for (int j = from; j < n; ++j) {
+    auto box = [&](int k) { return p[k + 3][j] - p[k + 1][j] - p[k + 2][j] + p[k][j]; };
+    auto quad = [&](int a, int c) {  // Dxy square between grid rows a, a+1 and cols c, c+1
+      const int k = 16 + 4 * a + c;
+      return p[k + 5][j] - p[k + 1][j] - p[k + 4][j] + p[k][j];
+    };
+    const float dyy = static_cast<float>(static_cast<S>(box(0) - Sum(3) * box(4))) * norm;
+    const float dxx = static_cast<float>(static_cast<S>(box(8) - Sum(3) * box(12))) * norm;
+    const float dxy =
+        static_cast<float>(static_cast<S>(quad(0, 0) + quad(2, 2) - quad(0, 2) - quad(2, 0))) *
+        norm;
+    out[j] = dxx * dyy - 0.81f * dxy * dxy;
+  }
+}
+
+template <typename Sum>
+void hessianRow(const Sum* const p[32], int n, float norm, float* out) {
+  hessianRowScalar<Sum>(p, 0, n, norm, out);
+}
+
+#if CV_SIMD128
+// 4 samples at a time with 32-bit modular integer arithmetic (exact, see integral_image.h).
+template <>
+void hessianRow<uint32_t>(const uint32_t* const p[32], int n, float norm, float* out) {
+  const cv::v_float32x4 vnorm = cv::v_setall_f32(norm), w = cv::v_setall_f32(0.81f);
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    auto ld = [&](int k) { return cv::v_load(p[k] + j); };
+    auto box = [&](int k) { return ld(k + 3) - ld(k + 1) - ld(k + 2) + ld(k); };
+    auto quad = [&](int a, int c) {
+      const int k = 16 + 4 * a + c;
+      return ld(k + 5) - ld(k + 1) - ld(k + 4) + ld(k);
+    };
+    auto tof = [&](const cv::v_uint32x4& u) {
+      return cv::v_cvt_f32(cv::v_reinterpret_as_s32(u)) * vnorm;
+    };
+    const cv::v_uint32x4 my = box(4), mx = box(12);
+    const cv::v_float32x4 dyy = tof(box(0) - my - my - my);
+    const cv::v_float32x4 dxx = tof(box(8) - mx - mx - mx);
+    const cv::v_float32x4 dxy = tof(quad(0, 0) + quad(2, 2) - quad(0, 2) - quad(2, 0));
+    cv::v_store(out + j, dxx * dyy - w * dxy * dxy);
+  }
+  hessianRowScalar<uint32_t>(p, j, n, norm, out);
+}
+#endif
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define IR_TERRAIN_AVX2_KERNEL 1
+// Same computation, 8 samples at a time; compiled for AVX2 whatever the project's flags and used
+// only if the CPU supports it (checked at run time).
+#define IRT_LD(k) _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p[k] + j))
+#define IRT_BOX(k)  \
+  _mm256_add_epi32( \
+      _mm256_sub_epi32(_mm256_sub_epi32(IRT_LD(k + 3), IRT_LD(k + 1)), IRT_LD(k + 2)), IRT_LD(k))
+#define IRT_QUAD(a, c) IRT_BOX2(16 + 4 * (a) + (c))
+#define IRT_BOX2(k) \
+  _mm256_add_epi32( \
+      _mm256_sub_epi32(_mm256_sub_epi32(IRT_LD(k + 5), IRT_LD(k + 1)), IRT_LD(k + 4)), IRT_LD(k))
+__attribute__((target("avx2"))) void hessianRowAvx2(const uint32_t* const p[32], int n, float norm,
+                                                    float* out) {
+  const __m256 vnorm = _mm256_set1_ps(norm), w = _mm256_set1_ps(0.81f);
+  int j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256i my = IRT_BOX(4);
+    const __m256i ry = _mm256_sub_epi32(IRT_BOX(0), _mm256_add_epi32(_mm256_add_epi32(my, my), my));
+    const __m256 dyy = _mm256_mul_ps(_mm256_cvtepi32_ps(ry), vnorm);
+    const __m256i mx = IRT_BOX(12);
+    const __m256i rx = _mm256_sub_epi32(IRT_BOX(8), _mm256_add_epi32(_mm256_add_epi32(mx, mx), mx));
+    const __m256 dxx = _mm256_mul_ps(_mm256_cvtepi32_ps(rx), vnorm);
+    const __m256i rxy = _mm256_sub_epi32(_mm256_add_epi32(IRT_QUAD(0, 0), IRT_QUAD(2, 2)),
+                                         _mm256_add_epi32(IRT_QUAD(0, 2), IRT_QUAD(2, 0)));
+    const __m256 dxy = _mm256_mul_ps(_mm256_cvtepi32_ps(rxy), vnorm);
+    _mm256_storeu_ps(
+        out + j, _mm256_sub_ps(_mm256_mul_ps(dxx, dyy), _mm256_mul_ps(w, _mm256_mul_ps(dxy, dxy))));
+  }
+  hessianRowScalar<uint32_t>(p, j, n, norm, out);
+}
+#undef IRT_LD
+#undef IRT_BOX
+#undef IRT_BOX2
+#undef IRT_QUAD
+#endif
+
+template <typename Sum>
+void hessianRowDispatch(const Sum* const p[32], int n, float norm, float* out, bool /*avx2*/) {
+  hessianRow<Sum>(p, n, norm, out);
+}
+template <>
+void hessianRowDispatch<uint32_t>(const uint32_t* const p[32], int n, float norm, float* out,
+                                  bool avx2) {
+#ifdef IR_TERRAIN_AVX2_KERNEL
+  if (avx2) {
+    hessianRowAvx2(p, n, norm, out);
+    return;
+  }
+#endif
+  (void)avx2;
+  hessianRow<uint32_t>(p, n, norm, out);
+}
+
+bool cpuHasAvx2() {
+#ifdef IR_TERRAIN_AVX2_KERNEL
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+// det(H) of sample row i of one layer, columns j_begin..j_end (inclusive) into out[j].
+template <typename Sum>
+void computeRow(const PhaseView<Sum>& view, int step, const LayerGeometry& g, float norm, int i,
+                int j_begin, int j_end, float* out, bool avx2) {
+  const Sum* taps[32];
+  filterTaps<Sum>(view, g, i * step, j_begin, taps);
+  hessianRowDispatch<Sum>(taps, j_end - j_begin + 1, norm, out + j_begin, avx2);
+}
+
+// Response rows of the current octave: a ring of kRingRows rows per layer. Searching sample row i
+// reads rows i - 3 .. i + 3 (neighbourhood of i +- 2 after two re-fits), so 8 rows suffice and
+// the responses stay in cache instead of going through full-size maps.
+constexpr int kRingRows = 8;
+struct ResponseRing {
+  float* base = nullptr;
+  int gw = 0;
+  float* row(int layer, int i) const {
+    return base + (static_cast<size_t>(layer) * kRingRows + (i & (kRingRows - 1))) * gw;
+  }
+};
+
+// Quadratic fit of the 3x3x3 neighbourhood of sample (j, i) of layer m (central differences) and
+// one Newton step. If an offset exceeds max_offset the fit is repeated at the neighbouring sample
+// in that direction (at most kMaxMoves times, staying where the 3x3x3 neighbourhood is valid);
+// returns false if no fit with all |offset| <= max_offset is found or the fit is singular.
+// On success (m, i, j) is the sample of the final fit, offset its (x, y, layer) offset and value
+// the interpolated det(H).
+bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int layers,
+                    double max_offset, int& m, int& i, int& j, double offset[3], double& value) {
+  constexpr int kMaxMoves = 2;
+  for (int move = 0;; ++move) {
+    const int below = m - 1, mid = m, above = m + 1;
+    auto at = [&](int layer, int di, int dj) {
+      return static_cast<double>(ring.row(layer, i + di)[j + dj]);
+    };
+    const double v = at(mid, 0, 0);
+    const Eigen::Vector3d grad(0.5 * (at(mid, 0, 1) - at(mid, 0, -1)),
+                               0.5 * (at(mid, 1, 0) - at(mid, -1, 0)),
+                               0.5 * (at(above, 0, 0) - at(below, 0, 0)));
+    Eigen::Matrix3d hess;
+    hess(0, 0) = at(mid, 0, 1) + at(mid, 0, -1) - 2.0 * v;
+    hess(1, 1) = at(mid, 1, 0) + at(mid, -1, 0) - 2.0 * v;
+    hess(2, 2) = at(above, 0, 0) + at(below, 0, 0) - 2.0 * v;
+    hess(0, 1) = hess(1, 0) =
+        0.25 * (at(mid, 1, 1) - at(mid, 1, -1) - at(mid, -1, 1) + at(mid, -1, -1));
+    hess(0, 2) = hess(2, 0) =
+        0.25 * (at(above, 0, 1) - at(above, 0, -1) - at(below, 0, 1) + at(below, 0, -1));
+    hess(1, 2) = hess(2, 1) =
+        0.25 * (at(above, 1, 0) - at(above, -1, 0) - at(below, 1, 0) + at(below, -1, 0));
+    bool invertible = false;
+    double det = 0.0;
+    Eigen::Matrix3d inv;
+    hess.computeInverseAndDetWithCheck(inv, det, invertible, 1e-30);
+    if (!invertible) return false;
+    const Eigen::Vector3d o = -(inv * grad);
+    if (std::abs(o[0]) <= max_offset && std::abs(o[1]) <= max_offset &&
+        std::abs(o[2]) <= max_offset) {
+      offset[0] = o[0];
+      offset[1] = o[1];
+      offset[2] = o[2];
+      value = v + 0.5 * grad.dot(o);
+      return true;
+    }
+    if (move == kMaxMoves) return false;
+    const int nj = j + (o[0] > max_offset ? 1 : o[0] < -max_offset ? -1 : 0);
+    const int ni = i + (o[1] > max_offset ? 1 : o[1] < -max_offset ? -1 : 0);
+    const int nm = m + (o[2] > max_offset ? 1 : o[2] < -max_offset ? -1 : 0);
+    if (nm < 1 || nm > layers - 2) return false;
+    const LayerGeometry& g = geom[nm + 1];
+    if (nj < g.j0 + 1 || nj > g.j1 - 1 || ni < g.i0 + 1 || ni > g.i1 - 1) return false;
+    j = nj;
+    i = ni;
+    m = nm;
+  }
+}
+
+}  // namespace
+
+void FastHessianParams::validate() const {
+  if (!(hessian_threshold >= 0.0f) || !std::isfinite(hessian_threshold))
+    throw InvalidParameter("FastHessianParams.hessian_threshold = " +
+                           std::to_string(hessian_threshold) + ": must be finite and >= 0");
+  requireRange("octaves", octaves, 1, 6);
+  requireRange("layers_per_octave", layers_per_octave, 3, 8);
+  requireRange("initial_sampling_step", initial_sampling_step, 1, 4);
+}
+
+FastHessianDetector::FastHessianDetector(const FastHessianParams& params) : params_(params) {
+  params_.validate();
+}
+
+template <>
+std::vector<uint32_t>& FastHessianDetector::phaseBuffer<uint32_t>() {
+  return phase32_;
+}
+template <>
+std::vector<int64_t>& FastHessianDetector::phaseBuffer<int64_t>() {
+  return phase64_;
+}
+
+void FastHessianDetector::detect(const IntegralImage& integral,
+                                 std::vector<cv::KeyPoint>& keypoints) {
+  keypoints.clear();
+  if (integral.empty()) return;
+  if (integral.storage() == IntegralImage::Storage::kUInt32)
+    detectImpl<uint32_t>(integral, keypoints);
+  else
+    detectImpl<int64_t>(integral, keypoints);
+}
+
+template <typename Sum>
+void FastHessianDetector::detectImpl(const IntegralImage& integral,
+                                     std::vector<cv::KeyPoint>& keypoints) {
+  const Sum* table = tableOf<Sum>(integral);
+  const int width = integral.width(), height = integral.height(), stride = integral.stride();
+  const int layers = params_.layers_per_octave;
+  const float threshold = params_.hessian_threshold;
+  const int step0 = params_.initial_sampling_step;
+  // Grid of the first octave is the widest; all octaves reuse the same row ring.
+  const int gw0 = (width - 1) / step0 + 1;
+  const size_t ring_size = static_cast<size_t>(gw0) * kRingRows * layers;
+  if (responses_.size() < ring_size) responses_.resize(ring_size);
+
+  LayerGeometry geom[8];
+  constexpr double kMaxOffset = 0.5;  // samples / layers, Bay et al.
+  const bool avx2 = cpuHasAvx2();
+  const cv::v_float32x4 vthreshold = cv::v_setall_f32(threshold);
+  for (int o = 0; o < params_.octaves; ++o) {
+    const int step = step0 << o;
+    const int gw = (width - 1) / step + 1;
+    // Layer geometry and valid sample ranges (where the whole filter lies inside the image).
+    for (int l = 0; l < layers; ++l) {
+      LayerGeometry& g = geom[l];
+      g.size = filterSize(o, l);
+      g.lobe = g.size / 3;
+      g.radius = g.size / 2;
+      g.half = g.lobe / 2;
+      g.j0 = (g.radius + step - 1) / step;
+      g.i0 = g.j0;
+      g.j1 = width - 1 - g.radius >= 0 ? (width - 1 - g.radius) / step : -1;
+      g.i1 = height - 1 - g.radius >= 0 ? (height - 1 - g.radius) / step : -1;
+    }
+    // Stop when the first detection triplet has no 3x3 neighbourhood (larger octaves neither).
+    if (geom[2].j1 - geom[2].j0 < 2 || geom[2].i1 - geom[2].i0 < 2) break;
+
+    const PhaseView<Sum> view =
+        makePhaseView<Sum>(table, stride, height + 1, step, phaseBuffer<Sum>());
+    const ResponseRing ring{responses_.data(), gw};
+    // All reads (search and refinement) stay inside the valid range of layer 2, the largest
+    // filter of the first detection triplet, so no layer is computed outside it.
+    const LayerGeometry& g2 = geom[2];
+    int next_row[8], row_end[8], col_begin[8], col_end[8];
+    float norm[8];
+    for (int l = 0; l < layers; ++l) {
+      const LayerGeometry& g = geom[l];
+      next_row[l] = std::max(g.i0, g2.i0);
+      row_end[l] = std::min(g.i1, g2.i1);
+      col_begin[l] = std::max(g.j0, g2.j0);
+      col_end[l] = std::min(g.j1, g2.j1);
+      norm[l] = static_cast<float>(integral.unitScale() / (static_cast<double>(g.size) * g.size));
+    }
+    for (int i = g2.i0 + 1; i <= g2.i1 - 1; ++i) {
+      for (int l = 0; l < layers; ++l) {
+        const int last = std::min(i + 3, row_end[l]);
+        if (col_end[l] < col_begin[l]) continue;
+        for (; next_row[l] <= last; ++next_row[l])
+          computeRow<Sum>(view, step, geom[l], norm[l], next_row[l], col_begin[l], col_end[l],
+                          ring.row(l, next_row[l]), avx2);
+      }
+      for (int m = 1; m + 1 < layers; ++m) {
+        const LayerGeometry& gu = geom[m + 1];
+        if (gu.j1 - gu.j0 < 2 || gu.i1 - gu.i0 < 2) break;
+        if (i < gu.i0 + 1 || i > gu.i1 - 1) continue;
+        const float* row = ring.row(m, i);
+        const float* planes[3][3] = {
+            {ring.row(m - 1, i - 1), ring.row(m - 1, i), ring.row(m - 1, i + 1)},
+            {ring.row(m, i - 1), row, ring.row(m, i + 1)},
+            {ring.row(m + 1, i - 1), ring.row(m + 1, i), ring.row(m + 1, i + 1)}};
+        const int j_end = gu.j1;  // exclusive
+        for (int j = gu.j0 + 1; j < j_end; ++j) {
+          // Pre-filter 4 samples at a time: above the threshold and above the 4 in-layer
+          // neighbours left, right, up and down (most samples fail; the full test follows).
+          while (j + 4 <= j_end) {
+            const cv::v_float32x4 c = cv::v_load(row + j);
+            const cv::v_float32x4 pass =
+                (c > vthreshold) & (c > cv::v_load(row + j - 1)) & (c > cv::v_load(row + j + 1)) &
+                (c > cv::v_load(planes[1][0] + j)) & (c > cv::v_load(planes[1][2] + j));
+            if (cv::v_check_any(pass)) break;
+            j += 4;
+          }
+          if (j >= j_end) break;
+          const float v = row[j];
+          if (!(v > threshold)) continue;
+          bool is_max = true;
+          for (int dl = 0; dl < 3 && is_max; ++dl) {
+            for (int di = 0; di < 3 && is_max; ++di) {
+              const float* p = planes[dl][di] + (j - 1);
+              for (int dj = 0; dj < 3; ++dj) {
+                if (dl == 1 && di == 1 && dj == 1) continue;
+                if (!(v > p[dj])) {
+                  is_max = false;
+                  break;
+                }
+              }
+            }
+          }
+          if (!is_max) continue;
+
+          int rm = m, ri = i, rj = j;
+          double offset[3], value = v;
+          if (!refineExtremum(ring, geom, layers, kMaxOffset, rm, ri, rj, offset, value)) continue;
+          const LayerGeometry& gm = geom[rm];
+          const int x = rj * step, y = ri * step;
+          std::make_signed_t<Sum> dxx, dyy;
+          rawSecondDerivatives<Sum>(table, stride, x, y, gm, dxx, dyy);
+          const int layer_step = geom[rm + 1].size - gm.size;
+          cv::KeyPoint kp;
+          kp.pt.x = static_cast<float>((rj + offset[0]) * step);
+          kp.pt.y = static_cast<float>((ri + offset[1]) * step);
+          kp.size = static_cast<float>(gm.size + offset[2] * layer_step);
+          kp.angle = -1.0f;
+          kp.response = static_cast<float>(value);
+          kp.octave = o;
+          kp.class_id = (dxx + dyy >= 0) ? 1 : -1;
+          keypoints.push_back(kp);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace ir_terrain

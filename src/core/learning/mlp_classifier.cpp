@@ -1,0 +1,36 @@
+#include "ir_terrain/learning/mlp_classifier.h"
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/terrain_class.h"
+
+namespace ir_terrain::learning {
+
+MlpClassifier::MlpClassifier(Mlp mlp, std::string trainer, int epochs, double best_validation_mse)
+    : mlp_(std::move(mlp)),
+      trainer_(std::move(trainer)),
+      epochs_(epochs),
+      best_validation_mse_(best_validation_mse) {
+  if (trainer_ != "rprop" && trainer_ != "lm") {
+    throw InvalidParameter("MLP trainer '" + trainer_ + "': must be rprop or lm");
+  }
+  if (mlp_.outputSize() != kNumClasses) {
+    throw InvalidParameter("MLP output layer has " + std::to_string(mlp_.outputSize()) +
+                           " units: a terrain classifier needs " + std::to_string(kNumClasses));
+  }
+}
+
+void MlpClassifier::classify(const cv::Mat& descriptors, cv::Mat& memberships) const {
+  if (descriptors.empty()) {  // a frame without features
+    memberships.create(0, kNumClasses, CV_32F);
+    return;
+  }
+  if (descriptors.type() != CV_32F ||
+      (descriptors.rows > 0 && descriptors.cols != descriptorSize())) {
+    throw InvalidInput("MLP classifier: descriptors must be CV_32F with " +
+                       std::to_string(descriptorSize()) + " columns, got " +
+                       std::to_string(descriptors.cols));
+  }
+  mlp_.predict(descriptors, memberships);
+}
+
+}  // namespace ir_terrain::learning

@@ -1,0 +1,324 @@
+#include "ir_terrain/learning/terrain_model.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/learning/mlp_classifier.h"
+#include "ir_terrain/learning/nearest_neighbor_classifier.h"
+
+namespace ir_terrain::learning {
+
+namespace {
+
+void writeFeatures(cv::FileStorage& fs, const USurfParams& f) {
+  fs << "features"
+     << "{";
+  fs << "hessian_threshold" << static_cast<double>(f.detector.hessian_threshold);
+  fs << "octaves" << f.detector.octaves;
+  fs << "layers_per_octave" << f.detector.layers_per_octave;
+  fs << "initial_sampling_step" << f.detector.initial_sampling_step;
+  fs << "grid_selection" << static_cast<int>(f.selection.enabled);
+  fs << "cell_size_px" << f.selection.cell_size_px;
+  fs << "max_features" << f.selection.max_features;
+  fs << "subregions" << f.descriptor.subregions;
+  fs << "descriptor_size" << 4 * f.descriptor.subregions * f.descriptor.subregions;
+  fs << "}";
+}
+
+void writeTraining(cv::FileStorage& fs, const TrainingSummary& t) {
+  fs << "training"
+     << "{";
+  fs << "dataset" << t.dataset << "split" << t.split << "frames" << t.frames;
+  fs << "extracted" << std::vector<int>(t.extracted.begin(), t.extracted.end());
+  fs << "kept" << std::vector<int>(t.kept.begin(), t.kept.end());
+  fs << "seconds" << t.seconds << "min_label_purity" << t.min_label_purity;
+  fs << "editing_k" << t.editing_k << "editing_min_agreeing" << t.editing_min_agreeing;
+  fs << "held_out_split" << t.held_out_split << "held_out_accuracy" << t.held_out_accuracy;
+  fs << "}";
+}
+
+cv::Mat rowOf(const Eigen::VectorXd& v) {
+  cv::Mat m(1, static_cast<int>(v.size()), CV_64F);
+  for (int i = 0; i < v.size(); ++i) m.at<double>(0, i) = v[i];
+  return m;
+}
+
+// Reads fields with messages that name the file and the field.
+class Reader {
+ public:
+  Reader(const std::string& path, const cv::FileNode& root) : path_(path), root_(root) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
+    throw FileFormatError(path_ + ": field '" + field + "' " + problem);
+  }
+  cv::FileNode node(const std::string& field) const {
+    cv::FileNode n = root_;
+    size_t start = 0;
+    while (true) {
+      const size_t dot = field.find('.', start);
+      n = n[field.substr(start, dot - start)];
+      if (n.empty() || n.isNone()) fail(field, "is missing");
+      if (dot == std::string::npos) return n;
+      start = dot + 1;
+    }
+  }
+  double number(const std::string& field) const {
+    const cv::FileNode n = node(field);
+    if (!n.isInt() && !n.isReal()) fail(field, "is not a number");
+    const double v = static_cast<double>(n);
+    if (!std::isfinite(v)) fail(field, "is not finite");
+    return v;
+  }
+  int integer(const std::string& field, int lo, int hi) const {
+    const cv::FileNode n = node(field);
+    if (!n.isInt()) fail(field, "is not a whole number");
+    const int v = static_cast<int>(n);
+    if (v < lo || v > hi) {
+      fail(field, "= " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]");
+    }
+    return v;
+  }
+  std::string text(const std::string& field) const {
+    const cv::FileNode n = node(field);
+    if (!n.isString()) fail(field, "is not a string");
+    return static_cast<std::string>(n);
+  }
+  std::vector<int> integers(const std::string& field) const {
+    const cv::FileNode n = node(field);
+    if (!n.isSeq()) fail(field, "is not a list");
+    std::vector<int> v;
+    for (const auto& x : n) {
+      if (!x.isInt()) fail(field, "holds a value that is not a whole number");
+      v.push_back(static_cast<int>(x));
+    }
+    return v;
+  }
+  cv::Mat matrix(const std::string& field, int type) const {
+    cv::Mat m;
+    try {
+      node(field) >> m;
+    } catch (const cv::Exception& e) {
+      fail(field, "is not a matrix (" + e.msg + ")");
+    }
+    if (m.empty()) fail(field, "is not a matrix or is empty");
+    if (m.type() != type) fail(field, "has the wrong element type");
+    if (m.depth() == CV_32F || m.depth() == CV_64F) {
+      if (!cv::checkRange(m)) fail(field, "holds a NaN or infinite value");
+    }
+    return m;
+  }
+  Eigen::VectorXd vector(const std::string& field, int expected_size) const {
+    const cv::Mat m = matrix(field, CV_64F);
+    if (m.rows != 1 || m.cols != expected_size) {
+      fail(field, "has " + std::to_string(m.total()) + " values, expected " +
+                      std::to_string(expected_size));
+    }
+    Eigen::VectorXd v(expected_size);
+    for (int i = 0; i < expected_size; ++i) v[i] = m.at<double>(0, i);
+    return v;
+  }
+
+ private:
+  std::string path_;
+  cv::FileNode root_;
+};
+
+USurfParams readFeatures(const Reader& r) {
+  USurfParams f;
+  f.detector.hessian_threshold = static_cast<float>(r.number("features.hessian_threshold"));
+  f.detector.octaves = r.integer("features.octaves", 1, 16);
+  f.detector.layers_per_octave = r.integer("features.layers_per_octave", 1, 16);
+  f.detector.initial_sampling_step = r.integer("features.initial_sampling_step", 1, 16);
+  f.selection.enabled = r.integer("features.grid_selection", 0, 1) == 1;
+  f.selection.cell_size_px = r.integer("features.cell_size_px", 1, 1 << 16);
+  f.selection.max_features = r.integer("features.max_features", 0, 1 << 24);
+  f.descriptor.subregions = r.integer("features.subregions", 1, 16);
+  const int size = r.integer("features.descriptor_size", 1, 4096);
+  if (size != 4 * f.descriptor.subregions * f.descriptor.subregions) {
+    r.fail("features.descriptor_size",
+           "= " + std::to_string(size) +
+               " disagrees with subregions = " + std::to_string(f.descriptor.subregions));
+  }
+  try {
+    f.validate();
+  } catch (const InvalidParameter& e) {
+    r.fail("features", std::string("holds an invalid value: ") + e.what());
+  }
+  return f;
+}
+
+TrainingSummary readTraining(const Reader& r) {
+  TrainingSummary t;
+  t.dataset = r.text("training.dataset");
+  t.split = r.text("training.split");
+  t.frames = r.integer("training.frames", 0, 1 << 30);
+  for (const char* field : {"training.extracted", "training.kept"}) {
+    const std::vector<int> v = r.integers(field);
+    if (static_cast<int>(v.size()) != kNumClasses) r.fail(field, "must hold one count per class");
+    auto& dst = std::string(field) == "training.extracted" ? t.extracted : t.kept;
+    std::copy(v.begin(), v.end(), dst.begin());
+  }
+  t.seconds = r.number("training.seconds");
+  t.min_label_purity = r.number("training.min_label_purity");
+  t.editing_k = r.integer("training.editing_k", 0, 1000);
+  t.editing_min_agreeing = r.integer("training.editing_min_agreeing", 0, 1000);
+  t.held_out_split = r.text("training.held_out_split");
+  t.held_out_accuracy = r.number("training.held_out_accuracy");
+  return t;
+}
+
+std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int descriptor_size) {
+  NearestNeighborParams p;
+  p.k = r.integer("nn.k", 1, 50);
+  p.sigma_factor = r.number("nn.sigma_factor");
+  p.index.trees = r.integer("nn.trees", 1, 16);
+  p.index.checks = r.integer("nn.checks", 1, 100000);
+  if (!(p.sigma_factor > 0)) r.fail("nn.sigma_factor", "must be > 0");
+  const double d0 = r.number("nn.typical_distance");
+  if (!(d0 > 0)) r.fail("nn.typical_distance", "must be > 0");
+  const cv::Mat descriptors = r.matrix("nn.descriptors", CV_32F);
+  if (descriptors.cols != descriptor_size) {
+    r.fail("nn.descriptors", "has " + std::to_string(descriptors.cols) +
+                                 " columns but features.descriptor_size is " +
+                                 std::to_string(descriptor_size));
+  }
+  const cv::Mat labels = r.matrix("nn.labels", CV_32S);
+  if (labels.total() != static_cast<size_t>(descriptors.rows)) {
+    r.fail("nn.labels", "has " + std::to_string(labels.total()) + " entries for " +
+                            std::to_string(descriptors.rows) + " descriptors");
+  }
+  std::vector<int> label_vector(labels.begin<int>(), labels.end<int>());
+  for (int l : label_vector) {
+    if (l < 1 || l > kNumClasses) r.fail("nn.labels", "holds label " + std::to_string(l));
+  }
+  auto nn = std::make_shared<NearestNeighborClassifier>(p);
+  nn->restore(descriptors, label_vector, d0);
+  return nn;
+}
+
+std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, const std::string& trainer,
+                                           int descriptor_size) {
+  const std::vector<int> sizes = r.integers("mlp.layer_sizes");
+  if (sizes.size() < 2) r.fail("mlp.layer_sizes", "needs at least an input and an output layer");
+  for (int s : sizes) {
+    if (s < 1 || s > 100000)
+      r.fail("mlp.layer_sizes", "holds a layer of " + std::to_string(s) + " units");
+  }
+  if (sizes.front() != descriptor_size) {
+    r.fail("mlp.layer_sizes", "starts with " + std::to_string(sizes.front()) +
+                                  " inputs but features.descriptor_size is " +
+                                  std::to_string(descriptor_size));
+  }
+  if (sizes.back() != kNumClasses) {
+    r.fail("mlp.layer_sizes", "ends with " + std::to_string(sizes.back()) +
+                                  " outputs, expected one per class (" +
+                                  std::to_string(kNumClasses) + ")");
+  }
+  Mlp mlp(sizes);
+  mlp.setWeights(r.vector("mlp.weights", mlp.numWeights()));
+  const Eigen::VectorXd mean = r.vector("mlp.input_mean", sizes.front());
+  const Eigen::VectorXd scale = r.vector("mlp.input_scale", sizes.front());
+  if ((scale.array() <= 0).any()) r.fail("mlp.input_scale", "holds a value <= 0");
+  mlp.setStandardization(mean, scale);
+  const int epochs = r.integer("mlp.epochs", 0, 1 << 30);
+  const double best = r.number("mlp.best_validation_mse");
+  return std::make_shared<MlpClassifier>(std::move(mlp), trainer, epochs, best);
+}
+
+}  // namespace
+
+void saveModel(const std::string& path, const TerrainModel& model) {
+  if (!model.classifier) throw InvalidInput("saveModel: the model has no classifier");
+  cv::FileStorage fs;
+  // The NN model holds its whole training set: matrices in base64 take a third of the text's
+  // size. MLP weights stay readable text.
+  const bool large = dynamic_cast<const NearestNeighborClassifier*>(model.classifier.get());
+  try {
+    fs.open(path, (large ? cv::FileStorage::WRITE_BASE64 : cv::FileStorage::WRITE) |
+                      cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw FileFormatError(path + ": cannot be written (" + e.msg + ")");
+  }
+  if (!fs.isOpened()) throw FileFormatError(path + ": cannot be written");
+  fs << "format"
+     << "ir_terrain_model";
+  fs << "version" << kModelFormatVersion;
+  fs << "type" << model.type();
+  fs << "name" << (model.name.empty() ? model.type() : model.name);
+  fs << "class_names"
+     << std::vector<std::string>(terrainClassNames().begin(), terrainClassNames().end());
+  writeFeatures(fs, model.features);
+  writeTraining(fs, model.training);
+  if (const auto* nn = dynamic_cast<const NearestNeighborClassifier*>(model.classifier.get())) {
+    fs << "nn"
+       << "{";
+    fs << "k" << nn->params().k << "sigma_factor" << nn->params().sigma_factor;
+    fs << "trees" << nn->params().index.trees << "checks" << nn->params().index.checks;
+    fs << "typical_distance" << nn->typicalDistance();
+    fs << "descriptors" << nn->descriptors();
+    fs << "labels" << cv::Mat(nn->labels(), true);
+    fs << "}";
+  } else if (const auto* mlp = dynamic_cast<const MlpClassifier*>(model.classifier.get())) {
+    fs << "mlp"
+       << "{";
+    fs << "layer_sizes" << mlp->mlp().layerSizes();
+    fs << "weights" << rowOf(mlp->mlp().weights());
+    fs << "input_mean" << rowOf(mlp->mlp().inputMean());
+    fs << "input_scale" << rowOf(mlp->mlp().inputScale());
+    fs << "epochs" << mlp->epochs() << "best_validation_mse" << mlp->bestValidationMse();
+    fs << "}";
+  } else {
+    throw InvalidInput("saveModel: classifier type '" + model.type() + "' cannot be saved");
+  }
+  fs.release();
+}
+
+TerrainModel loadModel(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw FileFormatError(path + ": model file does not exist");
+  if (std::filesystem::file_size(path) == 0) throw FileFormatError(path + ": model file is empty");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw FileFormatError(path +
+                          ": cannot be parsed as a model file (truncated or not YAML): " + e.msg);
+  }
+  if (!fs.isOpened()) throw FileFormatError(path + ": cannot be opened as a model file");
+  const Reader r(path, fs.root());
+  if (fs.root()["format"].empty() || r.text("format") != "ir_terrain_model") {
+    throw FileFormatError(path +
+                          ": not an ir_terrain model (field 'format' is not "
+                          "'ir_terrain_model')");
+  }
+  const int version = r.integer("version", 0, 1 << 30);
+  if (version != kModelFormatVersion) {
+    r.fail("version", "= " + std::to_string(version) + ": this build reads version " +
+                          std::to_string(kModelFormatVersion));
+  }
+  const std::string type = r.text("type");
+  if (type != "nn" && type != "mlp-rprop" && type != "mlp-lm") {
+    r.fail("type", "= '" + type + "': expected nn, mlp-rprop or mlp-lm");
+  }
+  const cv::FileNode names = r.node("class_names");
+  std::vector<std::string> class_names;
+  for (const auto& n : names) class_names.push_back(static_cast<std::string>(n));
+  if (class_names !=
+      std::vector<std::string>(terrainClassNames().begin(), terrainClassNames().end())) {
+    r.fail("class_names", "must be [grass, trees, road]");
+  }
+  TerrainModel model;
+  model.name = r.text("name");
+  model.features = readFeatures(r);
+  model.training = readTraining(r);
+  const int descriptor_size =
+      4 * model.features.descriptor.subregions * model.features.descriptor.subregions;
+  model.classifier = type == "nn" ? readNearestNeighbor(r, descriptor_size)
+                                  : readMlp(r, type.substr(4), descriptor_size);
+  return model;
+}
+
+}  // namespace ir_terrain::learning

@@ -1,0 +1,181 @@
+// `ir_terrain evaluate`: the method's table of per-image error rates (mean, std, min, max) for
+// each model on the training and test frames, confusion matrices, and per-frame pictures.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "argument_parser.h"
+#include "commands.h"
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/dataset/dataset.h"
+#include "ir_terrain/evaluation/confusion_matrix.h"
+#include "ir_terrain/evaluation/segmentation_evaluation.h"
+#include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "progress_bar.h"
+
+namespace fs = std::filesystem;
+
+namespace ir_terrain::tools {
+
+namespace {
+
+struct SplitResult {
+  ErrorStatistics stats;
+  ConfusionMatrix confusion;
+  double ms_per_frame = 0;
+};
+
+std::string jsonNumber(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4f", v);
+  return buffer;
+}
+
+}  // namespace
+
+int runEvaluate(const Arguments& args) {
+  ArgumentParser p(
+      "evaluate",
+      "Runs features, classification and segmentation on every frame of a split and\n"
+      "reports the per-image error (wrong / labelled pixels, unknown counts as wrong)\n"
+      "as mean, std, min and max per model and split, with coverage, confusion\n"
+      "matrices (text and PNG), a PNG per frame, and summary.json.");
+  p.addOption("dataset", "dataset folder", "");
+  p.addRepeated("model", "model file (repeatable)");
+  p.addRepeated("split", "train, test or a list file (repeatable; default: train and test)");
+  p.addOption("out", "output folder", "");
+  SegmentationParams defaults;
+  p.addOption("radius", "segmentation radius r in pixels", std::to_string(defaults.radius_px));
+  p.addOption("sigma", "segmentation Gaussian sigma in pixels", std::to_string(defaults.sigma_px));
+  p.addOption("threshold", "segmentation threshold t on the winning membership",
+              std::to_string(defaults.threshold));
+  p.addOption("grid-factor", "segmentation grid step in pixels",
+              std::to_string(defaults.grid_factor));
+  p.addFlag("no-frames", "skip the per-frame PNGs");
+  if (!p.parse(args)) {
+    std::fputs(p.usage().c_str(), stdout);
+    return 0;
+  }
+  const std::vector<std::string> model_files = p.getAll("model");
+  if (model_files.empty()) throw UsageError("ir_terrain evaluate: --model is required");
+  std::vector<std::string> splits = p.getAll("split");
+  if (splits.empty()) splits = {"train", "test"};
+  TerrainPipelineParams params;
+  params.segmentation.radius_px = p.getDouble("radius");
+  params.segmentation.sigma_px = p.getDouble("sigma");
+  params.segmentation.threshold = p.getDouble("threshold");
+  params.segmentation.grid_factor = p.getInt("grid-factor");
+  try {
+    params.validate();
+  } catch (const InvalidParameter& e) {
+    throw UsageError(std::string("ir_terrain evaluate: ") + e.what());
+  }
+
+  const Dataset dataset = Dataset::open(p.get("dataset"));
+  const fs::path out = p.get("out");
+  fs::create_directories(out);
+  std::vector<std::pair<std::string, std::shared_ptr<const learning::TerrainModel>>> models;
+  std::map<std::string, int> seen;
+  for (const auto& file : model_files) {
+    auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(file));
+    std::string key = model->name.empty() ? model->type() : model->name;
+    if (seen[key]++) key += "-" + std::to_string(seen[key]);
+    models.emplace_back(key, model);
+  }
+
+  std::map<std::string, std::map<std::string, SplitResult>> results;
+  for (const auto& [key, model] : models) {
+    TerrainPipeline pipeline(model, params);
+    for (const auto& split : splits) {
+      const std::vector<std::string> frames = dataset.split(split);
+      const fs::path dir = out / key / fs::path(split).stem();
+      if (!p.getFlag("no-frames")) fs::create_directories(dir / "frames");
+      fs::create_directories(dir);
+      ProgressBar bar(key + " " + split, static_cast<int>(frames.size()));
+      std::vector<ImageScore> scores;
+      SplitResult& result = results[key][split];
+      FrameResult frame_result;
+      double total_ms = 0;
+      std::ofstream per_frame(dir / "per_frame.csv");
+      per_frame << "frame,error,coverage,covered_error,features\n";
+      for (size_t i = 0; i < frames.size(); ++i) {
+        const cv::Mat image = dataset.image(frames[i]);
+        const cv::Mat truth = dataset.labels(frames[i]);
+        pipeline.process(image, frame_result);
+        total_ms += frame_result.times.total();
+        ImageScore score = scoreSegmentation(truth, frame_result.segmentation.labels);
+        score.frame = frames[i];
+        scores.push_back(score);
+        result.confusion.addImages(truth, frame_result.segmentation.labels);
+        per_frame << frames[i] << "," << score.error << "," << score.coverage << ","
+                  << score.covered_error << "," << frame_result.keypoints.size() << "\n";
+        if (!p.getFlag("no-frames")) {
+          char caption[64];
+          std::snprintf(caption, sizeof(caption), "%s  error %.1f%%", frames[i].c_str(),
+                        100 * score.error);
+          cv::imwrite((dir / "frames" / (frames[i] + ".png")).string(),
+                      drawSegmentationComparison(frame_result.image8, truth,
+                                                 frame_result.segmentation.labels, caption));
+        }
+        char note[48];
+        std::snprintf(note, sizeof(note), "error %.1f%%", 100 * score.error);
+        bar.update(static_cast<int>(i) + 1, note);
+      }
+      bar.finish();
+      result.stats = summarizeScores(scores);
+      result.ms_per_frame = total_ms / std::max<size_t>(1, frames.size());
+      std::ofstream(dir / "confusion.txt") << result.confusion.format();
+      cv::imwrite((dir / "confusion.png").string(),
+                  result.confusion.draw(key + ", " + split + ": pixel confusion"));
+    }
+  }
+
+  std::ostringstream table;
+  table << "per-image error in % (unknown counts as wrong), " << params.segmentation.radius_px
+        << " px radius, sigma " << params.segmentation.sigma_px << " px, threshold "
+        << params.segmentation.threshold << "\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-12s %-6s %6s %7s %7s %7s %7s %9s %8s %8s\n", "classifier",
+                "split", "frames", "mean", "std", "min", "max", "coverage", "cov.err", "ms/frame");
+  table << line;
+  for (const auto& [key, model] : models) {
+    for (const auto& split : splits) {
+      const SplitResult& r = results[key][split];
+      std::snprintf(line, sizeof(line),
+                    "%-12s %-6s %6d %7.2f %7.2f %7.2f %7.2f %9.2f %8.2f %8.1f\n", key.c_str(),
+                    split.c_str(), r.stats.images, r.stats.mean, r.stats.std, r.stats.min,
+                    r.stats.max, r.stats.coverage, r.stats.covered_error, r.ms_per_frame);
+      table << line;
+    }
+  }
+  std::fputs(table.str().c_str(), stdout);
+  std::ofstream(out / "summary.txt") << table.str();
+
+  std::ofstream json(out / "summary.json");
+  json << "{\n";
+  for (size_t m = 0; m < models.size(); ++m) {
+    const std::string& key = models[m].first;
+    json << "  \"" << key << "\": {";
+    for (size_t s = 0; s < splits.size(); ++s) {
+      const SplitResult& r = results[key][splits[s]];
+      json << (s ? ", " : "") << "\"" << fs::path(splits[s]).stem().string() << "\": {"
+           << "\"mean\": " << jsonNumber(r.stats.mean) << ", \"std\": " << jsonNumber(r.stats.std)
+           << ", \"min\": " << jsonNumber(r.stats.min) << ", \"max\": " << jsonNumber(r.stats.max)
+           << ", \"coverage\": " << jsonNumber(r.stats.coverage)
+           << ", \"covered_error\": " << jsonNumber(r.stats.covered_error)
+           << ", \"frames\": " << r.stats.images
+           << ", \"ms_per_frame\": " << jsonNumber(r.ms_per_frame) << "}";
+    }
+    json << "}" << (m + 1 < models.size() ? "," : "") << "\n";
+  }
+  json << "}\n";
+  std::printf("evaluate: results in %s (summary.txt, summary.json, <model>/<split>/)\n",
+              out.string().c_str());
+  return 0;
+}
+
+}  // namespace ir_terrain::tools

@@ -1,0 +1,21 @@
+// Command-line options of the U-SURF settings, shared by every command that extracts features
+// (train, analyze, features, evaluate), so that they are spelled and checked the same way.
+#pragma once
+
+#include "argument_parser.h"
+#include "ir_terrain/features/usurf.h"
+
+namespace ir_terrain::tools {
+
+/// Declares --hessian-threshold, --octaves, --layers, --sampling-step, --cell-size,
+/// --max-features, --grid and --subregions with the given defaults.
+void addFeatureOptions(ArgumentParser& parser, const USurfParams& defaults);
+
+/// Reads them back; throws UsageError naming the option for an invalid value.
+USurfParams readFeatureOptions(const ArgumentParser& parser);
+
+/// The settings the method uses on IR terrain: a low threshold, then the strongest point of
+/// each 16 px cell.
+USurfParams terrainFeatureDefaults();
+
+}  // namespace ir_terrain::tools

@@ -1,0 +1,197 @@
+// `ir_terrain train`: features of labelled frames -> edited training set -> classifier -> model.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "argument_parser.h"
+#include "commands.h"
+#include "feature_options.h"
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/learning/classifier_training.h"
+#include "ir_terrain/learning/terrain_model.h"
+#include "progress_bar.h"
+
+namespace ir_terrain::tools {
+
+namespace {
+
+std::vector<int> parseLayers(const std::string& text) {
+  std::vector<int> layers;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      const int units = std::stoi(item, &used);
+      if (used != item.size() || units < 1 || units > 10000) throw std::invalid_argument(item);
+      layers.push_back(units);
+    } catch (const std::exception&) {
+      throw UsageError("ir_terrain train: --hidden = '" + text +
+                       "': expected unit counts separated by commas, e.g. 40,20");
+    }
+  }
+  return layers;
+}
+
+std::string perClass(const std::array<int, kNumClasses>& counts) {
+  std::ostringstream out;
+  int total = 0;
+  for (int c = 0; c < kNumClasses; ++c) {
+    out << (c ? ", " : "") << terrainClassNames()[c] << " " << counts[c];
+    total += counts[c];
+  }
+  return std::to_string(total) + " (" + out.str() + ")";
+}
+
+}  // namespace
+
+int runTrain(const Arguments& args) {
+  ArgumentParser p("train",
+                   "Trains a terrain classifier on the U-SURF features of labelled frames and\n"
+                   "writes a model file. Reports features per class before and after editing,\n"
+                   "the training time, the model size and the feature-level accuracy on the\n"
+                   "held-out frames.");
+  p.addOption("dataset", "dataset folder (images/, labels/, train.txt)", "");
+  p.addOption("classifier", "nn, mlp-rprop or mlp-lm", "");
+  p.addOption("out", "model file to write (.yml, or .yml.gz compressed)", "");
+  p.addOption("split", "frames to train on: train, test, or a list file", "train");
+  p.addOption("report-split", "frames for the held-out accuracy (none = skip)", "test");
+  p.addOption("name", "name stored in the model (default: the classifier)", "", true);
+  addFeatureOptions(p, terrainFeatureDefaults());
+  p.addOption("min-purity", "drop features whose support holds less of their class (0 = keep)",
+              "0.0");
+  p.addOption("edit-k", "editing: neighbours looked at (0 = no editing)", "5");
+  p.addOption("edit-min-agreeing", "editing: drop a feature when fewer neighbours agree", "3");
+  p.addOption("nn-k", "nn: neighbours that vote", "1");
+  p.addOption("sigma-factor", "nn: strength width in typical nearest-neighbour distances", "1.5");
+  p.addOption("hidden", "mlp: hidden layer sizes", "40,20");
+  p.addOption("max-epochs", "mlp: epoch limit (default: 300 for rprop, 60 for lm)", "", true);
+  p.addOption("patience", "mlp: stop after this many epochs without validation gain", "", true);
+  p.addOption("validation", "mlp: share of the training features held out for early stopping",
+              "0.15");
+  p.addOption("seed", "mlp: seed of the weights and the validation split", "1");
+  if (!p.parse(args)) {
+    std::fputs(p.usage().c_str(), stdout);
+    return 0;
+  }
+
+  learning::ClassifierTrainingParams tp;
+  tp.classifier = p.get("classifier");
+  if (tp.classifier != "nn" && tp.classifier != "mlp-rprop" && tp.classifier != "mlp-lm") {
+    throw UsageError("ir_terrain train: --classifier = '" + tp.classifier +
+                     "': expected nn, mlp-rprop or mlp-lm");
+  }
+  learning::ExtractionParams extraction;
+  extraction.features = readFeatureOptions(p);
+  extraction.min_label_purity = p.getDouble("min-purity");
+  learning::EditingParams editing;
+  editing.k = p.getInt("edit-k");
+  editing.min_agreeing = p.getInt("edit-min-agreeing");
+  tp.nn.k = p.getInt("nn-k");
+  tp.nn.sigma_factor = p.getDouble("sigma-factor");
+  tp.hidden_layers = parseLayers(p.get("hidden"));
+  const bool lm = tp.classifier == "mlp-lm";
+  tp.options.max_epochs = p.has("max-epochs") ? p.getInt("max-epochs") : (lm ? 60 : 300);
+  tp.options.patience = p.has("patience") ? p.getInt("patience") : (lm ? 8 : 30);
+  tp.options.validation_fraction = p.getDouble("validation");
+  tp.options.seed = static_cast<std::uint32_t>(p.getInt("seed"));
+  try {
+    extraction.validate();
+    if (editing.k > 0) editing.validate();
+    tp.validate();
+  } catch (const InvalidParameter& e) {
+    throw UsageError(std::string("ir_terrain train: ") + e.what());
+  }
+
+  const Dataset dataset = Dataset::open(p.get("dataset"));
+  const std::vector<std::string> frames = dataset.split(p.get("split"));
+  ProgressBar extract_bar("features", static_cast<int>(frames.size()));
+  learning::TrainingSet set = learning::extractTrainingSet(
+      dataset, frames, extraction, [&](int done, int) { extract_bar.update(done); });
+  extract_bar.finish();
+  if (set.size() == 0) throw InvalidInput("no labelled feature found in the training frames");
+  std::printf("train: %zu frames, %s features\n", frames.size(),
+              perClass(set.countPerClass()).c_str());
+
+  learning::TrainingSummary summary;
+  summary.dataset = std::filesystem::absolute(p.get("dataset")).string();
+  summary.split = p.get("split");
+  summary.frames = static_cast<int>(frames.size());
+  summary.extracted = set.countPerClass();
+  summary.min_label_purity = extraction.min_label_purity;
+  if (editing.k > 0) {
+    learning::EditingReport report;
+    set = learning::editTrainingSet(set, editing, &report);
+    summary.editing_k = editing.k;
+    summary.editing_min_agreeing = editing.min_agreeing;
+    std::printf("train: editing (k = %d, min agreeing = %d) kept %s\n", editing.k,
+                editing.min_agreeing, perClass(report.after).c_str());
+  }
+  summary.kept = set.countPerClass();
+
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<ProgressBar> epoch_bar;
+  if (tp.classifier != "nn") {
+    epoch_bar = std::make_unique<ProgressBar>(tp.classifier, tp.options.max_epochs);
+  }
+  learning::TrainingReport report;
+  auto classifier = learning::trainClassifier(
+      set, tp,
+      [&](const learning::EpochRecord& e) {
+        char note[96];
+        std::snprintf(note, sizeof(note), "train mse %.4f  val mse %.4f", e.train_mse,
+                      e.validation_mse);
+        epoch_bar->update(e.epoch, note);
+      },
+      &report);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (epoch_bar) epoch_bar->finish(report.stop_reason);
+
+  // Held-out accuracy before saving, so that the model records how well it did when made.
+  std::string held_out_report;
+  if (p.get("report-split") != "none") {
+    std::vector<std::string> held_out;
+    try {
+      held_out = dataset.split(p.get("report-split"));
+    } catch (const FileFormatError& e) {
+      held_out_report = std::string("train: no held-out accuracy (") + e.what() + ")\n";
+    }
+    if (!held_out.empty()) {
+      learning::ExtractionParams plain = extraction;
+      plain.min_label_purity = 0;  // judge on every labelled feature, as segmentation sees them
+      const learning::TrainingSet test = learning::extractTrainingSet(dataset, held_out, plain);
+      const ConfusionMatrix confusion = learning::scoreFeatures(*classifier, test);
+      summary.held_out_split = p.get("report-split");
+      summary.held_out_accuracy = confusion.accuracy();
+      char line[160];
+      std::snprintf(line, sizeof(line),
+                    "train: feature-level accuracy on %zu held-out frames (%s): %.2f%% of %d "
+                    "features\n",
+                    held_out.size(), p.get("report-split").c_str(), 100 * confusion.accuracy(),
+                    test.size());
+      held_out_report = line + confusion.format();
+    }
+  }
+
+  learning::TerrainModel model;
+  model.name = p.has("name") ? p.get("name") : tp.classifier;
+  model.features = extraction.features;
+  model.training = summary;
+  model.classifier = classifier;
+  const std::string out = p.get("out");
+  learning::saveModel(out, model);
+  std::printf("train: %s trained in %.2f s", tp.classifier.c_str(), summary.seconds);
+  if (tp.classifier != "nn") {
+    std::printf(" (%zu epochs, best validation mse %.4f at epoch %d)", report.epochs.size(),
+                report.best_validation_mse, report.best_epoch);
+  }
+  std::printf("\ntrain: model %s, %ju bytes\n%s", out.c_str(),
+              static_cast<std::uintmax_t>(std::filesystem::file_size(out)),
+              held_out_report.c_str());
+  return 0;
+}
+
+}  // namespace ir_terrain::tools
