@@ -107,7 +107,7 @@ void BM_Segment1500(benchmark::State& state) {
     benchmark::DoNotOptimize(out.labels.data);
   }
 }
-BENCHMARK(BM_Segment1500)->ArgName("grid")->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Segment1500)->ArgName("grid")->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 
 void BM_SegmentDirect1500(benchmark::State& state) {
   std::vector<cv::Point2f> positions;

@@ -5,7 +5,7 @@
 radius_px: 40.0     # r: features farther than this from a pixel do not count
 sigma_px: 20.0      # standard deviation of the distance weighting
 threshold: 0.1      # t: smallest winning membership that gives a label (else 0, unknown)
-grid_factor: 4      # splatting grid step in pixels
+grid_factor: 8      # splatting grid step in pixels
 
 # Gain control of 16-bit (thermal) images; 8-bit images pass through
 gain_mode: adaptive          # adaptive | fixed (frozen after gain_freeze_after_frames) | manual

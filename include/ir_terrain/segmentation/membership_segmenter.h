@@ -26,7 +26,7 @@ struct SegmentationParams {
   double radius_px = 40.0;  ///< r: features farther than this do not count, > 0
   double sigma_px = 20.0;   ///< Gaussian standard deviation, > 0
   double threshold = 0.1;   ///< t: smallest winning membership that gives a label, in [0, 1]
-  int grid_factor = 4;      ///< splatting grid step in pixels, in [1, 64]
+  int grid_factor = 8;      ///< splatting grid step in pixels, in [1, 64]
   void validate() const;    ///< throws InvalidParameter naming the field and value
 };
 
@@ -55,10 +55,10 @@ class MembershipSegmenter {
 
  private:
   SegmentationParams params_;
-  cv::Mat sums_[kNumClasses], count_;  // coarse accumulators, reused frame to frame
-  cv::Mat coarse_[kNumClasses], fine_[kNumClasses];
-  std::vector<float> wx_, wy_;     // a feature's separable Gaussian weights
-  std::vector<double> dx2_, dy2_;  // and squared offsets, per column and row of its window
+  // Buffers reused frame to frame: coarse sums and counts, coarse and fine memberships, and a
+  // feature's Gaussian weight per column of its window.
+  cv::Mat accum_, coarse_, fine_;
+  std::vector<float> wx_;
 };
 
 }  // namespace ir_terrain

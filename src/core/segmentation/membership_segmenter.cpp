@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
@@ -43,25 +44,23 @@ void checkInput(const std::vector<cv::Point2f>& positions, const cv::Mat& member
   }
 }
 
-// Winner-takes-all above the threshold, from per-class membership maps of the output size.
-void decide(const cv::Mat (&maps)[kNumClasses], double threshold, Segmentation& out) {
-  const cv::Size size = maps[0].size();
+// Winner-takes-all above the threshold, from a CV_32FC3 map of memberships of the output size.
+void decide(const cv::Mat& maps, double threshold, Segmentation& out) {
+  const cv::Size size = maps.size();
   out.labels.create(size, CV_8UC1);
   out.confidence.create(size, CV_32FC1);
   const float t = static_cast<float>(threshold);
   for (int r = 0; r < size.height; ++r) {
-    const float* m0 = maps[0].ptr<float>(r);
-    const float* m1 = maps[1].ptr<float>(r);
-    const float* m2 = maps[2].ptr<float>(r);
+    const float* m = maps.ptr<float>(r);
     std::uint8_t* label = out.labels.ptr<std::uint8_t>(r);
     float* conf = out.confidence.ptr<float>(r);
-    for (int c = 0; c < size.width; ++c) {
-      float best = m0[c];
-      std::uint8_t cls = 1;
-      if (m1[c] > best) best = m1[c], cls = 2;
-      if (m2[c] > best) best = m2[c], cls = 3;
+    for (int c = 0; c < size.width; ++c, m += 3) {
+      // Branch-free: class boundaries are everywhere in a terrain image.
+      const float first_two = std::max(m[0], m[1]);
+      const float best = std::max(first_two, m[2]);
+      const int cls = m[2] > first_two ? 3 : (m[1] > m[0] ? 2 : 1);
       const bool known = best > t && best > 0;
-      label[c] = known ? cls : 0;
+      label[c] = static_cast<std::uint8_t>(known * cls);
       conf[c] = known ? best : 0.0f;
     }
   }
@@ -72,24 +71,17 @@ void decide(const cv::Mat (&maps)[kNumClasses], double threshold, Segmentation& 
 void MembershipSegmenter::segment(const std::vector<cv::Point2f>& positions,
                                   const cv::Mat& memberships, const cv::Size& image_size,
                                   Segmentation& out) {
-  static_assert(kNumClasses == 3, "decide() unrolls three classes");
+  static_assert(kNumClasses == 3, "one 4-lane vector holds the three sums and the count");
   checkInput(positions, memberships, image_size);
   const int g = params_.grid_factor;
   const cv::Size coarse((image_size.width + g - 1) / g, (image_size.height + g - 1) / g);
-  for (auto& s : sums_) {
-    s.create(coarse, CV_32FC1);
-    s.setTo(0);
-  }
-  count_.create(coarse, CV_32FC1);
-  count_.setTo(0);
+  // Per coarse cell: (sum of m_grass w, sum of m_trees w, sum of m_road w, count).
+  accum_.create(coarse, CV_32FC4);
+  accum_.setTo(cv::Scalar::all(0));
 
   const double r = params_.radius_px, r2 = r * r;
   const double inv_two_sigma2 = 1.0 / (2 * params_.sigma_px * params_.sigma_px);
   const double offset = 0.5 * (g - 1);  // pixel coordinate of coarse sample 0
-  std::vector<float>& wx = wx_;
-  std::vector<float>& wy = wy_;
-  std::vector<double>& dx2 = dx2_;
-  std::vector<double>& dy2 = dy2_;
   for (size_t f = 0; f < positions.size(); ++f) {
     const double fx = positions[f].x, fy = positions[f].y;
     const int j0 = std::max(0, static_cast<int>(std::ceil((fx - r - offset) / g)));
@@ -98,54 +90,51 @@ void MembershipSegmenter::segment(const std::vector<cv::Point2f>& positions,
     const int i1 = std::min(coarse.height - 1, static_cast<int>(std::floor((fy + r - offset) / g)));
     if (j0 > j1 || i0 > i1) continue;
     // The Gaussian is separable: one weight per column and per row of the feature's window.
-    wx.resize(j1 - j0 + 1);
-    dx2.resize(wx.size());
+    wx_.resize(j1 - j0 + 1);
     for (int j = j0; j <= j1; ++j) {
       const double d = j * g + offset - fx;
-      dx2[j - j0] = d * d;
-      wx[j - j0] = static_cast<float>(std::exp(-d * d * inv_two_sigma2));
-    }
-    wy.resize(i1 - i0 + 1);
-    dy2.resize(wy.size());
-    for (int i = i0; i <= i1; ++i) {
-      const double d = i * g + offset - fy;
-      dy2[i - i0] = d * d;
-      wy[i - i0] = static_cast<float>(std::exp(-d * d * inv_two_sigma2));
+      wx_[j - j0] = static_cast<float>(std::exp(-d * d * inv_two_sigma2));
     }
     const float* m = memberships.ptr<float>(static_cast<int>(f));
+    const cv::v_float32x4 contribution(m[0], m[1], m[2], 0.0f);
+    const cv::v_float32x4 one_more(0.0f, 0.0f, 0.0f, 1.0f);  // the count is not weighted
     for (int i = i0; i <= i1; ++i) {
-      const double rest = r2 - dy2[i - i0];
+      const double dy = i * g + offset - fy;
+      const double rest = r2 - dy * dy;
       if (rest <= 0) continue;
-      // Columns inside the disc on this row: |j g + offset - fx| < sqrt(rest).
+      // Columns strictly inside the disc on this row: |j g + offset - fx| < sqrt(rest).
       const double half = std::sqrt(rest);
       const int a = std::max(j0, static_cast<int>(std::floor((fx - half - offset) / g)) + 1);
       const int b = std::min(j1, static_cast<int>(std::ceil((fx + half - offset) / g)) - 1);
-      float* s0 = sums_[0].ptr<float>(i);
-      float* s1 = sums_[1].ptr<float>(i);
-      float* s2 = sums_[2].ptr<float>(i);
-      float* n = count_.ptr<float>(i);
-      const float row_w = wy[i - i0];
-      for (int j = a; j <= b; ++j) {
-        if (dx2[j - j0] + dy2[i - i0] >= r2) continue;  // rounding at the disc's edge
-        const float w = row_w * wx[j - j0];
-        s0[j] += m[0] * w;
-        s1[j] += m[1] * w;
-        s2[j] += m[2] * w;
-        n[j] += 1.0f;
+      const cv::v_float32x4 row =
+          contribution * cv::v_setall_f32(static_cast<float>(std::exp(-dy * dy * inv_two_sigma2)));
+      float* cell = accum_.ptr<float>(i) + 4 * a;
+      for (int j = a; j <= b; ++j, cell += 4) {
+        cv::v_store(cell,
+                    cv::v_fma(row, cv::v_setall_f32(wx_[j - j0]), cv::v_load(cell)) + one_more);
       }
     }
   }
 
-  const cv::Size padded(coarse.width * g, coarse.height * g);
-  for (int c = 0; c < kNumClasses; ++c) {
-    coarse_[c].create(coarse, CV_32FC1);
-    cv::divide(sums_[c], cv::max(count_, 1.0f), coarse_[c]);
-    if (g == 1) {
-      fine_[c] = coarse_[c];
-    } else {
-      cv::resize(coarse_[c], fine_[c], padded, 0, 0, cv::INTER_LINEAR);
-      fine_[c] = fine_[c](cv::Rect(0, 0, image_size.width, image_size.height));
+  // Means per coarse cell, then bilinear resampling to the image (OpenCV's resize puts coarse
+  // sample j at pixel j g + (g - 1) / 2, as the splatting above assumes).
+  coarse_.create(coarse, CV_32FC3);
+  for (int i = 0; i < coarse.height; ++i) {
+    const float* a = accum_.ptr<float>(i);
+    float* c = coarse_.ptr<float>(i);
+    for (int j = 0; j < coarse.width; ++j, a += 4, c += 3) {
+      const float inv = a[3] > 0 ? 1.0f / a[3] : 0.0f;
+      c[0] = a[0] * inv;
+      c[1] = a[1] * inv;
+      c[2] = a[2] * inv;
     }
+  }
+  if (g == 1) {
+    fine_ = coarse_;
+  } else {
+    cv::resize(coarse_, fine_, cv::Size(coarse.width * g, coarse.height * g), 0, 0,
+               cv::INTER_LINEAR);
+    fine_ = fine_(cv::Rect(0, 0, image_size.width, image_size.height));
   }
   decide(fine_, params_.threshold, out);
 }
@@ -155,8 +144,7 @@ void MembershipSegmenter::segmentDirect(const std::vector<cv::Point2f>& position
                                         const SegmentationParams& params, Segmentation& out) {
   params.validate();
   checkInput(positions, memberships, image_size);
-  cv::Mat maps[kNumClasses];
-  for (auto& m : maps) m = cv::Mat::zeros(image_size, CV_32FC1);
+  cv::Mat maps = cv::Mat::zeros(image_size, CV_32FC3);
   const double r2 = params.radius_px * params.radius_px;
   const double inv_two_sigma2 = 1.0 / (2 * params.sigma_px * params.sigma_px);
   for (int y = 0; y < image_size.height; ++y) {
@@ -173,7 +161,7 @@ void MembershipSegmenter::segmentDirect(const std::vector<cv::Point2f>& position
         ++n;
       }
       for (int c = 0; c < kNumClasses; ++c) {
-        maps[c].at<float>(y, x) = n ? static_cast<float>(sum[c] / n) : 0.0f;
+        maps.at<cv::Vec3f>(y, x)[c] = n ? static_cast<float>(sum[c] / n) : 0.0f;
       }
     }
   }

@@ -57,7 +57,9 @@ TEST(MembershipSegmenter, CoarseGridAgreesWithTheDirectFormula) {
   p.threshold = 0.2;
   Segmentation direct;
   MembershipSegmenter::segmentDirect(positions, memberships, size, p, direct);
-  for (int g : {2, 4}) {
+  // Bounds per grid step; measured on this scene: 0.0106 at grid 4, 0.0155 at grid 8.
+  const std::vector<std::pair<int, double>> grids = {{2, 0.015}, {4, 0.015}, {8, 0.02}};
+  for (const auto& [g, bound] : grids) {
     p.grid_factor = g;
     Segmentation fast;
     MembershipSegmenter(p).segment(positions, memberships, size, fast);
@@ -65,8 +67,7 @@ TEST(MembershipSegmenter, CoarseGridAgreesWithTheDirectFormula) {
     // one), so a resampled grid cannot match it pixel for pixel there: compare on average.
     const double mean_abs = cv::norm(fast.confidence, direct.confidence, cv::NORM_L1) /
                             static_cast<double>(size.area());
-    // Measured: 0.0106 at grid 4 and less at grid 2, for memberships around 0.4-0.6.
-    EXPECT_LT(mean_abs, 0.015) << "grid " << g;
+    EXPECT_LT(mean_abs, bound) << "grid " << g;
     const double disagree =
         cv::countNonZero(fast.labels != direct.labels) / static_cast<double>(size.area());
     EXPECT_LT(disagree, 0.02) << "grid " << g;
