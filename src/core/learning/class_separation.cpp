@@ -200,6 +200,12 @@ cv::Mat drawPcaScatter(const SeparationAnalysis& analysis, size_t table_index,
        << "% var.)   PC2 (" << 100 * analysis.explained_variance[1] << "% var.)";
   cv::putText(img, axes.str(), {margin, size_px - 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // Legend on a white box, over the points.
+  cv::rectangle(img, {size_px - margin - 125, margin + 5},
+                {size_px - margin - 5, margin + 15 + 20 * kNumClasses}, cv::Scalar(255, 255, 255),
+                cv::FILLED);
+  cv::rectangle(img, {size_px - margin - 125, margin + 5},
+                {size_px - margin - 5, margin + 15 + 20 * kNumClasses}, cv::Scalar(0, 0, 0));
   for (int c = 0; c < kNumClasses; ++c) {
     const cv::Vec3b col = terrainClassColor(static_cast<std::uint8_t>(c + 1));
     const cv::Point at(size_px - margin - 110, margin + 20 + 20 * c);
