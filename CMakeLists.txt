@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra)
 
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-  tf2_msgs)
+  nav_msgs tf2_msgs tf2_ros tf2_eigen)
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS})
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
@@ -58,6 +58,13 @@ add_library(ir_terrain_core
   src/core/evaluation/segmentation_evaluation.cpp
   src/core/pipeline/gain_control.cpp
   src/core/pipeline/terrain_pipeline.cpp
+  src/core/tracking/feature_matcher.cpp
+  src/core/tracking/position_filter.cpp
+  src/core/tracking/orientation_filter.cpp
+  src/core/tracking/pose_filter.cpp
+  src/core/tracking/relative_pose.cpp
+  src/core/tracking/terrain_tracker.cpp
+  src/core/evaluation/tracking_evaluation.cpp
 )
 target_include_directories(ir_terrain_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
@@ -123,6 +130,9 @@ if(CATKIN_ENABLE_TESTING)
     test/core/learning/test_terrain_model.cpp
     test/core/segmentation/test_membership_segmenter.cpp
     test/core/learning/test_shipped_models.cpp
+    test/core/tracking/test_feature_matcher.cpp
+    test/core/tracking/test_pose_filters.cpp
+    test/core/tracking/test_relative_pose.cpp
   )
   target_link_libraries(ir_terrain_core_tests ir_terrain_core)
   target_compile_definitions(ir_terrain_core_tests PRIVATE

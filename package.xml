@@ -22,6 +22,9 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>tf2_msgs</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
+  <depend>nav_msgs</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
 

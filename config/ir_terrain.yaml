@@ -19,3 +19,18 @@ gain_manual_high: 65535
 # Outputs and input queue
 overlay_alpha: 0.45  # opacity of the class colours on labels_color
 queue_size: 5
+
+# Tracking and the camera pose (see README, "Tracking and the camera pose")
+use_tracking: true
+transfer_memberships: true    # a matched feature takes over its predecessor's membership
+transfer_blend: 1.0           # share of the predecessor's membership when also classified
+skip_classifier: true         # tracked features are not classified again
+search_radius_px: 24.0
+max_descriptor_distance: 0.35
+estimator: usac_magsac        # ransac | usac_magsac | usac_default
+ransac_threshold_px: 1.0
+camera_height_m: 1.6          # scale of the monocular translation
+odom_frame: odom
+camera_frame: ""              # empty: the image's frame_id
+publish_tf: true
+tf_pose: predicted            # predicted (for the image time) | estimated

@@ -1,7 +1,10 @@
 #include "ir_terrain/ros/terrain_nodelet.h"
 
 #include <cv_bridge/cv_bridge.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <sensor_msgs/image_encodings.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <pluginlib/class_list_macros.hpp>
 
 #include "ir_terrain/common/errors.h"
@@ -25,6 +28,17 @@ TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh) const {
   pnh.param("gain_freeze_after_frames", p.gain.freeze_after_frames, p.gain.freeze_after_frames);
   pnh.param("gain_manual_low", p.gain.manual_low, p.gain.manual_low);
   pnh.param("gain_manual_high", p.gain.manual_high, p.gain.manual_high);
+  auto& t = p.tracking;
+  pnh.param("use_tracking", t.enabled, t.enabled);
+  pnh.param("transfer_memberships", t.transfer_memberships, t.transfer_memberships);
+  pnh.param("transfer_blend", t.transfer_blend, t.transfer_blend);
+  pnh.param("skip_classifier", t.skip_classifier, t.skip_classifier);
+  pnh.param("search_radius_px", t.matching.search_radius_px, t.matching.search_radius_px);
+  pnh.param("max_descriptor_distance", t.matching.max_descriptor_distance,
+            t.matching.max_descriptor_distance);
+  pnh.param("estimator", t.geometry.estimator, t.geometry.estimator);
+  pnh.param("ransac_threshold_px", t.geometry.ransac_threshold_px, t.geometry.ransac_threshold_px);
+  pnh.param("camera_height_m", t.geometry.camera_height_m, t.geometry.camera_height_m);
   return p;
 }
 
@@ -47,6 +61,18 @@ void TerrainNodelet::onInit() {
                   e.what(), model_path.c_str());
     return;
   }
+  pnh.param("odom_frame", odom_frame_, odom_frame_);
+  pnh.param<std::string>("camera_frame", camera_frame_, "");
+  pnh.param("publish_tf", publish_tf_, publish_tf_);
+  std::string tf_pose = "predicted";
+  pnh.param("tf_pose", tf_pose, tf_pose);
+  tf_predicted_ = tf_pose != "estimated";
+  use_tracking_ = pipeline_->params().tracking.enabled;
+  if (use_tracking_) {
+    tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10);
+    predicted_pub_ = nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10);
+  }
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
   labels_pub_ = it_->advertise("labels", 1);
   color_pub_ = it_->advertise("labels_color", 1);
@@ -54,12 +80,42 @@ void TerrainNodelet::onInit() {
   camera_sub_ = it_->subscribeCamera("image", queue_size, &TerrainNodelet::onImage, this);
 }
 
+namespace {
+
+CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
+  CameraIntrinsics k;
+  k.width = static_cast<int>(info.width);
+  k.height = static_cast<int>(info.height);
+  k.fx = info.K[0];
+  k.cx = info.K[2];
+  k.fy = info.K[4];
+  k.cy = info.K[5];
+  try {
+    k.validate();
+  } catch (const InvalidParameter& e) {
+    throw InvalidInput(std::string("camera_info: ") + e.what());
+  }
+  return k;
+}
+
+}  // namespace
+
 void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
-                             const sensor_msgs::CameraInfoConstPtr& /*info*/) {
+                             const sensor_msgs::CameraInfoConstPtr& info) {
   std::lock_guard<std::mutex> lock(mutex_);
   try {
     const cv::Mat frame = imageView(*image);
-    pipeline_->process(frame, result_);
+    if (use_tracking_) {
+      if (!last_stamp_.isZero() && image->header.stamp < last_stamp_) {
+        NODELET_WARN("ir_terrain: time went backwards (%.3f -> %.3f s): tracking restarts",
+                     last_stamp_.toSec(), image->header.stamp.toSec());
+        pipeline_->resetTracking();
+      }
+      last_stamp_ = image->header.stamp;
+      pipeline_->process(frame, image->header.stamp.toSec(), intrinsicsOf(*info), result_);
+    } else {
+      pipeline_->process(frame, result_);
+    }
   } catch (const Error& e) {
     NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: %s", image->header.seq,
                            image->header.stamp.toSec(), e.what());
@@ -84,6 +140,47 @@ void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
     result_.segmentation.confidence.convertTo(confidence8, CV_8U, 255.0);
     confidence_pub_.publish(
         cv_bridge::CvImage(image->header, enc::MONO8, confidence8).toImageMsg());
+  }
+  if (use_tracking_) publishPose(image->header);
+}
+
+void TerrainNodelet::publishPose(const std_msgs::Header& header) {
+  const tracking::TrackingFrame& t = result_.tracking;
+  const std::string child = camera_frame_.empty() ? header.frame_id : camera_frame_;
+  if (publish_tf_) {
+    geometry_msgs::TransformStamped tf =
+        tf2::eigenToTransform(tf_predicted_ ? t.odom_T_camera_prior : t.odom_T_camera);
+    tf.header.stamp = header.stamp;
+    tf.header.frame_id = odom_frame_;
+    tf.child_frame_id = child;
+    tf_broadcaster_->sendTransform(tf);
+  }
+  if (odometry_pub_.getNumSubscribers() > 0) {
+    nav_msgs::Odometry odom;
+    odom.header.stamp = header.stamp;
+    odom.header.frame_id = odom_frame_;
+    odom.child_frame_id = child;
+    odom.pose.pose = tf2::toMsg(t.odom_T_camera);
+    // Filter covariance: [position (odom); rotation vector], the order ROS uses (x y z, rx ry rz).
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) odom.pose.covariance[6 * r + c] = t.covariance(r, c);
+    }
+    // Twist in the child frame: the linear velocity rotated from odom into the camera frame.
+    const Eigen::Vector3d v = t.odom_T_camera.linear().transpose() * t.twist.head<3>();
+    odom.twist.twist.linear.x = v.x();
+    odom.twist.twist.linear.y = v.y();
+    odom.twist.twist.linear.z = v.z();
+    odom.twist.twist.angular.x = t.twist(3);
+    odom.twist.twist.angular.y = t.twist(4);
+    odom.twist.twist.angular.z = t.twist(5);
+    odometry_pub_.publish(odom);
+  }
+  if (predicted_pub_.getNumSubscribers() > 0) {
+    geometry_msgs::PoseStamped predicted;
+    predicted.header.stamp = header.stamp;
+    predicted.header.frame_id = odom_frame_;
+    predicted.pose = tf2::toMsg(t.odom_T_camera_predicted);
+    predicted_pub_.publish(predicted);
   }
 }
 

@@ -14,6 +14,7 @@
 #include "ir_terrain/dataset/dataset.h"
 #include "ir_terrain/evaluation/confusion_matrix.h"
 #include "ir_terrain/evaluation/segmentation_evaluation.h"
+#include "ir_terrain/evaluation/tracking_evaluation.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "progress_bar.h"
 
@@ -56,6 +57,18 @@ int runEvaluate(const Arguments& args) {
   p.addOption("grid-factor", "segmentation grid step in pixels",
               std::to_string(defaults.grid_factor));
   p.addFlag("no-frames", "skip the per-frame PNGs");
+  p.addFlag("tracking",
+            "evaluate tracking instead (first --model, every frame in order, needs camera.yaml "
+            "and poses.txt): blinking with and without tracking, motion and prediction errors; "
+            "writes tracking.json, tracking.txt and plots");
+  p.addOption("max-frames", "tracking: at most this many frames from the start (0 = all)", "0");
+  const tracking::TrackingParams tracking_defaults;
+  p.addOption("search-radius", "tracking: matching search radius in pixels",
+              std::to_string(tracking_defaults.matching.search_radius_px));
+  p.addOption("estimator", "tracking: ransac, usac_magsac or usac_default",
+              tracking_defaults.geometry.estimator);
+  p.addFlag("no-transfer", "tracking: matched features do not take over memberships");
+  p.addFlag("no-skip", "tracking: classify tracked features again");
   if (!p.parse(args)) {
     std::fputs(p.usage().c_str(), stdout);
     return 0;
@@ -69,6 +82,10 @@ int runEvaluate(const Arguments& args) {
   params.segmentation.sigma_px = p.getDouble("sigma");
   params.segmentation.threshold = p.getDouble("threshold");
   params.segmentation.grid_factor = p.getInt("grid-factor");
+  params.tracking.matching.search_radius_px = p.getDouble("search-radius");
+  params.tracking.geometry.estimator = p.get("estimator");
+  params.tracking.transfer_memberships = !p.getFlag("no-transfer");
+  params.tracking.skip_classifier = !p.getFlag("no-skip");
   try {
     params.validate();
   } catch (const InvalidParameter& e) {
@@ -85,6 +102,33 @@ int runEvaluate(const Arguments& args) {
     std::string key = model->name.empty() ? model->type() : model->name;
     if (seen[key]++) key += "-" + std::to_string(seen[key]);
     models.emplace_back(key, model);
+  }
+
+  if (p.getFlag("tracking")) {
+    const int max_frames = p.getInt("max-frames");
+    const int total =
+        2 * static_cast<int>(max_frames > 0 ? std::min<size_t>(max_frames, dataset.frames().size())
+                                            : dataset.frames().size());
+    ProgressBar bar("tracking", total);
+    const TrackingEvaluation e =
+        evaluateTracking(dataset, models.front().second, params, max_frames,
+                         [&](int done, int) { bar.update(done); });
+    bar.finish();
+    const std::string text = trackingText(e);
+    std::fputs(text.c_str(), stdout);
+    std::ofstream(out / "tracking.txt") << text;
+    std::ofstream(out / "tracking.json") << trackingJson(e);
+    cv::imwrite((out / "tracking_blinking.png").string(),
+                plotSeries({e.blink_off_series, e.blink_on_series}, {"tracking off", "tracking on"},
+                           "blinking: share of stable pixels whose label changed", "share"));
+    cv::imwrite(
+        (out / "tracking_prediction.png").string(),
+        plotSeries({e.baseline_px_series, e.px_err_series},
+                   {"previous position", "predicted position"},
+                   "median distance of matched features from where they were expected", "px"));
+    std::printf("evaluate: tracking results in %s (tracking.json, tracking.txt, *.png)\n",
+                out.string().c_str());
+    return 0;
   }
 
   std::map<std::string, std::map<std::string, SplitResult>> results;

@@ -1,9 +1,12 @@
 // Checks what the terrain nodelet publishes for the simulated drive: one label image per input
 // frame with the input's header, valid label values, and labels close to the ground truth of
-// the dataset the bag was rendered with.
+// the dataset the bag was rendered with; and the camera pose on tf (odom -> ir_optical) against
+// the ground truth in the bag (world -> ir_optical_gt).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
 #include <map>
@@ -40,6 +43,19 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   auto labels_sub = nh.subscribe<sensor_msgs::Image>("labels", 100, record(labels));
   auto colour_sub = nh.subscribe<sensor_msgs::Image>("labels_color", 100, record(colours));
   auto confidence_sub = nh.subscribe<sensor_msgs::Image>("confidence", 100, record(confidences));
+  std::map<long, Eigen::Isometry3d> estimated, truth_pose;
+  auto tf_sub =
+      nh.subscribe<tf2_msgs::TFMessage>("/tf", 200, [&](const tf2_msgs::TFMessageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& t : m->transforms) {
+          const long key = std::lround(t.header.stamp.toSec() * 1000);
+          if (t.header.frame_id == "odom" && t.child_frame_id == "ir_optical") {
+            estimated[key] = tf2::transformToEigen(t);
+          } else if (t.header.frame_id == "world" && t.child_frame_id == "ir_optical_gt") {
+            truth_pose[key] = tf2::transformToEigen(t);
+          }
+        }
+      });
   ros::AsyncSpinner spinner(2);
   spinner.start();
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(100.0);
@@ -80,6 +96,37 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   std::printf("terrain nodelet: mean per-image error %.4f over %zu frames\n", mean_error,
               labels.size());
   EXPECT_LT(mean_error, max_mean_error);
+
+  // The pose: one transform per frame, finite, following the ground truth. Both trajectories
+  // are compared relative to their first frame (odom starts where the camera starts).
+  const double max_rotation_deg = pnh.param("max_rotation_error_deg", 1.0);
+  const double max_step_error = pnh.param("max_step_length_error", 0.3);
+  EXPECT_EQ(static_cast<int>(estimated.size()), expected_frames) << "tf missing for some frames";
+  ASSERT_GE(estimated.size(), 10u);
+  const long first = estimated.begin()->first;
+  ASSERT_TRUE(truth_pose.count(first));
+  const Eigen::Isometry3d est0 = estimated.at(first), gt0 = truth_pose.at(first);
+  double worst_rotation = 0, path_est = 0, path_gt = 0;
+  Eigen::Isometry3d prev_est = est0, prev_gt = gt0;
+  for (const auto& [key, est] : estimated) {
+    ASSERT_TRUE(est.matrix().allFinite());
+    ASSERT_TRUE(truth_pose.count(key)) << "no ground truth at " << key;
+    const Eigen::Isometry3d& gt = truth_pose.at(key);
+    const Eigen::Matrix3d r_est = (est0.inverse() * est).linear();
+    const Eigen::Matrix3d r_gt = (gt0.inverse() * gt).linear();
+    worst_rotation = std::max(worst_rotation,
+                              Eigen::AngleAxisd(r_est.transpose() * r_gt).angle() * 180.0 / M_PI);
+    path_est += (est.translation() - prev_est.translation()).norm();
+    path_gt += (gt.translation() - prev_gt.translation()).norm();
+    prev_est = est;
+    prev_gt = gt;
+  }
+  RecordProperty("worst_rotation_error_deg", std::to_string(worst_rotation));
+  RecordProperty("path_length_m", std::to_string(path_est) + " vs " + std::to_string(path_gt));
+  std::printf("terrain nodelet: worst rotation error %.3f deg, path %.3f m (truth %.3f m)\n",
+              worst_rotation, path_est, path_gt);
+  EXPECT_LT(worst_rotation, max_rotation_deg);
+  EXPECT_NEAR(path_est, path_gt, max_step_error * path_gt);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 // The per-frame terrain pipeline: gain control (16-bit cameras) -> U-SURF features (with the
-// settings the model was trained with) -> per-feature memberships -> dense segmentation.
+// settings the model was trained with) -> [matching to the previous frame, membership transfer]
+// -> per-feature memberships -> dense segmentation -> [relative pose, pose filters, prediction].
+// The bracketed tracking stages run when process() is given a time stamp and intrinsics.
 // Shared by `ir_terrain evaluate`, the benchmarks and the nodelet. One instance per thread;
 // buffers are reused from frame to frame.
 #pragma once
@@ -13,19 +15,23 @@
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/gain_control.h"
 #include "ir_terrain/segmentation/membership_segmenter.h"
+#include "ir_terrain/tracking/terrain_tracker.h"
 
 namespace ir_terrain {
 
 struct TerrainPipelineParams {
   SegmentationParams segmentation;
   GainControlParams gain;
+  tracking::TrackingParams tracking;
   void validate() const;
 };
 
 /// Wall-clock time of each stage of the last frame, milliseconds.
 struct StageTimes {
-  double gain_ms = 0, features_ms = 0, classify_ms = 0, segment_ms = 0;
-  double total() const { return gain_ms + features_ms + classify_ms + segment_ms; }
+  double gain_ms = 0, features_ms = 0, match_ms = 0, classify_ms = 0, segment_ms = 0, pose_ms = 0;
+  double total() const {
+    return gain_ms + features_ms + match_ms + classify_ms + segment_ms + pose_ms;
+  }
 };
 
 struct FrameResult {
@@ -33,7 +39,9 @@ struct FrameResult {
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;  ///< CV_32F, one row per keypoint
   cv::Mat memberships;  ///< CV_32F, keypoints x kNumClasses
+  int classified = 0;   ///< features the classifier ran on (the others kept a tracked membership)
   Segmentation segmentation;
+  tracking::TrackingFrame tracking;  ///< state "off" without tracking
   StageTimes times;
 };
 
@@ -42,9 +50,14 @@ class TerrainPipeline {
   TerrainPipeline(std::shared_ptr<const learning::TerrainModel> model,
                   const TerrainPipelineParams& params = {});
 
-  /// Processes one CV_8UC1 or CV_16UC1 frame. Throws InvalidInput for an empty frame or another
-  /// type; the pipeline stays usable for the next frame.
+  /// Processes one CV_8UC1 or CV_16UC1 frame without tracking. Throws InvalidInput for an empty
+  /// frame or another type; the pipeline stays usable for the next frame.
   void process(const cv::Mat& image, FrameResult& out);
+  /// Processes one frame with tracking (when params.tracking.enabled): `stamp` in seconds.
+  void process(const cv::Mat& image, double stamp, const CameraIntrinsics& intrinsics,
+               FrameResult& out);
+  /// Forgets the tracked features and the pose (a new odom frame starts with the next frame).
+  void resetTracking() { tracker_.reset(); }
 
   /// Changes the runtime parameters (segmentation, gain) between frames.
   void setParams(const TerrainPipelineParams& params);
@@ -61,7 +74,13 @@ class TerrainPipeline {
   GainControl gain_;
   USurf usurf_;
   MembershipSegmenter segmenter_;
+  tracking::TerrainTracker tracker_;
   std::vector<cv::Point2f> positions_;
+  std::vector<int> unmatched_;
+  cv::Mat unmatched_descriptors_, unmatched_memberships_;
+
+  void run(const cv::Mat& image, const double* stamp, const CameraIntrinsics* intrinsics,
+           FrameResult& out);
 };
 
 }  // namespace ir_terrain

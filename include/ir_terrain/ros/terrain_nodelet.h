@@ -3,6 +3,11 @@
 //   labels        mono8, values 0 (unknown) 1 grass 2 trees 3 road, the input's header
 //   labels_color  bgr8, the image with a colour overlay of the classes (for rviz)
 //   confidence    mono8, the winning membership x 255
+// and, with tracking (~use_tracking, default true), the camera pose:
+//   tf            ~odom_frame -> ~camera_frame (default: the image's frame_id), the pose
+//                 predicted for the image time (~tf_pose: predicted) or the filtered estimate
+//   odometry      nav_msgs/Odometry: the filtered estimate with covariances and twist
+//   pose_predicted  geometry_msgs/PoseStamped: the pose predicted for the next frame
 // Takes mono8, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
 // with a throttled error naming them. Never throws out of a callback.
 #pragma once
@@ -14,6 +19,7 @@
 #include <nodelet/nodelet.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <tf2_ros/transform_broadcaster.h>
 
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 
@@ -32,9 +38,18 @@ class TerrainNodelet : public nodelet::Nodelet {
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraSubscriber camera_sub_;
   image_transport::Publisher labels_pub_, color_pub_, confidence_pub_;
+  ros::Publisher odometry_pub_, predicted_pub_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<TerrainPipeline> pipeline_;
   FrameResult result_;
   double overlay_alpha_ = 0.45;
+  bool use_tracking_ = true;
+  bool publish_tf_ = true;
+  bool tf_predicted_ = true;
+  std::string odom_frame_ = "odom", camera_frame_;
+  ros::Time last_stamp_;
+
+  void publishPose(const std_msgs::Header& header);
   std::mutex mutex_;
 };
 

@@ -18,6 +18,7 @@ double msSince(Clock::time_point start) {
 void TerrainPipelineParams::validate() const {
   segmentation.validate();
   gain.validate();
+  tracking.validate();
 }
 
 TerrainPipeline::TerrainPipeline(std::shared_ptr<const learning::TerrainModel> model,
@@ -36,6 +37,7 @@ void TerrainPipeline::setParams(const TerrainPipelineParams& params) {
   params_ = params;
   gain_.setParams(params.gain);
   segmenter_.setParams(params.segmentation);
+  tracker_.setParams(params.tracking);
 }
 
 void TerrainPipeline::setFeatureParams(const USurfParams& params) {
@@ -48,10 +50,22 @@ void TerrainPipeline::setFeatureParams(const USurfParams& params) {
 }
 
 void TerrainPipeline::process(const cv::Mat& image, FrameResult& out) {
+  run(image, nullptr, nullptr, out);
+}
+
+void TerrainPipeline::process(const cv::Mat& image, double stamp,
+                              const CameraIntrinsics& intrinsics, FrameResult& out) {
+  run(image, &stamp, &intrinsics, out);
+}
+
+void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
+                          const CameraIntrinsics* intrinsics, FrameResult& out) {
   if (image.empty()) throw InvalidInput("terrain pipeline: empty frame");
   if (image.type() != CV_8UC1 && image.type() != CV_16UC1) {
     throw InvalidInput("terrain pipeline: frames must be 8- or 16-bit single-channel");
   }
+  const bool tracking = stamp && intrinsics && params_.tracking.enabled;
+  if (intrinsics) intrinsics->validate();
   auto t = Clock::now();
   gain_.apply(image, out.image8);
   out.times.gain_ms = msSince(t);
@@ -61,7 +75,56 @@ void TerrainPipeline::process(const cv::Mat& image, FrameResult& out) {
   out.times.features_ms = msSince(t);
 
   t = Clock::now();
-  model_->classifier->classify(out.descriptors, out.memberships);
+  tracking::TrackingFrame& track = out.tracking;
+  if (tracking) {
+    tracker_.match(*stamp, out.keypoints, out.descriptors, track);
+  } else {
+    track = tracking::TrackingFrame();
+    track.match_of.assign(out.keypoints.size(), -1);
+  }
+  out.times.match_ms = msSince(t);
+
+  // Classify what needs it: every feature, or only the new ones when tracked features keep the
+  // membership of their predecessor.
+  t = Clock::now();
+  const auto& tp = params_.tracking;
+  const bool transfer = tracking && tp.transfer_memberships;
+  const int n = static_cast<int>(out.keypoints.size());
+  if (transfer && tp.skip_classifier && track.tracked > 0) {
+    unmatched_.clear();
+    for (int i = 0; i < n; ++i) {
+      if (track.match_of[i] < 0) unmatched_.push_back(i);
+    }
+    unmatched_descriptors_.create(static_cast<int>(unmatched_.size()), out.descriptors.cols,
+                                  CV_32F);
+    for (size_t k = 0; k < unmatched_.size(); ++k) {
+      out.descriptors.row(unmatched_[k]).copyTo(unmatched_descriptors_.row(static_cast<int>(k)));
+    }
+    model_->classifier->classify(unmatched_descriptors_, unmatched_memberships_);
+    out.memberships.create(n, kNumClasses, CV_32F);
+    for (size_t k = 0; k < unmatched_.size(); ++k) {
+      unmatched_memberships_.row(static_cast<int>(k)).copyTo(out.memberships.row(unmatched_[k]));
+    }
+    out.classified = static_cast<int>(unmatched_.size());
+  } else {
+    model_->classifier->classify(out.descriptors, out.memberships);
+    out.classified = n;
+  }
+  if (transfer) {
+    // Skipped features have no membership of their own (the rows hold whatever was there):
+    // they take the predecessor's; classified ones blend the two.
+    const bool classified_all = out.classified == n;
+    const float keep = static_cast<float>(tp.transfer_blend);
+    for (int i = 0; i < n; ++i) {
+      const int j = track.match_of[i];
+      if (j < 0) continue;
+      const float* previous = tracker_.previousMembership(j);
+      float* m = out.memberships.ptr<float>(i);
+      for (int c = 0; c < kNumClasses; ++c) {
+        m[c] = classified_all ? keep * previous[c] + (1 - keep) * m[c] : previous[c];
+      }
+    }
+  }
   out.times.classify_ms = msSince(t);
 
   t = Clock::now();
@@ -69,6 +132,12 @@ void TerrainPipeline::process(const cv::Mat& image, FrameResult& out) {
   for (size_t i = 0; i < out.keypoints.size(); ++i) positions_[i] = out.keypoints[i].pt;
   segmenter_.segment(positions_, out.memberships, image.size(), out.segmentation);
   out.times.segment_ms = msSince(t);
+
+  t = Clock::now();
+  if (tracking) {
+    tracker_.finish(*stamp, out.keypoints, out.descriptors, out.memberships, *intrinsics, track);
+  }
+  out.times.pose_ms = msSince(t);
 }
 
 }  // namespace ir_terrain

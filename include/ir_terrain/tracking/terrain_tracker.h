@@ -1,0 +1,122 @@
+// Feature tracking and camera pose prediction for the terrain pipeline. Per frame, in two steps
+// around classification:
+//
+//  1. match():  predicts where the previous frame's features appear now (projection of their
+//               3-D points with the predicted pose; rotation-only warp for features without a
+//               point; their old position before there is a pose), matches the current features
+//               to them (FeatureMatcher), and hands out track ids and ages;
+//  2. finish(): estimates the relative pose from the matches (RelativePoseEstimator: F by a
+//               robust estimator, E, R and t, triangulation, metric scale from the camera
+//               height), updates the pose filters, stores the triangulated points, and keeps
+//               this frame for the next one.
+//
+// Poses: odom_T_camera maps the camera's optical frame (REP-103) into the odom frame (REP-105:
+// x forward, z up). The first frame defines odom: the camera sits at the origin, level, looking
+// along +x. Tracking loss (too few inliers, no motion, a time jump) never moves the pose: the
+// estimate is kept, the filters restart from it, and the state says what happened.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "ir_terrain/common/camera_intrinsics.h"
+#include "ir_terrain/tracking/feature_matcher.h"
+#include "ir_terrain/tracking/pose_filter.h"
+#include "ir_terrain/tracking/relative_pose.h"
+
+namespace ir_terrain::tracking {
+
+struct TrackingParams {
+  bool enabled = true;
+  bool transfer_memberships = true;  ///< a matched feature takes over its predecessor's membership
+  double transfer_blend = 1.0;       ///< share of the predecessor's membership, in [0, 1], when the
+                                     ///< feature is classified as well (skip_classifier off)
+  bool skip_classifier = true;       ///< tracked features are not classified again
+  int lost_after_failures = 5;       ///< consecutive frames without a pose before "lost" (reset)
+  double position_sigma_m = 0.02;    ///< measured relative translation: noise floor
+  double position_sigma_rel = 0.2;   ///< ... plus this share of the step's length
+  double rotation_sigma_deg = 0.3;   ///< measured relative rotation noise
+  MatchingParams matching;
+  RelativePoseParams geometry;
+  PoseFilterParams filter;
+  void validate() const;  ///< throws InvalidParameter naming the field and value
+};
+
+/// What tracking says about one frame.
+struct TrackingFrame {
+  std::vector<int> match_of;   ///< per current feature: previous feature index or -1
+  std::vector<long> track_id;  ///< per current feature
+  std::vector<int> age;        ///< frames the track has been seen before this one
+  std::vector<cv::Point2f> predicted_position;  ///< per matched feature: where it was expected
+  int tracked = 0;                              ///< matched features
+  int inliers = 0;                              ///< RANSAC inliers of the fundamental matrix
+  bool pose_measured = false;                   ///< a relative pose was measured this frame
+  std::string state = "off";  ///< off, initializing, tracking, coasting, lost, reset
+  std::string failure;        ///< why no pose was measured ("" when measured)
+  double scale = 0;           ///< metres per unit baseline this frame (NaN: no scale)
+  /// The measured motion of this frame (valid when pose_measured): current_T_previous camera,
+  /// translation metric when the scale was known.
+  Eigen::Isometry3d measured_current_T_previous = Eigen::Isometry3d::Identity();
+  /// The pose predicted for this frame's time before its measurement (from the earlier frames).
+  Eigen::Isometry3d odom_T_camera_prior = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d odom_T_camera = Eigen::Isometry3d::Identity();            ///< estimate
+  Eigen::Isometry3d odom_T_camera_predicted = Eigen::Isometry3d::Identity();  ///< next frame
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  Eigen::Matrix<double, 6, 1> twist =
+      Eigen::Matrix<double, 6, 1>::Zero();   ///< v (odom), w (camera)
+  std::vector<Eigen::Vector3d> points_odom;  ///< triangulated points of this frame, odom frame
+};
+
+class TerrainTracker {
+ public:
+  explicit TerrainTracker(const TrackingParams& params = {});
+
+  /// Step 1, before classification. `stamp` in seconds.
+  void match(double stamp, const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& descriptors,
+             TrackingFrame& out);
+  /// The previous frame's membership of feature j (valid after match()).
+  const float* previousMembership(int j) const { return previous_.memberships.ptr<float>(j); }
+  /// Step 2, after classification (and after match() on the same frame): `memberships` of the
+  /// current features (CV_32F, N x 3).
+  void finish(double stamp, const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& descriptors,
+              const cv::Mat& memberships, const CameraIntrinsics& intrinsics, TrackingFrame& out);
+
+  /// Forgets everything (e.g. the camera was restarted); the next frame starts a new odom.
+  void reset();
+  const TrackingParams& params() const { return params_; }
+  void setParams(const TrackingParams& params);
+  /// Predicted pose at a time after the last frame (odom_T_camera).
+  Eigen::Isometry3d predictPose(double stamp) const;
+
+ private:
+  struct Frame {
+    bool valid = false;
+    double stamp = 0;
+    std::vector<cv::Point2f> positions;
+    std::vector<int> class_ids;
+    cv::Mat descriptors, memberships;
+    std::vector<long> track_id;
+    std::vector<int> age;
+    std::vector<bool> has_point;
+    std::vector<Eigen::Vector3d> points;  // metric, in that frame's camera coordinates
+  };
+
+  TrackingParams params_;
+  FeatureMatcher matcher_;
+  RelativePoseEstimator estimator_;
+  PoseFilter filter_;
+  Frame previous_;
+  CameraIntrinsics intrinsics_;  // of the last frame, for the predictions of the next
+  Eigen::Isometry3d odom_T_camera_ = Eigen::Isometry3d::Identity();
+  int failures_ = 0;
+  long next_track_id_ = 0;
+  std::vector<cv::Point2f> predicted_;
+};
+
+/// The orientation the first frame gets in odom: a level camera looking along +x.
+Eigen::Isometry3d initialOdomTCamera();
+
+}  // namespace ir_terrain::tracking

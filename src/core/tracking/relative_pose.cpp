@@ -1,0 +1,764 @@
+#include "ir_terrain/tracking/relative_pose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/terrain_class.h"
+
+namespace ir_terrain {
+namespace tracking {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+[[noreturn]] void failParam(const std::string& field, const std::string& value,
+                            const std::string& rule) {
+  throw InvalidParameter("RelativePoseParams: " + field + " = " + value + ": " + rule);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+double displacement(const cv::Point2f& a, const cv::Point2f& b) {
+  return std::hypot(double(b.x) - a.x, double(b.y) - a.y);
+}
+
+Eigen::Matrix3d toEigen(const cv::Matx33d& m) {
+  Eigen::Matrix3d e;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) e(r, c) = m(r, c);
+  return e;
+}
+
+bool isGround(int label) {
+  return label == static_cast<int>(TerrainClass::kGrass) ||
+         label == static_cast<int>(TerrainClass::kRoad);
+}
+
+/// Pixel of the ray y (camera frame), false when behind the camera.
+bool projectRay(const Eigen::Matrix3d& K, const Eigen::Vector3d& y, Eigen::Vector2d* uv) {
+  if (!(y.z() > 1e-12)) return false;
+  const Eigen::Vector3d p = K * (y / y.z());
+  *uv = p.head<2>();
+  return true;
+}
+
+/// Squared transfer error (px^2) of a ground point through H = R + t m^T (normalised coords).
+double transferError2(const Eigen::Matrix3d& K, const Eigen::Matrix3d& H, const Eigen::Vector3d& y1,
+                      const Eigen::Vector2d& x2) {
+  Eigen::Vector2d uv;
+  if (!projectRay(K, H * y1, &uv)) return std::numeric_limits<double>::infinity();
+  return (uv - x2).squaredNorm();
+}
+
+struct GroundObservation {
+  Eigen::Vector3d X1;  ///< triangulated, camera 1, baselines
+  Eigen::Vector3d y1;  ///< K^-1 x1 (z = 1)
+  Eigen::Vector3d y2;  ///< K^-1 x2 (z = 1)
+  Eigen::Vector2d x2;  ///< pixel in image 2
+};
+
+struct PlaneFit {
+  bool ok = false;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double distance = 0.0;
+  double rel_std = std::numeric_limits<double>::infinity();
+  int support = 0;
+};
+
+/// Ground plane n^T X1 = d (d > 0) from the ground observations, see the header.
+PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::Matrix3d& K,
+                        const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double threshold_px,
+                        int iterations) {
+  PlaneFit fit;
+  const int n = static_cast<int>(obs.size());
+  if (n < 3) return fit;
+  const double thr2 = threshold_px * threshold_px;
+
+  // RANSAC with MSAC cost over planes through three triangulated points.
+  cv::RNG rng(0x5CA1Eu);
+  Eigen::Vector3d best_m = Eigen::Vector3d::Zero();
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < iterations; ++it) {
+    const int i = rng.uniform(0, n);
+    const int j = rng.uniform(0, n);
+    const int k = rng.uniform(0, n);
+    if (i == j || j == k || i == k) continue;
+    const Eigen::Vector3d ab = obs[j].X1 - obs[i].X1;
+    const Eigen::Vector3d ac = obs[k].X1 - obs[i].X1;
+    Eigen::Vector3d normal = ab.cross(ac);
+    const double area = normal.norm();
+    if (!(area > 1e-9 * ab.norm() * ac.norm()) || !(area > 0)) continue;
+    normal /= area;
+    double d = normal.dot(obs[i].X1);
+    if (d < 0) {
+      normal = -normal;
+      d = -d;
+    }
+    if (!(d > 1e-9)) continue;
+    const Eigen::Matrix3d H = R + t * (normal / d).transpose();
+    double cost = 0.0;
+    for (const GroundObservation& o : obs) cost += std::min(transferError2(K, H, o.y1, o.x2), thr2);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_m = normal / d;
+    }
+  }
+  if (!(best_m.norm() > 0)) return fit;
+
+  // Least-squares refinement of m: along the epipolar direction b = y2 x t, each point gives
+  // |b|^2 (y1^T m) = -b^T (y2 x R y1), i.e. an inverse depth weighted by its parallax.
+  Eigen::Vector3d m = best_m;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  int support = 0;
+  for (int round = 0; round < 3; ++round) {
+    const Eigen::Matrix3d H = R + t * m.transpose();
+    Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    std::vector<const GroundObservation*> in;
+    for (const GroundObservation& o : obs) {
+      if (transferError2(K, H, o.y1, o.x2) > thr2) continue;
+      in.push_back(&o);
+      const Eigen::Vector3d b = o.y2.cross(t);
+      const Eigen::Vector3d a = o.y2.cross(R * o.y1);
+      N += b.squaredNorm() * o.y1 * o.y1.transpose();
+      rhs -= b.dot(a) * o.y1;
+    }
+    support = static_cast<int>(in.size());
+    if (support < 4) return fit;
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(N);
+    if (!lu.isInvertible()) return fit;
+    m = lu.solve(rhs);
+    double ss = 0.0;
+    for (const GroundObservation* o : in) {
+      const Eigen::Vector3d b = o->y2.cross(t);
+      const Eigen::Vector3d a = o->y2.cross(R * o->y1);
+      const double bn = b.norm();
+      if (bn <= 0) continue;
+      const double r = b.dot(a) / bn + bn * o->y1.dot(m);
+      ss += r * r;
+    }
+    cov = (ss / std::max(1, support - 3)) * lu.inverse();
+  }
+  const double mn = m.norm();
+  if (!(mn > 0) || !std::isfinite(mn)) return fit;
+  fit.normal = m / mn;
+  fit.distance = 1.0 / mn;
+  fit.rel_std = std::sqrt(std::max(0.0, fit.normal.dot(cov * fit.normal))) / mn;
+  fit.support = support;
+  fit.ok = std::isfinite(fit.rel_std);
+  return fit;
+}
+
+/// Signed Sampson distance (px) of a match under F.
+double sampson(const Eigen::Matrix3d& F, const Eigen::Vector3d& x1, const Eigen::Vector3d& x2) {
+  const Eigen::Vector3d Fx1 = F * x1;
+  const Eigen::Vector3d Ftx2 = F.transpose() * x2;
+  const double den =
+      std::sqrt(Fx1(0) * Fx1(0) + Fx1(1) * Fx1(1) + Ftx2(0) * Ftx2(0) + Ftx2(1) * Ftx2(1));
+  return den > 0 ? x2.dot(Fx1) / den : 0.0;
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+/// Calibrated fundamental matrix K^-T [t]x R K^-1.
+Eigen::Matrix3d fundamentalOf(const Eigen::Matrix3d& K_inv, const Eigen::Matrix3d& R,
+                              const Eigen::Vector3d& t) {
+  return K_inv.transpose() * skew(t) * R * K_inv;
+}
+
+/// (R, t) moved by the 5-vector delta: rotation increment (3, left-multiplied) and a step of t
+/// on the unit sphere (2, in the tangent plane).
+void perturb(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+             const Eigen::Matrix<double, 5, 1>& d, Eigen::Matrix3d* R_out, Eigen::Vector3d* t_out) {
+  const Eigen::Vector3d w = d.head<3>();
+  const double angle = w.norm();
+  *R_out = angle > 0 ? Eigen::Matrix3d(Eigen::AngleAxisd(angle, w / angle) * R) : R;
+  const Eigen::Vector3d helper =
+      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d b1 = t.cross(helper).normalized();
+  const Eigen::Vector3d b2 = t.cross(b1);
+  *t_out = (t + d(3) * b1 + d(4) * b2).normalized();
+}
+
+struct Correspondences {
+  std::vector<Eigen::Vector3d> x1, x2;  ///< homogeneous pixels
+  std::vector<Eigen::Vector3d> y1, y2;  ///< K^-1 x (z = 1)
+
+  void add(const Correspondences& from, size_t i) {
+    x1.push_back(from.x1[i]);
+    x2.push_back(from.x2[i]);
+    y1.push_back(from.y1[i]);
+    y2.push_back(from.y2[i]);
+  }
+  size_t size() const { return x1.size(); }
+};
+
+/// Cauchy cost of the Sampson distances (px) with scale c.
+double robustCost(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c,
+                  const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  const Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
+  double cost = 0.0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    const double r = sampson(F, m.x1[i], m.x2[i]) / c;
+    cost += std::log1p(r * r);
+  }
+  return cost;
+}
+
+/// Sampson distance r (px) of a match under (R, t) and its gradient over the 5 parameters of
+/// perturb(): R <- exp(w) R, t <- t + a b1 + b b2. With z = R y1, u = t x z = E y1 and
+/// v = E^T y2 = -R^T (t x y2): e = y2^T u, den^2 = (u0/fx)^2 + (u1/fy)^2 + (v0/fx)^2 + (v1/fy)^2
+/// (zero skew) and r = e / den.
+double sampsonWithGradient(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                           const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double fx,
+                           double fy, const Eigen::Vector3d& y1, const Eigen::Vector3d& y2,
+                           Eigen::Matrix<double, 5, 1>* J) {
+  const Eigen::Vector3d z = R * y1;
+  const Eigen::Vector3d u = t.cross(z);
+  const Eigen::Vector3d s = t.cross(y2);
+  const Eigen::Vector3d v = -R.transpose() * s;
+  const double den2 = u(0) * u(0) / (fx * fx) + u(1) * u(1) / (fy * fy) + v(0) * v(0) / (fx * fx) +
+                      v(1) * v(1) / (fy * fy);
+  const double den = std::sqrt(den2);
+  if (!(den > 0)) {
+    J->setZero();
+    return 0.0;
+  }
+  const double e = y2.dot(u);
+  const double r = e / den;
+  Eigen::Matrix<double, 3, 5> du, dv;
+  du.leftCols<3>() = -skew(t) * skew(z);
+  dv.leftCols<3>() = -R.transpose() * skew(s);
+  du.col(3) = b1.cross(z);
+  du.col(4) = b2.cross(z);
+  dv.col(3) = -R.transpose() * b1.cross(y2);
+  dv.col(4) = -R.transpose() * b2.cross(y2);
+  const Eigen::Matrix<double, 1, 5> de = y2.transpose() * du;
+  const Eigen::Matrix<double, 1, 5> dden =
+      (u(0) / (fx * fx) * du.row(0) + u(1) / (fy * fy) * du.row(1) + v(0) / (fx * fx) * dv.row(0) +
+       v(1) / (fy * fy) * dv.row(1)) /
+      den;
+  *J = ((de - r * dden) / den).transpose();
+  return r;
+}
+
+/// Iteratively reweighted Gauss-Newton on the Sampson distances (px) of the matches, Cauchy
+/// weights of scale c (a few outliers in the set cannot drag the pose), over `dof` parameters:
+/// 3 = rotation only (t fixed), 5 = rotation and direction of t. Analytic Jacobian.
+void refinePose(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c, int dof,
+                int max_iterations, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  if (static_cast<int>(m.size()) < dof) return;
+  const double fx = 1.0 / K_inv(0, 0);
+  const double fy = 1.0 / K_inv(1, 1);
+  double cost = robustCost(K_inv, m, c, *R, *t);
+  for (int iter = 0; iter < max_iterations; ++iter) {
+    const Eigen::Vector3d helper =
+        std::abs(t->x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d b1 = t->cross(helper).normalized();
+    const Eigen::Vector3d b2 = t->cross(b1);
+    Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
+    for (size_t i = 0; i < m.size(); ++i) {
+      Eigen::Matrix<double, 5, 1> J;
+      const double r = sampsonWithGradient(*R, *t, b1, b2, fx, fy, m.y1[i], m.y2[i], &J);
+      const double w = 1.0 / (1.0 + (r / c) * (r / c));
+      A += w * J * J.transpose();
+      g += w * r * J;
+    }
+    Eigen::MatrixXd Ad = A.topLeftCorner(dof, dof);
+    Ad.diagonal() *= 1.0 + 1e-9;
+    Ad.diagonal().array() += 1e-18;
+    Eigen::Matrix<double, 5, 1> step = Eigen::Matrix<double, 5, 1>::Zero();
+    step.head(dof) = Ad.ldlt().solve(-g.head(dof));
+    if (!step.allFinite()) return;
+    bool improved = false;
+    for (int halving = 0; halving < 5 && !improved; ++halving, step *= 0.5) {
+      Eigen::Matrix3d Rn;
+      Eigen::Vector3d tn;
+      perturb(*R, *t, step, &Rn, &tn);
+      const double cn = robustCost(K_inv, m, c, Rn, tn);
+      if (cn < cost) {
+        improved = cost - cn > 1e-12 * (1 + cost) && step.norm() > 1e-12;
+        *R = Rn;
+        *t = tn;
+        cost = cn;
+        if (!improved) return;
+      }
+    }
+    if (!improved) return;
+  }
+}
+
+/// MSAC cost of a calibrated pose over all matches (Sampson distances truncated at thr).
+double msacCost(const Eigen::Matrix3d& K_inv, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                const Correspondences& all, double thr) {
+  const Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
+  double cost = 0.0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const double r = sampson(F, all.x1[i], all.x2[i]);
+    cost += std::min(r * r, thr * thr);
+  }
+  return cost;
+}
+
+Correspondences inliersOf(const Eigen::Matrix3d& K_inv, const Eigen::Matrix3d& R,
+                          const Eigen::Vector3d& t, const Correspondences& all, double thr,
+                          std::vector<uchar>* mask) {
+  const Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
+  Correspondences in;
+  mask->assign(all.size(), 0);
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (std::abs(sampson(F, all.x1[i], all.x2[i])) < thr) {
+      (*mask)[i] = 1;
+      in.add(all, i);
+    }
+  }
+  return in;
+}
+
+/// Calibrated (5-DoF) estimate from the decomposition (R0, t0) of E = K^T F K. With mostly
+/// forward motion, a short baseline and a mostly planar scene, a rotation about y and a
+/// translation along x explain nearly the same flow (bas-relief ambiguity) and the cost has
+/// several minima; the decomposition of the 7-DoF F may sit in the wrong one by tens of degrees
+/// of t. So: t0 and kTSearchDirections directions over the half sphere, each with its best
+/// rotation (3-DoF LM from R0 on the F-inliers), ranked by the MSAC cost over all matches; the
+/// best kTSearchKeep are refined over 5 DoF with inlier re-selection, lowest MSAC cost wins.
+/// The sign of t is left to the caller (the Sampson cost does not see it).
+void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
+                    const Correspondences& f_inliers, double thr,
+                    const std::vector<Eigen::Matrix3d>& R_init, const Eigen::Vector3d* t_prior,
+                    Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  // With a predicted direction there is no need to search the sphere: t0 and the prediction.
+  const int kTSearchDirections = t_prior ? 0 : 160;
+  const int kTSearchKeep = t_prior ? 2 : 5;
+  constexpr size_t kTSearchPoints = 120;
+  const Eigen::Vector3d t0 = *t;
+  struct Candidate {
+    double cost;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d t;
+  };
+  // The coarse search fits the rotation on an evenly strided subset of the F-inliers.
+  Correspondences subset;
+  const size_t stride = std::max<size_t>(1, f_inliers.size() / kTSearchPoints);
+  for (size_t i = 0; i < f_inliers.size(); i += stride) subset.add(f_inliers, i);
+  std::vector<Candidate> candidates;
+  candidates.reserve(R_init.size() * (kTSearchDirections / 2 + 2));
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (const Eigen::Matrix3d& R0 : R_init) {
+    if (t_prior) {
+      Eigen::Vector3d d = t_prior->dot(t0) < 0 ? Eigen::Vector3d(-*t_prior) : *t_prior;
+      Eigen::Matrix3d Rk = R0;
+      refinePose(K_inv, subset, thr, 3, 4, &Rk, &d);
+      candidates.push_back({msacCost(K_inv, Rk, d, all, thr), Rk, d});
+    }
+    for (int k = -1; k < kTSearchDirections; ++k) {
+      Eigen::Vector3d d = t0;
+      if (k >= 0) {  // Fibonacci sphere; t and -t are the same epipolar geometry
+        const double z = 1.0 - 2.0 * (k + 0.5) / kTSearchDirections;
+        const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+        d = Eigen::Vector3d(rho * std::cos(golden * k), rho * std::sin(golden * k), z);
+        if (d.dot(t0) < 0) continue;
+      }
+      Eigen::Matrix3d Rk = R0;
+      refinePose(K_inv, subset, thr, 3, 4, &Rk, &d);
+      candidates.push_back({msacCost(K_inv, Rk, d, all, thr), Rk, d});
+    }
+  }
+  const size_t keep = std::min<size_t>(kTSearchKeep, candidates.size());
+  std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
+                    [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t c = 0; c < keep; ++c) {
+    Eigen::Matrix3d Rc = candidates[c].R;
+    Eigen::Vector3d tc = candidates[c].t;
+    std::vector<uchar> mask;
+    for (int round = 0; round < 3; ++round) {
+      const Correspondences in = inliersOf(K_inv, Rc, tc, all, thr, &mask);
+      refinePose(K_inv, in.size() >= 8 ? in : f_inliers, thr, 5, 30, &Rc, &tc);
+    }
+    const double cost = msacCost(K_inv, Rc, tc, all, thr);
+    if (cost < best && Rc.allFinite() && tc.allFinite()) {
+      best = cost;
+      *R = Rc;
+      *t = tc;
+    }
+  }
+}
+
+/// Number of matches whose two-view depths (least squares of Z2 y2 = Z1 R y1 + t) are positive
+/// in both cameras.
+int inFront(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Correspondences& m) {
+  int count = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    Eigen::Matrix<double, 3, 2> A;
+    A.col(0) = R * m.y1[i];
+    A.col(1) = -m.y2[i];
+    const Eigen::Vector2d z = (A.transpose() * A).ldlt().solve(-A.transpose() * t);
+    count += z(0) > 0 && z(1) > 0;
+  }
+  return count;
+}
+
+int methodOf(const std::string& estimator) {
+  if (estimator == "ransac") return cv::FM_RANSAC;
+  if (estimator == "usac_magsac") return cv::USAC_MAGSAC;
+  return cv::USAC_DEFAULT;
+}
+
+}  // namespace
+
+void RelativePoseParams::validate() const {
+  if (estimator != "ransac" && estimator != "usac_magsac" && estimator != "usac_default") {
+    failParam("estimator", "\"" + estimator + "\"",
+              "must be one of \"ransac\", \"usac_magsac\", \"usac_default\"");
+  }
+  if (!std::isfinite(ransac_threshold_px) || ransac_threshold_px <= 0 ||
+      ransac_threshold_px > 100) {
+    failParam("ransac_threshold_px", num(ransac_threshold_px), "must be in (0, 100]");
+  }
+  if (!std::isfinite(confidence) || confidence <= 0 || confidence >= 1) {
+    failParam("confidence", num(confidence), "must be in (0, 1)");
+  }
+  if (max_iterations < 1 || max_iterations > 1000000) {
+    failParam("max_iterations", num(max_iterations), "must be in [1, 1000000]");
+  }
+  if (min_inliers < 8) failParam("min_inliers", num(min_inliers), "must be >= 8");
+  if (!std::isfinite(min_median_parallax_px) || min_median_parallax_px < 0) {
+    failParam("min_median_parallax_px", num(min_median_parallax_px), "must be finite and >= 0");
+  }
+  if (!std::isfinite(camera_height_m) || camera_height_m <= 0) {
+    failParam("camera_height_m", num(camera_height_m), "must be finite and > 0");
+  }
+}
+
+RelativePoseEstimator::RelativePoseEstimator(const RelativePoseParams& params) : params_(params) {
+  params_.validate();
+}
+
+RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts1,
+                                             const std::vector<cv::Point2f>& pts2,
+                                             const std::vector<int>& classes,
+                                             const CameraIntrinsics& intrinsics,
+                                             const Eigen::Isometry3d* prior) const {
+  if (pts1.size() != pts2.size()) {
+    throw InvalidInput("RelativePoseEstimator: pts1.size() = " + std::to_string(pts1.size()) +
+                       " differs from pts2.size() = " + std::to_string(pts2.size()));
+  }
+  if (!classes.empty() && classes.size() != pts1.size()) {
+    throw InvalidInput("RelativePoseEstimator: classes.size() = " + std::to_string(classes.size()) +
+                       ": must be 0 or pts1.size() = " + std::to_string(pts1.size()));
+  }
+  for (size_t i = 0; i < pts1.size(); ++i) {
+    if (!std::isfinite(pts1[i].x) || !std::isfinite(pts1[i].y) || !std::isfinite(pts2[i].x) ||
+        !std::isfinite(pts2[i].y)) {
+      throw InvalidInput("RelativePoseEstimator: match " + std::to_string(i) +
+                         " has a non-finite coordinate");
+    }
+  }
+  intrinsics.validate();
+
+  RelativePose out;
+  const int n = static_cast<int>(pts1.size());
+  if (n < std::max(8, params_.min_inliers)) {
+    out.failure = "too few matches";
+    return out;
+  }
+  {
+    std::vector<double> disp(n);
+    for (int i = 0; i < n; ++i) disp[i] = displacement(pts1[i], pts2[i]);
+    if (median(disp) < params_.min_median_parallax_px) {
+      out.failure = "no motion";
+      return out;
+    }
+  }
+
+  // 1. Fundamental matrix. The USAC and RANSAC samplers may draw from cv::theRNG(): seed it for
+  // the call (repeatable results) and hand the caller's generator back untouched.
+  cv::Mat mask;
+  cv::Mat F;
+  {
+    const cv::RNG caller_rng = cv::theRNG();
+    cv::theRNG() = cv::RNG(20260101u);
+    try {
+      F = cv::findFundamentalMat(pts1, pts2, methodOf(params_.estimator),
+                                 params_.ransac_threshold_px, params_.confidence,
+                                 params_.max_iterations, mask);
+    } catch (const cv::Exception&) {
+      F.release();
+    }
+    cv::theRNG() = caller_rng;
+  }
+  if (F.rows != 3 || F.cols != 3 || mask.total() != static_cast<size_t>(n)) {
+    out.failure = "degenerate";
+    return out;
+  }
+  F.convertTo(F, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.F(r, c) = F.at<double>(r, c);
+  if (!cv::checkRange(F)) {
+    out.F = cv::Matx33d::zeros();
+    out.failure = "degenerate";
+    return out;
+  }
+  out.inlier_mask.assign(mask.ptr<uchar>(), mask.ptr<uchar>() + n);
+  std::vector<int> inlier_index;
+  for (int i = 0; i < n; ++i) {
+    out.inlier_mask[i] = out.inlier_mask[i] ? 1 : 0;
+    if (out.inlier_mask[i]) inlier_index.push_back(i);
+  }
+  out.inliers = static_cast<int>(inlier_index.size());
+  out.f_inliers = out.inliers;
+  if (out.inliers < params_.min_inliers) {
+    out.failure = "too few inliers";
+    return out;
+  }
+  std::vector<cv::Point2f> in1, in2;
+  in1.reserve(out.inliers);
+  in2.reserve(out.inliers);
+  {
+    std::vector<double> disp;
+    disp.reserve(out.inliers);
+    for (int i : inlier_index) {
+      in1.push_back(pts1[i]);
+      in2.push_back(pts2[i]);
+      disp.push_back(displacement(pts1[i], pts2[i]));
+    }
+    if (median(disp) < params_.min_median_parallax_px) {
+      out.failure = "no motion";
+      return out;
+    }
+  }
+
+  // 2. Essential matrix and its decomposition with the cheirality check.
+  const cv::Matx33d Kcv = intrinsics.K();
+  const cv::Matx33d E0 = Kcv.t() * out.F * Kcv;
+  out.E = E0;
+  // recoverPose counts only points closer than 50 baselines; with a short baseline and a poorly
+  // conditioned F it may find none in front: then both rotations of the decomposition seed the
+  // calibrated search below (which settles t and the cheirality itself).
+  std::vector<Eigen::Matrix3d> R_init;
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  auto toEigenR = [](const cv::Mat& m) {
+    cv::Mat d;
+    m.convertTo(d, CV_64F);
+    Eigen::Matrix3d e;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) e(r, c) = d.at<double>(r, c);
+    return e;
+  };
+  auto toEigenT = [](const cv::Mat& m) {
+    cv::Mat d;
+    m.convertTo(d, CV_64F);
+    return Eigen::Vector3d(d.at<double>(0), d.at<double>(1), d.at<double>(2));
+  };
+  try {
+    cv::Mat Rcv, tcv;
+    const int in_front =
+        cv::recoverPose(cv::Mat(E0), in1, in2, cv::Mat(Kcv), Rcv, tcv, cv::noArray());
+    if (in_front > 0 && cv::checkRange(Rcv) && cv::checkRange(tcv)) {
+      R_init.push_back(toEigenR(Rcv));
+      t = toEigenT(tcv);
+    } else {
+      cv::Mat R1, R2, tcv2;
+      cv::decomposeEssentialMat(cv::Mat(E0), R1, R2, tcv2);
+      if (cv::checkRange(R1) && cv::checkRange(R2) && cv::checkRange(tcv2)) {
+        R_init = {toEigenR(R1), toEigenR(R2)};
+        t = toEigenT(tcv2);
+      }
+    }
+  } catch (const cv::Exception&) {
+    R_init.clear();
+  }
+  if (R_init.empty() || !(t.norm() > 0) || !t.allFinite()) {
+    out.failure = "degenerate";
+    return out;
+  }
+  t.normalize();
+  Eigen::Matrix3d R = R_init.front();
+
+  // 3. Calibrated refinement (5 DoF, robust Sampson cost, global search over the direction of t)
+  // and the final inlier set under that model.
+  const Eigen::Matrix3d K = toEigen(Kcv);
+  const Eigen::Matrix3d K_inv = K.inverse();
+  const double thr = params_.ransac_threshold_px;
+  Correspondences all, f_in;
+  for (int i = 0; i < n; ++i) {
+    all.x1.emplace_back(pts1[i].x, pts1[i].y, 1.0);
+    all.x2.emplace_back(pts2[i].x, pts2[i].y, 1.0);
+    all.y1.push_back(K_inv * all.x1.back());
+    all.y2.push_back(K_inv * all.x2.back());
+  }
+  for (int i : inlier_index) f_in.add(all, i);
+  Eigen::Vector3d t_prior = Eigen::Vector3d::Zero();
+  if (prior && prior->translation().norm() > 1e-9 && prior->matrix().allFinite()) {
+    t_prior = prior->translation().normalized();
+    R_init.push_back(prior->linear());
+  }
+  const bool use_prior = prior && t_prior.allFinite() && t_prior.norm() > 0.5;
+  calibratedPose(K_inv, all, f_in, thr, R_init, use_prior ? &t_prior : nullptr, &R, &t);
+  const Correspondences in = inliersOf(K_inv, R, t, all, thr, &out.inlier_mask);
+  inlier_index.clear();
+  for (int i = 0; i < n; ++i)
+    if (out.inlier_mask[i]) inlier_index.push_back(i);
+  out.inliers = static_cast<int>(inlier_index.size());
+  out.R = R;
+  {
+    Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
+    F /= F.norm();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out.F(r, c) = F(r, c);
+    out.E = Kcv.t() * out.F * Kcv;
+  }
+  if (out.inliers < params_.min_inliers) {
+    out.failure = "too few inliers";
+    return out;
+  }
+
+  // Cheirality: the Sampson cost sees neither the sign of t nor the twisted pair
+  // (R_pi(t) R, same E); keep the one of the four that puts the most inliers in front.
+  {
+    const Eigen::Matrix3d twist = 2.0 * t * t.transpose() - Eigen::Matrix3d::Identity();
+    int best = -1;
+    Eigen::Matrix3d R_best = R;
+    Eigen::Vector3d t_best = t;
+    for (const Eigen::Matrix3d& Rc : {R, Eigen::Matrix3d(twist * R)}) {
+      for (const Eigen::Vector3d& tc : {t, Eigen::Vector3d(-t)}) {
+        const int count = inFront(Rc, tc, in);
+        if (count > best) {
+          best = count;
+          R_best = Rc;
+          t_best = tc;
+        }
+      }
+    }
+    R = R_best;
+    t = t_best;
+    out.R = R;
+  }
+  {
+    // Rotation-only model (Kabsch on the bearings of the inliers) against the epipolar model:
+    // under a pure rotation its 2-D transfer error is noise, median 1.177 sigma, while the
+    // Sampson distance of the epipolar model is 1-D noise, median 0.674 sigma; translation adds
+    // parallax that no rotation can explain.
+    // Trimmed: matches far off the current rotation (outliers that happen to lie on their
+    // epipolar line) are left out of the next fit.
+    std::vector<double> rot_err(out.inliers, 0.0), epi_err(out.inliers);
+    Eigen::Matrix3d H_rot = Eigen::Matrix3d::Identity();
+    double cutoff = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < 3; ++round) {
+      Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+      for (int j = 0; j < out.inliers; ++j) {
+        if (rot_err[j] > cutoff) continue;
+        M += (K_inv * in.x2[j]).normalized() * (K_inv * in.x1[j]).normalized().transpose();
+      }
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      H_rot = K * svd.matrixU() * D * svd.matrixV().transpose() * K_inv;
+      for (int j = 0; j < out.inliers; ++j) {
+        const Eigen::Vector3d p = H_rot * in.x1[j];
+        rot_err[j] = p.z() > 0 ? (p.head<2>() / p.z() - in.x2[j].head<2>()).norm() : 1e9;
+      }
+      cutoff = std::max(5.0 * median(rot_err), 4.0 * thr);
+    }
+    const Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
+    for (int j = 0; j < out.inliers; ++j) epi_err[j] = std::abs(sampson(F, in.x1[j], in.x2[j]));
+    const double noise = median(epi_err) / 0.674;
+    const double ratio = median(rot_err) / (1.177 * std::max(noise, 1e-6));
+    if (!(ratio >= kMinParallaxToNoise)) {
+      out.failure = "degenerate";
+      return out;
+    }
+  }
+  in1.clear();
+  in2.clear();
+  for (int i : inlier_index) {
+    in1.push_back(pts1[i]);
+    in2.push_back(pts2[i]);
+  }
+  out.t_unit = t;
+
+  // 4. Triangulation of the inliers.
+  cv::Matx34d P1, P2;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      P1(r, c) = Kcv(r, c);
+      double kr = 0.0;
+      for (int k = 0; k < 3; ++k) kr += Kcv(r, k) * R(k, c);
+      P2(r, c) = kr;
+    }
+    P1(r, 3) = 0.0;
+    P2(r, 3) = Kcv(r, 0) * t(0) + Kcv(r, 1) * t(1) + Kcv(r, 2) * t(2);
+  }
+  cv::Mat x1(2, out.inliers, CV_64F), x2(2, out.inliers, CV_64F);
+  for (int j = 0; j < out.inliers; ++j) {
+    x1.at<double>(0, j) = in1[j].x;
+    x1.at<double>(1, j) = in1[j].y;
+    x2.at<double>(0, j) = in2[j].x;
+    x2.at<double>(1, j) = in2[j].y;
+  }
+  cv::Mat X;
+  cv::triangulatePoints(P1, P2, x1, x2, X);
+  X.convertTo(X, CV_64F);
+  std::vector<GroundObservation> ground;
+  for (int j = 0; j < out.inliers; ++j) {
+    const double w = X.at<double>(3, j);
+    if (!(std::abs(w) > 1e-15)) continue;
+    const Eigen::Vector3d p(X.at<double>(0, j) / w, X.at<double>(1, j) / w, X.at<double>(2, j) / w);
+    if (!p.allFinite() || !(p.z() > 0) || !((R * p + t).z() > 0) || p.norm() > kMaxDepthBaselines)
+      continue;
+    const int match = inlier_index[j];
+    out.points1.push_back(p);
+    out.point_match_index.push_back(match);
+    if (!classes.empty() && isGround(classes[match])) {
+      GroundObservation o;
+      o.X1 = p;
+      o.y1 = K_inv * Eigen::Vector3d(in1[j].x, in1[j].y, 1.0);
+      o.y2 = K_inv * Eigen::Vector3d(in2[j].x, in2[j].y, 1.0);
+      o.x2 = Eigen::Vector2d(in2[j].x, in2[j].y);
+      ground.push_back(o);
+    }
+  }
+  out.valid = true;
+
+  // 5. Scale from the camera height above the ground plane.
+  if (static_cast<int>(ground.size()) < kMinScalePoints) return out;
+  const PlaneFit plane =
+      fitGroundPlane(ground, K, R, t, 2.0 * params_.ransac_threshold_px, kPlaneRansacIterations);
+  if (!plane.ok) return out;
+  out.ground_normal = plane.normal;
+  out.ground_distance = plane.distance;
+  out.scale_points = plane.support;
+  const double cos_max = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
+  const bool good =
+      plane.support >= kMinScalePoints && 2 * plane.support >= static_cast<int>(ground.size()) &&
+      plane.normal.y() >= cos_max && plane.distance > 0 && plane.rel_std <= kMaxScaleRelStd;
+  if (!good) return out;
+  out.scale = params_.camera_height_m / plane.distance;
+  out.t_metric = out.scale * out.t_unit;
+  return out;
+}
+
+}  // namespace tracking
+}  // namespace ir_terrain

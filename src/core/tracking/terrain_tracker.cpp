@@ -1,0 +1,242 @@
+#include "ir_terrain/tracking/terrain_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/terrain_class.h"
+
+namespace ir_terrain::tracking {
+
+void TrackingParams::validate() const {
+  auto fail = [](const char* field, double value, const char* rule) {
+    throw InvalidParameter(std::string("TrackingParams.") + field + " = " + std::to_string(value) +
+                           ": " + rule);
+  };
+  if (!(transfer_blend >= 0 && transfer_blend <= 1)) {
+    fail("transfer_blend", transfer_blend, "must be in [0, 1]");
+  }
+  if (lost_after_failures < 1) fail("lost_after_failures", lost_after_failures, "must be >= 1");
+  if (!(position_sigma_m > 0)) fail("position_sigma_m", position_sigma_m, "must be > 0");
+  if (!(position_sigma_rel >= 0)) fail("position_sigma_rel", position_sigma_rel, "must be >= 0");
+  if (!(rotation_sigma_deg > 0)) fail("rotation_sigma_deg", rotation_sigma_deg, "must be > 0");
+  matching.validate();
+  geometry.validate();
+  filter.validate();
+}
+
+Eigen::Isometry3d initialOdomTCamera() {
+  // Optical axes in a z-up odom frame: x_opt = -y, y_opt = -z, z_opt = +x.
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  return T;
+}
+
+TerrainTracker::TerrainTracker(const TrackingParams& params)
+    : params_(params),
+      matcher_(params.matching),
+      estimator_(params.geometry),
+      filter_(params.filter) {
+  params_.validate();
+  reset();
+}
+
+void TerrainTracker::setParams(const TrackingParams& params) {
+  params.validate();
+  params_ = params;
+  matcher_.setParams(params.matching);
+  estimator_ = RelativePoseEstimator(params.geometry);
+  // The filters keep their state; new noise settings apply from the next reset.
+}
+
+void TerrainTracker::reset() {
+  previous_ = Frame();
+  filter_ = PoseFilter(params_.filter);
+  odom_T_camera_ = initialOdomTCamera();
+  failures_ = 0;
+}
+
+Eigen::Isometry3d TerrainTracker::predictPose(double stamp) const {
+  return filter_.initialized() && stamp >= previous_.stamp ? filter_.predict(stamp)
+                                                           : odom_T_camera_;
+}
+
+void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoints,
+                           const cv::Mat& descriptors, TrackingFrame& out) {
+  const size_t n = keypoints.size();
+  out.match_of.assign(n, -1);
+  out.predicted_position.clear();
+  out.tracked = 0;
+  out.state = params_.enabled ? "initializing" : "off";
+  out.odom_T_camera_prior = odom_T_camera_;
+  if (!params_.enabled || !previous_.valid) return;
+  if (stamp <= previous_.stamp || stamp - previous_.stamp > params_.filter.max_dt) {
+    // Time went backwards (a bag restarted) or jumped: the old frame says nothing about this
+    // one. Keep the pose, drop the frame and the filters' motion.
+    previous_.valid = false;
+    filter_ = PoseFilter(params_.filter);
+    out.state = "reset";
+    return;
+  }
+  // Where the previous features are expected now: previous camera -> predicted current camera.
+  predicted_.resize(previous_.positions.size());
+  const bool have_prediction = filter_.initialized();
+  Eigen::Isometry3d cur_T_prev = Eigen::Isometry3d::Identity();
+  if (have_prediction) {
+    out.odom_T_camera_prior = filter_.predict(stamp);
+    cur_T_prev = out.odom_T_camera_prior.inverse() * odom_T_camera_;
+  }
+  const CameraIntrinsics& k = intrinsics_;
+  for (size_t j = 0; j < previous_.positions.size(); ++j) {
+    predicted_[j] = previous_.positions[j];
+    if (!have_prediction || k.fx <= 0) continue;
+    Eigen::Vector3d ray;
+    if (previous_.has_point[j]) {
+      ray = cur_T_prev * previous_.points[j];
+    } else {  // no depth: rotate the viewing ray (a point at infinity)
+      ray = cur_T_prev.linear() * k.ray(previous_.positions[j].x, previous_.positions[j].y);
+    }
+    Eigen::Vector2d uv;
+    if (k.project(ray, &uv)) predicted_[j] = cv::Point2f(uv.x(), uv.y());
+  }
+  matcher_.match(predicted_, previous_.descriptors, previous_.class_ids, keypoints, descriptors,
+                 out.match_of);
+  for (size_t i = 0; i < n; ++i) {
+    if (out.match_of[i] < 0) continue;
+    ++out.tracked;
+    out.predicted_position.push_back(predicted_[out.match_of[i]]);
+  }
+}
+
+void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypoints,
+                            const cv::Mat& descriptors, const cv::Mat& memberships,
+                            const CameraIntrinsics& intrinsics, TrackingFrame& out) {
+  const size_t n = keypoints.size();
+  intrinsics_ = intrinsics;
+  out.track_id.assign(n, -1);
+  out.age.assign(n, 0);
+  out.points_odom.clear();
+  out.inliers = 0;
+  out.pose_measured = false;
+  out.failure.clear();
+  out.scale = std::numeric_limits<double>::quiet_NaN();
+  if (out.match_of.size() != n) out.match_of.assign(n, -1);
+  if (!params_.enabled) {
+    out.state = "off";
+    previous_.valid = false;
+    return;
+  }
+
+  Frame current;
+  current.valid = true;
+  current.stamp = stamp;
+  current.positions.resize(n);
+  current.class_ids.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    current.positions[i] = keypoints[i].pt;
+    current.class_ids[i] = keypoints[i].class_id;
+    const int j = out.match_of[i];
+    if (j >= 0 && previous_.valid) {
+      out.track_id[i] = previous_.track_id[j];
+      out.age[i] = previous_.age[j] + 1;
+    } else {
+      out.track_id[i] = next_track_id_++;
+    }
+  }
+  current.track_id = out.track_id;
+  current.age = out.age;
+  current.descriptors = descriptors.clone();
+  current.memberships = memberships.clone();
+  current.has_point.assign(n, false);
+  current.points.assign(n, Eigen::Vector3d::Zero());
+
+  if (previous_.valid) {
+    // Matched pairs, with the terrain class of each current feature for the height scale.
+    std::vector<cv::Point2f> p1, p2;
+    std::vector<int> classes, current_index;
+    for (size_t i = 0; i < n; ++i) {
+      const int j = out.match_of[i];
+      if (j < 0) continue;
+      p1.push_back(previous_.positions[j]);
+      p2.push_back(current.positions[i]);
+      const float* m = memberships.ptr<float>(static_cast<int>(i));
+      classes.push_back(static_cast<int>(std::max_element(m, m + kNumClasses) - m) + 1);
+      current_index.push_back(static_cast<int>(i));
+    }
+    RelativePose rel;
+    try {
+      // The filters' prediction of this step seeds the estimator (no global search needed).
+      Eigen::Isometry3d prior;
+      const bool have_prior = filter_.initialized() && failures_ == 0;
+      if (have_prior) prior = filter_.predict(stamp).inverse() * odom_T_camera_;
+      rel = estimator_.estimate(p1, p2, classes, intrinsics, have_prior ? &prior : nullptr);
+    } catch (const Error& e) {
+      rel.valid = false;
+      rel.failure = e.what();
+    }
+    out.inliers = rel.inliers;
+    out.scale = rel.scale;
+    if (rel.valid) {
+      // Metric step: from the ground when the height scale is there, else from the speed the
+      // filter knows (a step of unknown length is still a good rotation measurement).
+      double scale = rel.scale;
+      double position_sigma = params_.position_sigma_m;
+      if (!std::isfinite(scale)) {
+        const double dt = stamp - previous_.stamp;
+        scale = filter_.initialized() ? filter_.twist().head<3>().norm() * dt : 0.0;
+        position_sigma = std::max(0.1, scale);
+      }
+      Eigen::Isometry3d cur_T_prev = Eigen::Isometry3d::Identity();
+      cur_T_prev.linear() = rel.R;
+      cur_T_prev.translation() = rel.t_unit * scale;
+      out.measured_current_T_previous = cur_T_prev;
+      const Eigen::Isometry3d measured = odom_T_camera_ * cur_T_prev.inverse();
+      Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
+      const double ps = position_sigma + params_.position_sigma_rel * scale;
+      const double rs = params_.rotation_sigma_deg * M_PI / 180.0;
+      cov.diagonal() << ps * ps, ps * ps, ps * ps, rs * rs, rs * rs, rs * rs;
+      const PoseFilter::Update result = filter_.update(stamp, measured, cov);
+      out.pose_measured = result != PoseFilter::Update::kRejectedOutlier;
+      if (!out.pose_measured) out.failure = "outlier rejected by the filter";
+      // Triangulated inliers, metric, in the current camera frame.
+      for (size_t k = 0; k < rel.points1.size(); ++k) {
+        const int i = current_index[rel.point_match_index[k]];
+        current.points[i] = cur_T_prev * (rel.points1[k] * scale);
+        current.has_point[i] = scale > 0;
+      }
+    } else {
+      out.failure = rel.failure;
+      if (filter_.initialized()) filter_.predictTo(stamp);
+    }
+    failures_ = out.pose_measured ? 0 : failures_ + 1;
+    if (failures_ >= params_.lost_after_failures) {
+      // Lost: keep the pose, restart the filters and the matching from this frame.
+      out.state = "lost";
+      filter_ = PoseFilter(params_.filter);
+      failures_ = 0;
+      current.has_point.assign(n, false);
+    } else {
+      out.state = out.pose_measured ? "tracking" : "coasting";
+    }
+  }  // else: the first frame (or the first after a reset) anchors the pose; match() set the state
+  if (filter_.initialized()) odom_T_camera_ = filter_.estimate();
+  out.odom_T_camera = odom_T_camera_;
+  out.covariance =
+      filter_.initialized() ? filter_.covariance() : Eigen::Matrix<double, 6, 6>::Identity();
+  out.twist = filter_.initialized() ? filter_.twist() : Eigen::Matrix<double, 6, 1>::Zero();
+  const double dt = previous_.valid ? stamp - previous_.stamp : 0.0;
+  out.odom_T_camera_predicted =
+      filter_.initialized() && dt > 0 ? filter_.predict(stamp + dt) : odom_T_camera_;
+  for (size_t i = 0; i < n; ++i) {
+    if (current.has_point[i]) out.points_odom.push_back(odom_T_camera_ * current.points[i]);
+  }
+  if (!filter_.initialized()) {
+    // Anchor the filters at the current pose, so the next measurement chains onto it.
+    filter_.update(stamp, odom_T_camera_, Eigen::Matrix<double, 6, 6>::Identity() * 1e-6);
+  }
+  previous_ = std::move(current);
+}
+
+}  // namespace ir_terrain::tracking
