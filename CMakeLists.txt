@@ -25,6 +25,7 @@ catkin_package(
 # --- Core library: OpenCV and Eigen only, no ROS ------------------------------------------
 add_library(ir_terrain_core
   src/core/common/camera_intrinsics.cpp
+  src/core/common/parameter_checks.cpp
   src/core/common/terrain_class.cpp
   src/core/dataset/dataset.cpp
   src/core/simulation/procedural_noise.cpp

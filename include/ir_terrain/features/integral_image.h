@@ -48,6 +48,10 @@ class IntegralImage {
   /// Raw table; valid only for the matching storage(), nullptr otherwise.
   const uint32_t* data32() const { return storage_ == Storage::kUInt32 ? sum32_.data() : nullptr; }
   const int64_t* data64() const { return storage_ == Storage::kInt64 ? sum64_.data() : nullptr; }
+  /// The table of the given element type (uint32_t or int64_t), null if stored the other way;
+  /// for code templated on the sum type.
+  template <typename Sum>
+  const Sum* table() const;
 
   /// Sum of normalised intensities over the pixels [x, x + w) x [y, y + h), clipped to the image
   /// (pixels outside count as 0). Returns 0 for an empty intersection.
@@ -72,5 +76,14 @@ class IntegralImage {
   std::vector<int64_t> sum64_;
   cv::Mat gray_;  // conversion buffer for CV_8UC3 input
 };
+
+template <>
+inline const uint32_t* IntegralImage::table<uint32_t>() const {
+  return data32();
+}
+template <>
+inline const int64_t* IntegralImage::table<int64_t>() const {
+  return data64();
+}
 
 }  // namespace ir_terrain

@@ -34,17 +34,6 @@ struct LayerGeometry {
   int j0 = 0, j1 = -1, i0 = 0, i1 = -1;  // valid sample range (inclusive), empty if j1 < j0
 };
 
-template <typename Sum>
-const Sum* tableOf(const IntegralImage& ii);
-template <>
-const uint32_t* tableOf<uint32_t>(const IntegralImage& ii) {
-  return ii.data32();
-}
-template <>
-const int64_t* tableOf<int64_t>(const IntegralImage& ii) {
-  return ii.data64();
-}
-
 // Raw (unnormalised, integer) Dxx and Dyy at pixel (x, y) for filter size L; the filter must lie
 // inside the image. Used for the sign of the Laplacian.
 template <typename Sum>
@@ -386,7 +375,7 @@ void FastHessianDetector::detect(const IntegralImage& integral,
 template <typename Sum>
 void FastHessianDetector::detectImpl(const IntegralImage& integral,
                                      std::vector<cv::KeyPoint>& keypoints) {
-  const Sum* table = tableOf<Sum>(integral);
+  const Sum* table = integral.table<Sum>();
   const int width = integral.width(), height = integral.height(), stride = integral.stride();
   const int layers = params_.layers_per_octave;
   const float threshold = params_.hessian_threshold;

@@ -27,17 +27,6 @@ void prepareOutput(cv::Mat& m, int rows, int cols) {
   }
 }
 
-template <typename Sum>
-const Sum* tableOf(const IntegralImage& ii);
-template <>
-const uint32_t* tableOf<uint32_t>(const IntegralImage& ii) {
-  return ii.data32();
-}
-template <>
-const int64_t* tableOf<int64_t>(const IntegralImage& ii) {
-  return ii.data64();
-}
-
 // Left corner of a box of side h whose centre is the pixel corner nearest to sample position p
 // (ties to the right), clamped so that the box lies in [0, extent).
 inline int boxStart(float p, int half, int h, int extent) {
@@ -151,7 +140,7 @@ template <typename Sum>
 void USurfDescriptor::describeImpl(const IntegralImage& integral,
                                    const std::vector<cv::KeyPoint>& keypoints,
                                    cv::Mat& descriptors) {
-  const Sum* table = tableOf<Sum>(integral);
+  const Sum* table = integral.table<Sum>();
   const int width = integral.width(), height = integral.height();
   const size_t stride = static_cast<size_t>(integral.stride());
   const int n = n_, m = kSamplesPerSubregion * n_, dim = size();

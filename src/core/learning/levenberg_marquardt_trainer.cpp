@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 namespace learning {
@@ -17,10 +17,7 @@ namespace learning {
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  if (ok) return;
-  std::ostringstream s;
-  s << "LevenbergMarquardtParams." << field << " = " << value << ": " << rule;
-  throw InvalidParameter(s.str());
+  requireParameter(ok, "LevenbergMarquardtParams", field, value, rule);
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 #include "ir_terrain/learning/rprop_trainer.h"
 
 #include <algorithm>
-#include <sstream>
 #include <string>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 namespace learning {
@@ -12,10 +12,7 @@ namespace learning {
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  if (ok) return;
-  std::ostringstream s;
-  s << "RpropParams." << field << " = " << value << ": " << rule;
-  throw InvalidParameter(s.str());
+  requireParameter(ok, "RpropParams", field, value, rule);
 }
 
 }  // namespace

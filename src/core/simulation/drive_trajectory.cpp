@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/simulation/procedural_noise.h"
 
 namespace ir_terrain::simulation {
@@ -11,10 +12,7 @@ namespace ir_terrain::simulation {
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  if (!ok) {
-    throw InvalidParameter(std::string("DriveParams.") + field + " = " + std::to_string(value) +
-                           ": " + rule);
-  }
+  requireParameter(ok, "DriveParams", field, value, rule);
 }
 
 constexpr double kDeg = M_PI / 180.0;
@@ -40,8 +38,8 @@ void DriveParams::validate() const {
   require(std::abs(tilt_down_deg) < 60, "tilt_down_deg", tilt_down_deg, "must be in (-60, 60)");
   require(std::abs(bump_roll_deg) < 20, "bump_roll_deg", bump_roll_deg, "must be below 20");
   require(std::abs(bump_pitch_deg) < 20, "bump_pitch_deg", bump_pitch_deg, "must be below 20");
-  require(bump_height_m >= 0 && bump_height_m < camera_height_m / 2, "bump_height_m",
-          bump_height_m, "must be in [0, camera_height_m / 2)");
+  require(bump_height_m >= 0 && bump_height_m < camera_height_m / 2, "bump_height_m", bump_height_m,
+          "must be in [0, camera_height_m / 2)");
   require(fps > 0 && fps <= 1000, "fps", fps, "must be in (0, 1000]");
   require(std::isfinite(start_stamp) && start_stamp >= 0, "start_stamp", start_stamp,
           "must be finite and >= 0");

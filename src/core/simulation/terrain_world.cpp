@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/simulation/procedural_noise.h"
 
 namespace ir_terrain::simulation {
@@ -12,10 +13,7 @@ namespace ir_terrain::simulation {
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  if (!ok) {
-    throw InvalidParameter(std::string("WorldParams.") + field + " = " + std::to_string(value) +
-                           ": " + rule);
-  }
+  requireParameter(ok, "WorldParams", field, value, rule);
 }
 
 // Secondary bend: shorter and weaker, so the road does not look like a sine wave.
@@ -25,8 +23,8 @@ constexpr double kSecondAmplitudeRatio = 0.3;
 }  // namespace
 
 void WorldParams::validate() const {
-  require(road_half_width_m > 0.3 && road_half_width_m < 50, "road_half_width_m",
-          road_half_width_m, "must be in (0.3, 50)");
+  require(road_half_width_m > 0.3 && road_half_width_m < 50, "road_half_width_m", road_half_width_m,
+          "must be in (0.3, 50)");
   require(road_edge_wander_m >= 0 && road_edge_wander_m < road_half_width_m, "road_edge_wander_m",
           road_edge_wander_m, "must be in [0, road_half_width_m)");
   require(std::abs(road_amplitude_m) < 100, "road_amplitude_m", road_amplitude_m,
@@ -66,8 +64,8 @@ double TerrainWorld::roadCenterY(double x) const {
 double TerrainWorld::roadSlope(double x) const {
   const double k1 = 2 * M_PI / params_.road_wavelength_m;
   const double k2 = k1 / kSecondBendRatio;
-  return params_.road_amplitude_m *
-         (k1 * std::cos(k1 * x + phase1_) + kSecondAmplitudeRatio * k2 * std::cos(k2 * x + phase2_));
+  return params_.road_amplitude_m * (k1 * std::cos(k1 * x + phase1_) +
+                                     kSecondAmplitudeRatio * k2 * std::cos(k2 * x + phase2_));
 }
 
 double TerrainWorld::roadLateralOffset(double x, double y) const {
@@ -86,19 +84,21 @@ TerrainClass TerrainWorld::groundClass(double x, double y) const {
   // Each side of the road has its own wandering edge.
   static const FbmParams kEdge{3.0, 2, 0.4};
   const double lateral = roadLateralOffset(x, y);
-  const double side_wander =
-      0.5 * params_.road_edge_wander_m *
-      fbm2(x, lateral > 0 ? 1000.0 : -1000.0, kEdge, 0.0, params_.seed + 91);
+  const double side_wander = 0.5 * params_.road_edge_wander_m *
+                             fbm2(x, lateral > 0 ? 1000.0 : -1000.0, kEdge, 0.0, params_.seed + 91);
   return std::abs(lateral) < roadHalfWidth(x) + side_wander ? TerrainClass::kRoad
                                                             : TerrainClass::kGrass;
 }
 
 TerrainClass TerrainWorld::classify(const RayHit& hit) const {
   switch (hit.kind) {
-    case SurfaceKind::kGround: return groundClass(hit.point.x(), hit.point.y());
+    case SurfaceKind::kGround:
+      return groundClass(hit.point.x(), hit.point.y());
     case SurfaceKind::kTrunk:
-    case SurfaceKind::kCrown: return TerrainClass::kTrees;
-    default: return TerrainClass::kUnknown;
+    case SurfaceKind::kCrown:
+      return TerrainClass::kTrees;
+    default:
+      return TerrainClass::kUnknown;
   }
 }
 
@@ -143,14 +143,15 @@ void TerrainWorld::insertIntoGrid(int index) {
   const Tree& t = trees_[index];
   const double r = std::max(t.crown_radius, t.trunk_radius);
   const int c0 = std::max(0, static_cast<int>((t.base.x() - r - params_.x_min_m) / cell_size_m_));
-  const int c1 = std::min(grid_cols_ - 1,
-                          static_cast<int>((t.base.x() + r - params_.x_min_m) / cell_size_m_));
-  const int r0 = std::max(
-      0, static_cast<int>((t.base.y() - r + params_.y_half_extent_m) / cell_size_m_));
-  const int r1 = std::min(grid_rows_ - 1, static_cast<int>((t.base.y() + r + params_.y_half_extent_m) /
-                                                           cell_size_m_));
+  const int c1 =
+      std::min(grid_cols_ - 1, static_cast<int>((t.base.x() + r - params_.x_min_m) / cell_size_m_));
+  const int r0 =
+      std::max(0, static_cast<int>((t.base.y() - r + params_.y_half_extent_m) / cell_size_m_));
+  const int r1 = std::min(
+      grid_rows_ - 1, static_cast<int>((t.base.y() + r + params_.y_half_extent_m) / cell_size_m_));
   for (int row = r0; row <= r1; ++row) {
-    for (int col = c0; col <= c1; ++col) grid_[static_cast<size_t>(row) * grid_cols_ + col].push_back(index);
+    for (int col = c0; col <= c1; ++col)
+      grid_[static_cast<size_t>(row) * grid_cols_ + col].push_back(index);
   }
 }
 

@@ -1,12 +1,12 @@
 #include "ir_terrain/tracking/orientation_filter.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include <Eigen/Cholesky>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 namespace tracking {
@@ -14,16 +14,12 @@ namespace tracking {
 namespace {
 
 std::string num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
+  return formatValue(v);
 }
 
 void requirePositive(double v, const char* field) {
-  if (!(v > 0.0) || !std::isfinite(v))
-    throw InvalidParameter(std::string("OrientationFilterParams.") + field + " = " + num(v) +
-                           ": must be > 0 and finite");
+  requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
+                   "must be > 0 and finite");
 }
 
 void requireFiniteTime(double t, const char* where) {

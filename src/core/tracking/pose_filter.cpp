@@ -1,12 +1,12 @@
 #include "ir_terrain/tracking/pose_filter.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include <Eigen/Cholesky>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 namespace tracking {
@@ -14,10 +14,7 @@ namespace tracking {
 namespace {
 
 std::string num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
+  return formatValue(v);
 }
 
 const PoseFilterParams& validated(const PoseFilterParams& p) {
