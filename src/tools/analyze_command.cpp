@@ -24,30 +24,19 @@ int runAnalyze(const Arguments& args) {
   p.addOption("out", "folder for the tables and plots", "");
   p.addOption("split", "frames to analyse: train, test, or a list file", "train");
   addFeatureOptions(p, terrainFeatureDefaults());
-  p.addOption("min-purity", "drop features whose support holds less of their class", "0.0");
-  p.addOption("edit-k", "edit the set first, as train does (0 = no editing)", "5");
-  p.addOption("edit-min-agreeing", "editing: drop a feature when fewer neighbours agree", "3");
+  addTrainingSetOptions(p);
   p.addOption("samples", "at most this many features per class for the mean distances", "3000");
   if (!p.parse(args)) {
     std::fputs(p.usage().c_str(), stdout);
     return 0;
   }
   learning::ExtractionParams extraction;
-  extraction.features = readFeatureOptions(p);
-  extraction.min_label_purity = p.getDouble("min-purity");
   learning::EditingParams editing;
-  editing.k = p.getInt("edit-k");
-  editing.min_agreeing = p.getInt("edit-min-agreeing");
+  readTrainingSetOptions(p, &extraction, &editing);
   learning::SeparationParams separation;
   separation.max_samples_per_class = p.getInt("samples");
   if (separation.max_samples_per_class < 0) {
     throw UsageError("ir_terrain analyze: --samples = " + p.get("samples") + ": must be >= 0");
-  }
-  try {
-    extraction.validate();
-    if (editing.k > 0) editing.validate();
-  } catch (const InvalidParameter& e) {
-    throw UsageError(std::string("ir_terrain analyze: ") + e.what());
   }
 
   const Dataset dataset = Dataset::open(p.get("dataset"));

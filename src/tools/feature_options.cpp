@@ -67,4 +67,27 @@ USurfParams readFeatureOptions(const ArgumentParser& p) {
   return f;
 }
 
+void addTrainingSetOptions(ArgumentParser& p) {
+  const learning::EditingParams editing;
+  p.addOption("min-purity", "drop features whose support holds less of their class (0 = keep)",
+              "0.0");
+  p.addOption("edit-k", "editing: neighbours looked at (0 = no editing)", str(editing.k));
+  p.addOption("edit-min-agreeing", "editing: drop a feature when fewer neighbours agree",
+              str(editing.min_agreeing));
+}
+
+void readTrainingSetOptions(const ArgumentParser& p, learning::ExtractionParams* extraction,
+                            learning::EditingParams* editing) {
+  extraction->features = readFeatureOptions(p);
+  extraction->min_label_purity = p.getDouble("min-purity");
+  editing->k = p.getInt("edit-k");
+  editing->min_agreeing = p.getInt("edit-min-agreeing");
+  try {
+    extraction->validate();
+    if (editing->k > 0) editing->validate();
+  } catch (const InvalidParameter& e) {
+    throw UsageError(std::string("invalid training-set option: ") + e.what());
+  }
+}
+
 }  // namespace ir_terrain::tools

@@ -4,6 +4,7 @@
 
 #include "argument_parser.h"
 #include "ir_terrain/features/usurf.h"
+#include "ir_terrain/learning/training_set.h"
 
 namespace ir_terrain::tools {
 
@@ -13,6 +14,14 @@ void addFeatureOptions(ArgumentParser& parser, const USurfParams& defaults);
 
 /// Reads them back; throws UsageError naming the option for an invalid value.
 USurfParams readFeatureOptions(const ArgumentParser& parser);
+
+/// Declares --min-purity, --edit-k and --edit-min-agreeing: how a training set is labelled and
+/// edited (train and analyze build it the same way).
+void addTrainingSetOptions(ArgumentParser& parser);
+
+/// Reads the feature and training-set options; throws UsageError naming the option.
+void readTrainingSetOptions(const ArgumentParser& parser, learning::ExtractionParams* extraction,
+                            learning::EditingParams* editing);
 
 /// The settings the method uses on IR terrain: a low threshold, then the strongest point of
 /// each 16 px cell.

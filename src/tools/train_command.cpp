@@ -61,10 +61,7 @@ int runTrain(const Arguments& args) {
   p.addOption("report-split", "frames for the held-out accuracy (none = skip)", "test");
   p.addOption("name", "name stored in the model (default: the classifier)", "", true);
   addFeatureOptions(p, terrainFeatureDefaults());
-  p.addOption("min-purity", "drop features whose support holds less of their class (0 = keep)",
-              "0.0");
-  p.addOption("edit-k", "editing: neighbours looked at (0 = no editing)", "5");
-  p.addOption("edit-min-agreeing", "editing: drop a feature when fewer neighbours agree", "3");
+  addTrainingSetOptions(p);
   p.addOption("nn-k", "nn: neighbours that vote", "1");
   p.addOption("sigma-factor", "nn: strength width in typical nearest-neighbour distances", "1.5");
   p.addOption("hidden", "mlp: hidden layer sizes", "40,20");
@@ -85,11 +82,8 @@ int runTrain(const Arguments& args) {
                      "': expected nn, mlp-rprop or mlp-lm");
   }
   learning::ExtractionParams extraction;
-  extraction.features = readFeatureOptions(p);
-  extraction.min_label_purity = p.getDouble("min-purity");
   learning::EditingParams editing;
-  editing.k = p.getInt("edit-k");
-  editing.min_agreeing = p.getInt("edit-min-agreeing");
+  readTrainingSetOptions(p, &extraction, &editing);
   tp.nn.k = p.getInt("nn-k");
   tp.nn.sigma_factor = p.getDouble("sigma-factor");
   tp.hidden_layers = parseLayers(p.get("hidden"));
@@ -99,8 +93,6 @@ int runTrain(const Arguments& args) {
   tp.options.validation_fraction = p.getDouble("validation");
   tp.options.seed = static_cast<std::uint32_t>(p.getInt("seed"));
   try {
-    extraction.validate();
-    if (editing.k > 0) editing.validate();
     tp.validate();
   } catch (const InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain train: ") + e.what());
