@@ -12,14 +12,17 @@ add_compile_options(-Wall -Wextra)
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
   nav_msgs tf2_msgs tf2_ros tf2_eigen)
-find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS})
+find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
+
+add_message_files(FILES TerrainFeature.msg TerrainFeatures.msg TerrainStatus.msg)
+generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ir_terrain_core ir_terrain_ros
-  CATKIN_DEPENDS ${IR_TERRAIN_CATKIN_DEPS}
+  CATKIN_DEPENDS ${IR_TERRAIN_CATKIN_DEPS} message_runtime
   DEPENDS OpenCV)
 
 # --- Core library: OpenCV and Eigen only, no ROS ------------------------------------------
@@ -81,6 +84,7 @@ target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
 # The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
 add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
 target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
+add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
 target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
@@ -176,5 +180,6 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag dataset:=${IR_TERRAIN_TEST_DATA}/short_drive
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
+  add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(tests ir_terrain_test_data)
 endif()

@@ -5,7 +5,10 @@
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_eigen/tf2_eigen.h>
+
 #include <pluginlib/class_list_macros.hpp>
+#include "ir_terrain/TerrainFeatures.h"
+#include "ir_terrain/TerrainStatus.h"
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/evaluation/segmentation_evaluation.h"
@@ -73,6 +76,8 @@ void TerrainNodelet::onInit() {
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10);
     predicted_pub_ = nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10);
   }
+  features_pub_ = nh.advertise<ir_terrain::TerrainFeatures>("features", 5);
+  status_pub_ = nh.advertise<ir_terrain::TerrainStatus>("status", 10);
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
   labels_pub_ = it_->advertise("labels", 1);
   color_pub_ = it_->advertise("labels_color", 1);
@@ -142,6 +147,50 @@ void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
         cv_bridge::CvImage(image->header, enc::MONO8, confidence8).toImageMsg());
   }
   if (use_tracking_) publishPose(image->header);
+  publishFeatures(image->header);
+}
+
+void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
+  const tracking::TrackingFrame& t = result_.tracking;
+  if (features_pub_.getNumSubscribers() > 0) {
+    ir_terrain::TerrainFeatures msg;
+    msg.header = header;
+    msg.class_names.assign(terrainClassNames().begin(), terrainClassNames().end());
+    msg.features.resize(result_.keypoints.size());
+    for (size_t i = 0; i < result_.keypoints.size(); ++i) {
+      const cv::KeyPoint& k = result_.keypoints[i];
+      ir_terrain::TerrainFeature& f = msg.features[i];
+      f.x = k.pt.x;
+      f.y = k.pt.y;
+      f.scale = 1.2f * k.size / 9.0f;
+      f.response = k.response;
+      f.laplacian_sign = static_cast<std::int8_t>(k.class_id);
+      const float* m = result_.memberships.ptr<float>(static_cast<int>(i));
+      f.membership.assign(m, m + kNumClasses);
+      f.track_id = i < t.track_id.size() ? t.track_id[i] : -1;
+      f.age = i < t.age.size() ? t.age[i] : 0;
+    }
+    features_pub_.publish(msg);
+  }
+  if (status_pub_.getNumSubscribers() > 0) {
+    ir_terrain::TerrainStatus status;
+    status.header = header;
+    status.features = static_cast<std::uint32_t>(result_.keypoints.size());
+    status.tracked = static_cast<std::uint32_t>(t.tracked);
+    status.classified = static_cast<std::uint32_t>(result_.classified);
+    status.inliers = static_cast<std::uint32_t>(t.inliers);
+    status.tracking_state = t.state;
+    status.failure = t.failure;
+    const StageTimes& times = result_.times;
+    status.gain_ms = times.gain_ms;
+    status.features_ms = times.features_ms;
+    status.match_ms = times.match_ms;
+    status.classify_ms = times.classify_ms;
+    status.segment_ms = times.segment_ms;
+    status.pose_ms = times.pose_ms;
+    status.total_ms = times.total();
+    status_pub_.publish(status);
+  }
 }
 
 void TerrainNodelet::publishPose(const std_msgs::Header& header) {

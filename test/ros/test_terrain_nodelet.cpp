@@ -14,6 +14,8 @@
 
 #include <cv_bridge/cv_bridge.h>
 
+#include "ir_terrain/TerrainFeatures.h"
+#include "ir_terrain/TerrainStatus.h"
 #include "ir_terrain/dataset/dataset.h"
 #include "ir_terrain/evaluation/segmentation_evaluation.h"
 
@@ -43,6 +45,18 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   auto labels_sub = nh.subscribe<sensor_msgs::Image>("labels", 100, record(labels));
   auto colour_sub = nh.subscribe<sensor_msgs::Image>("labels_color", 100, record(colours));
   auto confidence_sub = nh.subscribe<sensor_msgs::Image>("confidence", 100, record(confidences));
+  std::map<long, ir_terrain::TerrainFeaturesConstPtr> features;
+  std::map<long, ir_terrain::TerrainStatusConstPtr> statuses;
+  auto features_sub = nh.subscribe<ir_terrain::TerrainFeatures>(
+      "features", 100, [&](const ir_terrain::TerrainFeaturesConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        features[std::lround(m->header.stamp.toSec() * 1000)] = m;
+      });
+  auto status_sub = nh.subscribe<ir_terrain::TerrainStatus>(
+      "status", 100, [&](const ir_terrain::TerrainStatusConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        statuses[std::lround(m->header.stamp.toSec() * 1000)] = m;
+      });
   std::map<long, Eigen::Isometry3d> estimated, truth_pose;
   auto tf_sub =
       nh.subscribe<tf2_msgs::TFMessage>("/tf", 200, [&](const tf2_msgs::TFMessageConstPtr& m) {
@@ -121,6 +135,24 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     prev_est = est;
     prev_gt = gt;
   }
+  // Features and status: one of each per frame, consistent with each other; tracking runs.
+  EXPECT_EQ(static_cast<int>(features.size()), expected_frames);
+  EXPECT_EQ(static_cast<int>(statuses.size()), expected_frames);
+  int tracking_frames = 0;
+  for (const auto& [key, status] : statuses) {
+    ASSERT_TRUE(features.count(key)) << "status without features at " << key;
+    const auto& f = *features.at(key);
+    EXPECT_EQ(f.features.size(), status->features);
+    ASSERT_EQ(f.class_names.size(), 3u);
+    EXPECT_EQ(f.class_names[0], "grass");
+    if (!f.features.empty()) {
+      EXPECT_EQ(f.features.front().membership.size(), 3u);
+    }
+    EXPECT_LE(status->tracked, status->features);
+    EXPECT_GT(status->total_ms, 0.0f);
+    tracking_frames += status->tracking_state == "tracking";
+  }
+  EXPECT_GE(tracking_frames, expected_frames - 2);
   RecordProperty("worst_rotation_error_deg", std::to_string(worst_rotation));
   RecordProperty("path_length_m", std::to_string(path_est) + " vs " + std::to_string(path_gt));
   std::printf("terrain nodelet: worst rotation error %.3f deg, path %.3f m (truth %.3f m)\n",
