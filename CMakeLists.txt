@@ -181,5 +181,8 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
   add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_lazy_subscription test/ros/lazy_subscription.test
+    test/ros/test_lazy_subscription.cpp
+    DEPENDENCIES ir_terrain_nodelet)
   add_dependencies(tests ir_terrain_test_data)
 endif()

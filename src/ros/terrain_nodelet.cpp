@@ -71,18 +71,51 @@ void TerrainNodelet::onInit() {
   pnh.param("tf_pose", tf_pose, tf_pose);
   tf_predicted_ = tf_pose != "estimated";
   use_tracking_ = pipeline_->params().tracking.enabled;
+  pnh.param("always_subscribe", always_subscribe_, always_subscribe_);
+  queue_size_ = queue_size;
+  // Lazy subscription, as image_proc does: the camera is subscribed only while an output has a
+  // subscriber. tf has no subscriber count, so publishing the pose on tf keeps it subscribed.
+  std::lock_guard<std::mutex> lock(connect_mutex_);
+  const ros::SubscriberStatusCallback connect = [this](const ros::SingleSubscriberPublisher&) {
+    updateSubscription();
+  };
+  const image_transport::SubscriberStatusCallback image_connect =
+      [this](const image_transport::SingleSubscriberPublisher&) { updateSubscription(); };
   if (use_tracking_) {
     tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
-    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10);
-    predicted_pub_ = nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10);
+    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10, connect, connect);
+    predicted_pub_ =
+        nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10, connect, connect);
   }
-  features_pub_ = nh.advertise<ir_terrain::TerrainFeatures>("features", 5);
-  status_pub_ = nh.advertise<ir_terrain::TerrainStatus>("status", 10);
+  features_pub_ = nh.advertise<ir_terrain::TerrainFeatures>("features", 5, connect, connect);
+  status_pub_ = nh.advertise<ir_terrain::TerrainStatus>("status", 10, connect, connect);
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
-  labels_pub_ = it_->advertise("labels", 1);
-  color_pub_ = it_->advertise("labels_color", 1);
-  confidence_pub_ = it_->advertise("confidence", 1);
-  camera_sub_ = it_->subscribeCamera("image", queue_size, &TerrainNodelet::onImage, this);
+  labels_pub_ = it_->advertise("labels", 1, image_connect, image_connect);
+  color_pub_ = it_->advertise("labels_color", 1, image_connect, image_connect);
+  confidence_pub_ = it_->advertise("confidence", 1, image_connect, image_connect);
+  ready_ = true;
+  updateSubscriptionLocked();
+}
+
+void TerrainNodelet::updateSubscription() {
+  std::lock_guard<std::mutex> lock(connect_mutex_);
+  updateSubscriptionLocked();
+}
+
+void TerrainNodelet::updateSubscriptionLocked() {
+  if (!ready_) return;  // callbacks that fire while onInit() is still advertising
+  const bool wanted =
+      always_subscribe_ || (use_tracking_ && publish_tf_) || labels_pub_.getNumSubscribers() > 0 ||
+      color_pub_.getNumSubscribers() > 0 || confidence_pub_.getNumSubscribers() > 0 ||
+      features_pub_.getNumSubscribers() > 0 || status_pub_.getNumSubscribers() > 0 ||
+      odometry_pub_.getNumSubscribers() > 0 || predicted_pub_.getNumSubscribers() > 0;
+  if (wanted && !camera_sub_) {
+    camera_sub_ = it_->subscribeCamera("image", queue_size_, &TerrainNodelet::onImage, this);
+    NODELET_DEBUG("ir_terrain: subscribed to %s", camera_sub_.getTopic().c_str());
+  } else if (!wanted && camera_sub_) {
+    camera_sub_.shutdown();
+    NODELET_DEBUG("ir_terrain: nobody listens, unsubscribed from the camera");
+  }
 }
 
 namespace {

@@ -12,6 +12,8 @@
 //   status        ir_terrain/TerrainStatus: counts, tracking state and per-stage times
 // Takes mono8, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
 // with a throttled error naming them. Never throws out of a callback.
+// Lazy subscription (as image_proc): the camera is subscribed only while an output has a
+// subscriber, or always with ~always_subscribe, or while the pose goes out on tf.
 #pragma once
 
 #include <memory>
@@ -50,8 +52,14 @@ class TerrainNodelet : public nodelet::Nodelet {
   bool tf_predicted_ = true;
   std::string odom_frame_ = "odom", camera_frame_;
   ros::Time last_stamp_;
+  bool always_subscribe_ = false;
+  int queue_size_ = 5;
+  bool ready_ = false;
+  std::mutex connect_mutex_;  // guards the camera subscription against connect callbacks
 
   void publishPose(const std_msgs::Header& header);
+  void updateSubscription();
+  void updateSubscriptionLocked();
   void publishFeatures(const std_msgs::Header& header);
   std::mutex mutex_;
 };
