@@ -184,5 +184,10 @@ if(CATKIN_ENABLE_TESTING)
   ir_terrain_add_rostest_gtest(ir_terrain_test_lazy_subscription test/ros/lazy_subscription.test
     test/ros/test_lazy_subscription.cpp
     DEPENDENCIES ir_terrain_nodelet)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_replay_launch test/ros/replay_launch.test
+    test/ros/test_replay_launch.cpp
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  add_dependencies(ir_terrain_test_replay_launch ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(tests ir_terrain_test_data)
 endif()

@@ -1,0 +1,29 @@
+<launch>
+  <!-- Replays a bag of an IR drive through the terrain nodelet on simulated time, and shows it
+       in rviz unless rviz:=false.
+       bag:    the bag (e.g. demo_output/default_drive.bag from scripts/demo)
+       rate:   playback rate
+       start:  seconds into the bag to start at
+       loop:   play the bag again and again (time jumps back at each start; tracking restarts)
+       model, params: as for ir_terrain.launch -->
+  <arg name="bag"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="start" default="0.0"/>
+  <arg name="loop" default="false"/>
+  <arg name="rviz" default="true"/>
+  <arg name="model" default="$(find ir_terrain)/config/models/mlp-lm.yml"/>
+  <arg name="params" default="$(find ir_terrain)/config/ir_terrain.yaml"/>
+
+  <arg name="loop_flag" value="$(eval '--loop' if loop else '')"/>
+
+  <param name="use_sim_time" value="true"/>
+  <include file="$(find ir_terrain)/launch/ir_terrain.launch">
+    <arg name="image" value="/ir/image_raw"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="params" value="$(arg params)"/>
+  </include>
+  <node pkg="rosbag" type="play" name="player" output="screen"
+        args="--clock --delay 2 -r $(arg rate) -s $(arg start) $(arg loop_flag) $(arg bag)"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find ir_terrain)/config/ir_terrain.rviz"/>
+</launch>

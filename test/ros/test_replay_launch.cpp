@@ -1,0 +1,73 @@
+// replay.launch wiring: on simulated time from rosbag play --clock, the nodelet answers the
+// bag's frames at the input rate, with labels, status and the camera pose on tf.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <mutex>
+#include <set>
+#include <vector>
+
+#include "ir_terrain/TerrainStatus.h"
+
+namespace {
+
+TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
+  ros::NodeHandle nh, pnh("~");
+  const int expected_frames = pnh.param("expected_frames", 60);
+  const double expected_rate = pnh.param("expected_rate", 30.0);
+  std::mutex mutex;
+  std::vector<ros::Time> label_stamps;
+  std::set<ros::Time> tf_stamps, status_stamps;
+  auto labels =
+      nh.subscribe<sensor_msgs::Image>("/labels", 100, [&](const sensor_msgs::ImageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        label_stamps.push_back(m->header.stamp);
+      });
+  auto status = nh.subscribe<ir_terrain::TerrainStatus>(
+      "/status", 100, [&](const ir_terrain::TerrainStatusConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        status_stamps.insert(m->header.stamp);
+      });
+  auto tf =
+      nh.subscribe<tf2_msgs::TFMessage>("/tf", 200, [&](const tf2_msgs::TFMessageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& t : m->transforms) {
+          if (t.header.frame_id == "odom" && t.child_frame_id == "ir_optical") {
+            tf_stamps.insert(t.header.stamp);
+          }
+        }
+      });
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(60.0);
+  while (ros::WallTime::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (static_cast<int>(label_stamps.size()) >= expected_frames) break;
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  ros::WallDuration(0.5).sleep();
+  spinner.stop();
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_TRUE(ros::Time::isSimTime()) << "replay.launch must set use_sim_time";
+  ASSERT_EQ(static_cast<int>(label_stamps.size()), expected_frames);
+  // Outputs at the input rate: consecutive label stamps one frame apart.
+  for (size_t i = 1; i < label_stamps.size(); ++i) {
+    EXPECT_NEAR((label_stamps[i] - label_stamps[i - 1]).toSec(), 1.0 / expected_rate, 1e-3);
+  }
+  EXPECT_EQ(static_cast<int>(tf_stamps.size()), expected_frames);
+  EXPECT_EQ(static_cast<int>(status_stamps.size()), expected_frames);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_replay_launch");
+  const int result = RUN_ALL_TESTS();
+  ros::shutdown();
+  return result;
+}
