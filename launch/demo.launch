@@ -1,9 +1,9 @@
 <launch>
   <!-- Replays the default drive (scripts/demo renders it) through the terrain nodelet.
-       bag:     the drive's bag
+       bag:     the drive's bag (default: the one scripts/demo writes)
        record:  if set, a bag to record the nodelet's outputs into
        model:   the model file -->
-  <arg name="bag"/>
+  <arg name="bag" default="$(find ir_terrain)/demo_output/default_drive.bag"/>
   <arg name="record" default=""/>
   <arg name="model" default="$(find ir_terrain)/config/models/mlp-lm.yml"/>
   <arg name="rate" default="1.0"/>
