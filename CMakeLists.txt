@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra)
 
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-  nav_msgs tf2_msgs tf2_ros tf2_eigen)
+  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater)
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)

@@ -27,6 +27,7 @@
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
   <depend>nav_msgs</depend>
+  <depend>diagnostic_updater</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
 

@@ -20,6 +20,7 @@ gain_manual_high: 65535
 overlay_alpha: 0.45  # opacity of the class colours on labels_color
 queue_size: 5
 always_subscribe: false  # true: stay subscribed to the camera even when nobody listens
+expected_rate: 30.0       # Hz, for the diagnostics (input rate, processing budget)
 
 # Tracking and the camera pose (see README, "Tracking and the camera pose")
 use_tracking: true

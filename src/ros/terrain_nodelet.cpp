@@ -72,6 +72,24 @@ void TerrainNodelet::onInit() {
   tf_predicted_ = tf_pose != "estimated";
   use_tracking_ = pipeline_->params().tracking.enabled;
   pnh.param("always_subscribe", always_subscribe_, always_subscribe_);
+  pnh.param("expected_rate", expected_rate_, expected_rate_);
+  min_rate_ = 0.7 * expected_rate_;
+  max_rate_ = 1.3 * expected_rate_;
+  updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+  updater_->setHardwareID("ir_terrain");
+  input_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&min_rate_, &max_rate_, 0.0, 10));
+  input_stamps_ = std::make_unique<diagnostic_updater::TimeStampStatus>(
+      diagnostic_updater::TimeStampStatusParam(-1.0, 1.0));
+  updater_->add(*input_rate_);
+  updater_->add(*input_stamps_);
+  updater_->add("pipeline", this, &TerrainNodelet::diagnosePipeline);
+  // Also without frames, so that "no input" shows up.
+  diagnostics_timer_ =
+      nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        updater_->update();
+      });
   queue_size_ = queue_size;
   // Lazy subscription, as image_proc does: the camera is subscribed only while an output has a
   // subscriber. tf has no subscriber count, so publishing the pose on tf keeps it subscribed.
@@ -138,18 +156,55 @@ CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
 
 }  // namespace
 
+void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const double budget_ms = 1000.0 / expected_rate_;
+  const tracking::TrackingFrame& t = result_.tracking;
+  status.summary(diagnostic_msgs::DiagnosticStatus::OK, "terrain pipeline running");
+  if (frames_ == 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no frame processed yet");
+  } else if (last_total_ms_ > budget_ms) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                   "processing slower than the expected frame rate");
+  } else if (last_total_ms_ > 0.75 * budget_ms) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "processing close to the frame budget");
+  } else if (result_.keypoints.size() < 50) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "few features (featureless view?)");
+  } else if (use_tracking_ && (t.state == "lost" || t.state == "reset")) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "tracking " + t.state + ": " + t.failure);
+  }
+  status.add("frames processed", frames_);
+  status.add("frames skipped (bad input)", skipped_);
+  status.add("frames missing (stamp gaps)", gaps_);
+  status.add("processing time last (ms)", last_total_ms_);
+  status.add("processing time worst (ms)", worst_total_ms_);
+  status.add("frame budget (ms)", budget_ms);
+  status.add("features", result_.keypoints.size());
+  status.add("classified", result_.classified);
+  status.add("tracked", t.tracked);
+  status.add("inliers", t.inliers);
+  status.add("tracking state", t.state);
+}
+
 void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
                              const sensor_msgs::CameraInfoConstPtr& info) {
   std::lock_guard<std::mutex> lock(mutex_);
+  input_rate_->tick();
+  input_stamps_->tick(image->header.stamp);
+  const ros::Time previous_stamp = last_stamp_;
+  last_stamp_ = image->header.stamp;
+  if (!previous_stamp.isZero() && image->header.stamp > previous_stamp &&
+      (image->header.stamp - previous_stamp).toSec() > 1.5 / expected_rate_) {
+    gaps_ += std::lround((image->header.stamp - previous_stamp).toSec() * expected_rate_) - 1;
+  }
   try {
     const cv::Mat frame = imageView(*image);
     if (use_tracking_) {
-      if (!last_stamp_.isZero() && image->header.stamp < last_stamp_) {
+      if (!previous_stamp.isZero() && image->header.stamp < previous_stamp) {
         NODELET_WARN("ir_terrain: time went backwards (%.3f -> %.3f s): tracking restarts",
-                     last_stamp_.toSec(), image->header.stamp.toSec());
+                     previous_stamp.toSec(), image->header.stamp.toSec());
         pipeline_->resetTracking();
       }
-      last_stamp_ = image->header.stamp;
       pipeline_->process(frame, image->header.stamp.toSec(), intrinsicsOf(*info), result_);
     } else {
       pipeline_->process(frame, result_);
@@ -157,12 +212,20 @@ void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
   } catch (const Error& e) {
     NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: %s", image->header.seq,
                            image->header.stamp.toSec(), e.what());
+    ++skipped_;
+    updater_->update();
     return;
   } catch (const cv::Exception& e) {
     NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: OpenCV: %s",
                            image->header.seq, image->header.stamp.toSec(), e.what());
+    ++skipped_;
+    updater_->update();
     return;
   }
+  ++frames_;
+  last_total_ms_ = result_.times.total();
+  worst_total_ms_ = std::max(worst_total_ms_, last_total_ms_);
+  updater_->update();
   if (labels_pub_.getNumSubscribers() > 0) {
     labels_pub_.publish(
         cv_bridge::CvImage(image->header, enc::MONO8, result_.segmentation.labels).toImageMsg());

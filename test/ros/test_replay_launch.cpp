@@ -1,10 +1,12 @@
 // replay.launch wiring: on simulated time from rosbag play --clock, the nodelet answers the
 // bag's frames at the input rate, with labels, status and the camera pose on tf.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <map>
 #include <mutex>
 #include <set>
 #include <vector>
@@ -20,6 +22,12 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   std::mutex mutex;
   std::vector<ros::Time> label_stamps;
   std::set<ros::Time> tf_stamps, status_stamps;
+  std::map<std::string, diagnostic_msgs::DiagnosticStatus> diagnostics;
+  auto diag = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 50, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& s : m->status) diagnostics[s.name] = s;
+      });
   auto labels =
       nh.subscribe<sensor_msgs::Image>("/labels", 100, [&](const sensor_msgs::ImageConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -60,6 +68,20 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   }
   EXPECT_EQ(static_cast<int>(tf_stamps.size()), expected_frames);
   EXPECT_EQ(static_cast<int>(status_stamps.size()), expected_frames);
+  // Diagnostics: the pipeline's status with its figures, and the input rate.
+  bool pipeline_seen = false, rate_seen = false;
+  for (const auto& [name, s] : diagnostics) {
+    if (name.find("pipeline") != std::string::npos) {
+      pipeline_seen = true;
+      EXPECT_LE(s.level, diagnostic_msgs::DiagnosticStatus::WARN) << s.message;
+      bool has_frames = false;
+      for (const auto& kv : s.values) has_frames |= kv.key == "frames processed";
+      EXPECT_TRUE(has_frames);
+    }
+    rate_seen |= name.find("Frequency") != std::string::npos;
+  }
+  EXPECT_TRUE(pipeline_seen) << "no pipeline diagnostics on /diagnostics";
+  EXPECT_TRUE(rate_seen) << "no input rate diagnostics on /diagnostics";
 }
 
 }  // namespace

@@ -19,6 +19,8 @@
 #include <memory>
 #include <mutex>
 
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/update_functions.h>
 #include <image_transport/image_transport.h>
 #include <nodelet/nodelet.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -57,10 +59,20 @@ class TerrainNodelet : public nodelet::Nodelet {
   bool ready_ = false;
   std::mutex connect_mutex_;  // guards the camera subscription against connect callbacks
 
+  // Diagnostics: input rate and stamps, processing time, counts, tracking state, drops.
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<diagnostic_updater::FrequencyStatus> input_rate_;
+  std::unique_ptr<diagnostic_updater::TimeStampStatus> input_stamps_;
+  double expected_rate_ = 30.0, min_rate_ = 0, max_rate_ = 0;
+  ros::WallTimer diagnostics_timer_;
+  long frames_ = 0, skipped_ = 0, gaps_ = 0;
+  double last_total_ms_ = 0, worst_total_ms_ = 0;
+
   void publishPose(const std_msgs::Header& header);
   void updateSubscription();
   void updateSubscriptionLocked();
   void publishFeatures(const std_msgs::Header& header);
+  void diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status);
   std::mutex mutex_;
 };
 
