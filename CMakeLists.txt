@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.16)
 project(ir_terrain CXX)
+# scripts/ (setup, build, test, demo) and ir_terrain_bench are developer's tools that read the
+# source tree; they are not part of the installed package.
+#catkin_lint: ignore uninstalled_script uninstalled_target
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -70,7 +73,8 @@ add_library(ir_terrain_core
   src/core/tracking/terrain_tracker.cpp
   src/core/evaluation/tracking_evaluation.cpp
 )
-target_include_directories(ir_terrain_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
+# OpenCV's imported targets carry their include directories.
+target_include_directories(ir_terrain_core PUBLIC include)
 target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
 
 # --- ROS layer: message conversion, bag I/O -----------------------------------------------
@@ -78,17 +82,20 @@ add_library(ir_terrain_ros
   src/ros/drive_bag_writer.cpp
   src/ros/image_conversion.cpp
 )
-target_include_directories(ir_terrain_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_include_directories(ir_terrain_ros PUBLIC include)
+target_include_directories(ir_terrain_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
 
 # The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
 add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
+target_include_directories(ir_terrain_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
 add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
 target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
 add_executable(ir_terrain_bag_montage src/ros/bag_montage.cpp)
+target_include_directories(ir_terrain_bag_montage SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_bag_montage PRIVATE ir_terrain_ros)
 
 # --- Command-line tools on the core --------------------------------------------------------
@@ -106,6 +113,17 @@ add_executable(ir_terrain_cli
 )
 set_target_properties(ir_terrain_cli PROPERTIES OUTPUT_NAME ir_terrain)
 target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_core ir_terrain_ros)
+
+# --- Install: catkin_make install gives a working package ---------------------------------
+install(TARGETS ir_terrain_core ir_terrain_ros ir_terrain_nodelet
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS ir_terrain_cli ir_terrain_node ir_terrain_bag_montage
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/ir_terrain/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # --- Benchmarks (Google Benchmark): ir_terrain_bench, see doc/benchmarks.md ------------------
 find_package(benchmark QUIET)
