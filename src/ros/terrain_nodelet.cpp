@@ -3,7 +3,9 @@
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/image_encodings.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2_eigen/tf2_eigen.h>
 
 #include <pluginlib/class_list_macros.hpp>
@@ -104,6 +106,7 @@ void TerrainNodelet::onInit() {
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10, connect, connect);
     predicted_pub_ =
         nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10, connect, connect);
+    points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points", 5, connect, connect);
   }
   features_pub_ = nh.advertise<ir_terrain::TerrainFeatures>("features", 5, connect, connect);
   status_pub_ = nh.advertise<ir_terrain::TerrainStatus>("status", 10, connect, connect);
@@ -126,7 +129,8 @@ void TerrainNodelet::updateSubscriptionLocked() {
       always_subscribe_ || (use_tracking_ && publish_tf_) || labels_pub_.getNumSubscribers() > 0 ||
       color_pub_.getNumSubscribers() > 0 || confidence_pub_.getNumSubscribers() > 0 ||
       features_pub_.getNumSubscribers() > 0 || status_pub_.getNumSubscribers() > 0 ||
-      odometry_pub_.getNumSubscribers() > 0 || predicted_pub_.getNumSubscribers() > 0;
+      odometry_pub_.getNumSubscribers() > 0 || predicted_pub_.getNumSubscribers() > 0 ||
+      points_pub_.getNumSubscribers() > 0;
   if (wanted && !camera_sub_) {
     camera_sub_ = it_->subscribeCamera("image", queue_size_, &TerrainNodelet::onImage, this);
     NODELET_DEBUG("ir_terrain: subscribed to %s", camera_sub_.getTopic().c_str());
@@ -319,6 +323,22 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header) {
     odom.twist.twist.angular.y = t.twist(4);
     odom.twist.twist.angular.z = t.twist(5);
     odometry_pub_.publish(odom);
+  }
+  if (points_pub_.getNumSubscribers() > 0) {
+    sensor_msgs::PointCloud2 cloud;
+    cloud.header.stamp = header.stamp;
+    cloud.header.frame_id = odom_frame_;
+    sensor_msgs::PointCloud2Modifier modifier(cloud);
+    modifier.setPointCloud2FieldsByString(1, "xyz");
+    modifier.resize(t.points_odom.size());
+    sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+    for (const Eigen::Vector3d& p : t.points_odom) {
+      *x = static_cast<float>(p.x());
+      *y = static_cast<float>(p.y());
+      *z = static_cast<float>(p.z());
+      ++x, ++y, ++z;
+    }
+    points_pub_.publish(cloud);
   }
   if (predicted_pub_.getNumSubscribers() > 0) {
     geometry_msgs::PoseStamped predicted;

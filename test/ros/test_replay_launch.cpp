@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <map>
@@ -22,6 +23,15 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   std::mutex mutex;
   std::vector<ros::Time> label_stamps;
   std::set<ros::Time> tf_stamps, status_stamps;
+  size_t clouds = 0, points = 0;
+  std::string cloud_frame;
+  auto cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>(
+      "/points", 100, [&](const sensor_msgs::PointCloud2ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++clouds;
+        points += static_cast<size_t>(m->width) * m->height;
+        cloud_frame = m->header.frame_id;
+      });
   std::map<std::string, diagnostic_msgs::DiagnosticStatus> diagnostics;
   auto diag = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
       "/diagnostics", 50, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
@@ -68,6 +78,10 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   }
   EXPECT_EQ(static_cast<int>(tf_stamps.size()), expected_frames);
   EXPECT_EQ(static_cast<int>(status_stamps.size()), expected_frames);
+  // Triangulated points in the odom frame, hundreds per frame once tracking runs.
+  EXPECT_GE(static_cast<int>(clouds), expected_frames - 2);
+  EXPECT_EQ(cloud_frame, "odom");
+  EXPECT_GT(points, 100u * static_cast<size_t>(expected_frames) / 2);
   // Diagnostics: the pipeline's status with its figures, and the input rate.
   bool pipeline_seen = false, rate_seen = false;
   for (const auto& [name, s] : diagnostics) {

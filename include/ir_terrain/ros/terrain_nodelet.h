@@ -8,6 +8,7 @@
 //                 predicted for the image time (~tf_pose: predicted) or the filtered estimate
 //   odometry      nav_msgs/Odometry: the filtered estimate with covariances and twist
 //   pose_predicted  geometry_msgs/PoseStamped: the pose predicted for the next frame
+//   points        sensor_msgs/PointCloud2: this frame's triangulated points, odom frame
 //   features      ir_terrain/TerrainFeatures: every feature with membership, track id and age
 //   status        ir_terrain/TerrainStatus: counts, tracking state and per-stage times
 // Takes mono8, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
@@ -44,7 +45,7 @@ class TerrainNodelet : public nodelet::Nodelet {
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraSubscriber camera_sub_;
   image_transport::Publisher labels_pub_, color_pub_, confidence_pub_;
-  ros::Publisher odometry_pub_, predicted_pub_, features_pub_, status_pub_;
+  ros::Publisher odometry_pub_, predicted_pub_, points_pub_, features_pub_, status_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<TerrainPipeline> pipeline_;
   FrameResult result_;
