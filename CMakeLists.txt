@@ -14,13 +14,14 @@ add_compile_options(-Wall -Wextra)
 
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater)
+  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure)
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
 
 add_message_files(FILES TerrainFeature.msg TerrainFeatures.msg TerrainStatus.msg)
 generate_messages(DEPENDENCIES std_msgs)
+generate_dynamic_reconfigure_options(cfg/Terrain.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -90,7 +91,7 @@ target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
 add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
 target_include_directories(ir_terrain_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
-add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
 target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
@@ -202,6 +203,7 @@ if(CATKIN_ENABLE_TESTING)
   ir_terrain_add_rostest_gtest(ir_terrain_test_lazy_subscription test/ros/lazy_subscription.test
     test/ros/test_lazy_subscription.cpp
     DEPENDENCIES ir_terrain_nodelet)
+  add_dependencies(ir_terrain_test_lazy_subscription ${PROJECT_NAME}_generate_messages_cpp)
   ir_terrain_add_rostest_gtest(ir_terrain_test_replay_launch test/ros/replay_launch.test
     test/ros/test_replay_launch.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag

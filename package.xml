@@ -28,6 +28,7 @@
   <depend>tf2_eigen</depend>
   <depend>nav_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
 

@@ -72,7 +72,7 @@ void TerrainNodelet::onInit() {
   std::string tf_pose = "predicted";
   pnh.param("tf_pose", tf_pose, tf_pose);
   tf_predicted_ = tf_pose != "estimated";
-  use_tracking_ = pipeline_->params().tracking.enabled;
+  use_tracking_ = pipeline_->params().tracking.enabled;  // dynamic_reconfigure may change it
   pnh.param("always_subscribe", always_subscribe_, always_subscribe_);
   pnh.param("expected_rate", expected_rate_, expected_rate_);
   min_rate_ = 0.7 * expected_rate_;
@@ -101,21 +101,65 @@ void TerrainNodelet::onInit() {
   };
   const image_transport::SubscriberStatusCallback image_connect =
       [this](const image_transport::SingleSubscriberPublisher&) { updateSubscription(); };
-  if (use_tracking_) {
-    tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
-    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10, connect, connect);
-    predicted_pub_ =
-        nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10, connect, connect);
-    points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points", 5, connect, connect);
-  }
+  // Pose outputs exist even with tracking off: dynamic_reconfigure may turn it on.
+  tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10, connect, connect);
+  predicted_pub_ = nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10, connect, connect);
+  points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points", 5, connect, connect);
   features_pub_ = nh.advertise<ir_terrain::TerrainFeatures>("features", 5, connect, connect);
   status_pub_ = nh.advertise<ir_terrain::TerrainStatus>("status", 10, connect, connect);
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
   labels_pub_ = it_->advertise("labels", 1, image_connect, image_connect);
   color_pub_ = it_->advertise("labels_color", 1, image_connect, image_connect);
   confidence_pub_ = it_->advertise("confidence", 1, image_connect, image_connect);
+  // The features' settings start as the model's, unless the parameters say otherwise.
+  const USurfParams& features = pipeline_->model().features;
+  if (!pnh.hasParam("hessian_threshold")) {
+    pnh.setParam("hessian_threshold", static_cast<double>(features.detector.hessian_threshold));
+  }
+  if (!pnh.hasParam("cell_size_px")) pnh.setParam("cell_size_px", features.selection.cell_size_px);
+  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ir_terrain::TerrainConfig>>(
+      reconfigure_mutex_, pnh);
+  reconfigure_->setCallback(
+      [this](ir_terrain::TerrainConfig& config, uint32_t level) { onReconfigure(config, level); });
   ready_ = true;
   updateSubscriptionLocked();
+}
+
+void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /*level*/) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  TerrainPipelineParams p = pipeline_->params();
+  p.segmentation.radius_px = config.radius_px;
+  p.segmentation.sigma_px = config.sigma_px;
+  p.segmentation.threshold = config.threshold;
+  p.segmentation.grid_factor = config.grid_factor;
+  p.tracking.enabled = config.use_tracking;
+  p.tracking.transfer_memberships = config.transfer_memberships;
+  p.tracking.skip_classifier = config.skip_classifier;
+  p.tracking.matching.search_radius_px = config.search_radius_px;
+  p.tracking.matching.max_descriptor_distance = config.max_descriptor_distance;
+  p.gain.mode = config.gain_mode;
+  p.gain.low_percentile = config.gain_low_percentile;
+  p.gain.high_percentile = config.gain_high_percentile;
+  p.gain.adaptation = config.gain_adaptation;
+  p.gain.manual_low = config.gain_manual_low;
+  p.gain.manual_high = config.gain_manual_high;
+  USurfParams features = pipeline_->model().features;
+  features.detector.hessian_threshold = static_cast<float>(config.hessian_threshold);
+  features.selection.cell_size_px = config.cell_size_px;
+  try {
+    pipeline_->setParams(p);
+    pipeline_->setFeatureParams(features);
+    use_tracking_ = p.tracking.enabled;
+    NODELET_INFO(
+        "ir_terrain: reconfigured (threshold %.2g, cell %d px, r %.0f px, t %.2f, "
+        "tracking %s)",
+        config.hessian_threshold, config.cell_size_px, config.radius_px, config.threshold,
+        use_tracking_ ? "on" : "off");
+  } catch (const Error& e) {
+    NODELET_ERROR("ir_terrain: reconfiguration refused, keeping the previous settings: %s",
+                  e.what());
+  }
 }
 
 void TerrainNodelet::updateSubscription() {

@@ -1,12 +1,18 @@
 // The nodelet subscribes to the camera only while an output has a subscriber (image_proc's
-// lazy subscription), and answers frames while it does.
+// lazy subscription), and answers frames while it does; dynamic_reconfigure changes a
+// parameter and the next frames follow it.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 
+#include <dynamic_reconfigure/Reconfigure.h>
+
 #include <atomic>
+#include <mutex>
+
+#include "ir_terrain/TerrainStatus.h"
 
 namespace {
 
@@ -71,6 +77,54 @@ TEST(LazySubscription, SubscribesOnlyWhileSomeoneListens) {
   labels.shutdown();
   EXPECT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() == 0; }, 15.0))
       << "still subscribed after the last listener left";
+  spinner.stop();
+}
+
+TEST(Reconfigure, TheNextFramesFollowANewThreshold) {
+  ros::NodeHandle nh;
+  ros::Publisher image_pub = nh.advertise<sensor_msgs::Image>("/cam/image_raw", 5);
+  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>("/cam/camera_info", 5);
+  std::mutex mutex;
+  std::vector<unsigned> counts;
+  ros::Subscriber status = nh.subscribe<ir_terrain::TerrainStatus>(
+      "/status", 10, [&](const ir_terrain::TerrainStatusConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        counts.push_back(m->features);
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ASSERT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() > 0; }, 15.0));
+  auto featuresOfNextFrames = [&](unsigned first_seq) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      counts.clear();
+    }
+    for (unsigned seq = first_seq; seq < first_seq + 3; ++seq) {
+      const sensor_msgs::Image image = frame(seq);
+      image_pub.publish(image);
+      info_pub.publish(info(image));
+      ros::WallDuration(0.3).sleep();
+    }
+    waitFor(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex);
+          return counts.size() >= 3;
+        },
+        5.0);
+    std::lock_guard<std::mutex> lock(mutex);
+    return counts.empty() ? 0u : counts.back();
+  };
+  const unsigned before = featuresOfNextFrames(100);
+  ASSERT_GT(before, 20u);
+
+  dynamic_reconfigure::Reconfigure srv;
+  dynamic_reconfigure::DoubleParameter threshold;
+  threshold.name = "hessian_threshold";
+  threshold.value = 0.009;  // far above this texture's responses
+  srv.request.config.doubles.push_back(threshold);
+  ASSERT_TRUE(ros::service::call("/terrain/set_parameters", srv));
+  const unsigned after = featuresOfNextFrames(200);
+  EXPECT_LT(after, before / 4) << "features " << before << " -> " << after;
   spinner.stop();
 }
 

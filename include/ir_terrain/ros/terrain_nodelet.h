@@ -22,12 +22,15 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/update_functions.h>
+#include <dynamic_reconfigure/server.h>
 #include <image_transport/image_transport.h>
 #include <nodelet/nodelet.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <boost/thread/recursive_mutex.hpp>
 
+#include "ir_terrain/TerrainConfig.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 
 namespace ir_terrain::ros_io {
@@ -60,6 +63,10 @@ class TerrainNodelet : public nodelet::Nodelet {
   bool ready_ = false;
   std::mutex connect_mutex_;  // guards the camera subscription against connect callbacks
 
+  // dynamic_reconfigure of the runtime parameters (cfg/Terrain.cfg).
+  std::unique_ptr<dynamic_reconfigure::Server<ir_terrain::TerrainConfig>> reconfigure_;
+  boost::recursive_mutex reconfigure_mutex_;
+
   // Diagnostics: input rate and stamps, processing time, counts, tracking state, drops.
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<diagnostic_updater::FrequencyStatus> input_rate_;
@@ -74,6 +81,7 @@ class TerrainNodelet : public nodelet::Nodelet {
   void updateSubscriptionLocked();
   void publishFeatures(const std_msgs::Header& header);
   void diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status);
+  void onReconfigure(ir_terrain::TerrainConfig& config, uint32_t level);
   std::mutex mutex_;
 };
 
