@@ -67,6 +67,7 @@ add_library(ir_terrain_core
   src/core/pipeline/gain_control.cpp
   src/core/pipeline/terrain_pipeline.cpp
   src/core/tracking/feature_matcher.cpp
+  src/core/tracking/filter_checks.cpp
   src/core/tracking/position_filter.cpp
   src/core/tracking/orientation_filter.cpp
   src/core/tracking/pose_filter.cpp

@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "filter_checks.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
@@ -13,6 +14,9 @@ namespace tracking {
 
 namespace {
 
+using detail::checkedCovariance;
+using detail::requireFiniteTime;
+
 std::string num(double v) {
   return formatValue(v);
 }
@@ -20,11 +24,6 @@ std::string num(double v) {
 void requirePositive(double v, const char* field) {
   requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
                    "must be > 0 and finite");
-}
-
-void requireFiniteTime(double t, const char* where) {
-  if (!std::isfinite(t))
-    throw InvalidInput(std::string(where) + ": time t = " + num(t) + " is not finite");
 }
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
@@ -50,20 +49,6 @@ Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& phi) {
 }
 
 // Checks a rotation-vector covariance and returns its symmetrised copy.
-Eigen::Matrix3d checkedCovariance(const Eigen::Matrix3d& R, const char* where) {
-  if (!R.allFinite())
-    throw InvalidInput(std::string(where) + ": covariance R3 has NaN/Inf entries");
-  const double scale = R.cwiseAbs().maxCoeff();
-  if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
-    throw InvalidInput(std::string(where) + ": covariance R3 is not symmetric");
-  const Eigen::Matrix3d S = 0.5 * (R + R.transpose());
-  Eigen::LLT<Eigen::Matrix3d> llt(S);
-  if (llt.info() != Eigen::Success || !(S.diagonal().minCoeff() > 0.0))
-    throw InvalidInput(std::string(where) + ": covariance R3 is not positive definite (diagonal " +
-                       num(S(0, 0)) + ", " + num(S(1, 1)) + ", " + num(S(2, 2)) + ")");
-  return S;
-}
-
 Eigen::Quaterniond checkedQuaternion(const Eigen::Quaterniond& q, const char* where) {
   if (!q.coeffs().allFinite())
     throw InvalidInput(std::string(where) + ": quaternion has NaN/Inf entries");
@@ -132,7 +117,7 @@ void OrientationFilter::initialize(const Eigen::Quaterniond& q, const Eigen::Mat
   const char* where = "OrientationFilter::initialize";
   requireFiniteTime(t, where);
   const Eigen::Quaterniond qn = checkedQuaternion(q, where);
-  const Eigen::Matrix3d Rs = checkedCovariance(R3, where);
+  const Eigen::Matrix3d Rs = checkedCovariance(R3, "R3", where);
   q_ = qn;
   w_.setZero();
   P_.setZero();
@@ -196,7 +181,7 @@ void OrientationFilter::update(const Eigen::Quaterniond& q_meas, const Eigen::Ma
   const char* where = "OrientationFilter::update";
   requireInitialized(where);
   checkedQuaternion(q_meas, where);
-  const Eigen::Matrix3d Rs = checkedCovariance(R3, where);
+  const Eigen::Matrix3d Rs = checkedCovariance(R3, "R3", where);
   const Eigen::Vector3d r = innovation(q_meas);
 
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + Rs;
@@ -265,7 +250,7 @@ double OrientationFilter::mahalanobis2(const Eigen::Quaterniond& q_meas,
                                        const Eigen::Matrix3d& R3) const {
   const char* where = "OrientationFilter::mahalanobis2";
   requireInitialized(where);
-  const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + checkedCovariance(R3, where);
+  const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + checkedCovariance(R3, "R3", where);
   Eigen::LLT<Eigen::Matrix3d> llt(S);
   if (llt.info() != Eigen::Success)
     throw InvalidInput(std::string(where) + ": innovation covariance is not positive definite");

@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "filter_checks.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
@@ -13,6 +14,8 @@ namespace tracking {
 
 namespace {
 
+using detail::requireFiniteTime;
+
 std::string num(double v) {
   return formatValue(v);
 }
@@ -20,11 +23,6 @@ std::string num(double v) {
 const PoseFilterParams& validated(const PoseFilterParams& p) {
   p.validate();
   return p;
-}
-
-void requireFiniteTime(double t, const char* where) {
-  if (!std::isfinite(t))
-    throw InvalidInput(std::string(where) + ": time t = " + num(t) + " is not finite");
 }
 
 // Checks the whole measurement before anything is changed, so that the sub-filters cannot throw

@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "filter_checks.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
@@ -12,6 +13,9 @@ namespace ir_terrain {
 namespace tracking {
 
 namespace {
+
+using detail::checkedCovariance;
+using detail::requireFiniteTime;
 
 std::string num(double v) {
   return formatValue(v);
@@ -22,26 +26,8 @@ void requirePositive(double v, const char* field) {
                    "must be > 0 and finite");
 }
 
-void requireFiniteTime(double t, const char* where) {
-  if (!std::isfinite(t))
-    throw InvalidInput(std::string(where) + ": time t = " + num(t) + " is not finite");
-}
-
 // Checks a measurement covariance (finite, symmetric to rounding, positive definite) and returns
 // its symmetrised copy.
-Eigen::Matrix3d checkedCovariance(const Eigen::Matrix3d& R, const char* where) {
-  if (!R.allFinite()) throw InvalidInput(std::string(where) + ": covariance R has NaN/Inf entries");
-  const double scale = R.cwiseAbs().maxCoeff();
-  if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
-    throw InvalidInput(std::string(where) + ": covariance R is not symmetric");
-  const Eigen::Matrix3d S = 0.5 * (R + R.transpose());
-  Eigen::LLT<Eigen::Matrix3d> llt(S);
-  if (llt.info() != Eigen::Success || !(S.diagonal().minCoeff() > 0.0))
-    throw InvalidInput(std::string(where) + ": covariance R is not positive definite (diagonal " +
-                       num(S(0, 0)) + ", " + num(S(1, 1)) + ", " + num(S(2, 2)) + ")");
-  return S;
-}
-
 }  // namespace
 
 void PositionFilterParams::validate() const {
@@ -65,7 +51,7 @@ void PositionFilter::initialize(const Eigen::Vector3d& p, const Eigen::Matrix3d&
   const char* where = "PositionFilter::initialize";
   requireFiniteTime(t, where);
   if (!p.allFinite()) throw InvalidInput(std::string(where) + ": position has NaN/Inf entries");
-  const Eigen::Matrix3d Rs = checkedCovariance(R, where);
+  const Eigen::Matrix3d Rs = checkedCovariance(R, "R", where);
   x_.head<3>() = p;
   x_.tail<3>().setZero();
   P_.setZero();
@@ -118,7 +104,7 @@ void PositionFilter::update(const Eigen::Vector3d& z, const Eigen::Matrix3d& R) 
   const char* where = "PositionFilter::update";
   requireInitialized(where);
   if (!z.allFinite()) throw InvalidInput(std::string(where) + ": measurement has NaN/Inf entries");
-  const Eigen::Matrix3d Rs = checkedCovariance(R, where);
+  const Eigen::Matrix3d Rs = checkedCovariance(R, "R", where);
 
   // H = [I 0]: S = P_pp + R, K = P H^T S^-1 = P.leftCols<3>() S^-1.
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + Rs;
@@ -178,7 +164,7 @@ double PositionFilter::mahalanobis2(const Eigen::Vector3d& z, const Eigen::Matri
   const char* where = "PositionFilter::mahalanobis2";
   requireInitialized(where);
   if (!z.allFinite()) throw InvalidInput(std::string(where) + ": measurement has NaN/Inf entries");
-  const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + checkedCovariance(R, where);
+  const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + checkedCovariance(R, "R", where);
   Eigen::LLT<Eigen::Matrix3d> llt(S);
   if (llt.info() != Eigen::Success)
     throw InvalidInput(std::string(where) + ": innovation covariance is not positive definite");
