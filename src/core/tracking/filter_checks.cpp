@@ -16,6 +16,20 @@ void requireFiniteTime(double t, const char* where) {
   }
 }
 
+void requireInitialized(bool initialized, const char* where) {
+  if (!initialized) throw InvalidInput(std::string(where) + ": filter is not initialized");
+}
+
+double checkedTimeStep(bool initialized, double t, double time, const char* where) {
+  requireInitialized(initialized, where);
+  requireFiniteTime(t, where);
+  if (t < time) {
+    throw InvalidInput(std::string(where) + ": t = " + formatValue(t) +
+                       " is before the filter time " + formatValue(time));
+  }
+  return t - time;
+}
+
 Eigen::Matrix3d checkedCovariance(const Eigen::Matrix3d& R, const char* name, const char* where) {
   const std::string prefix = std::string(where) + ": covariance " + name;
   if (!R.allFinite()) throw InvalidInput(prefix + " has NaN/Inf entries");

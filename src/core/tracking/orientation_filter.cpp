@@ -17,10 +17,6 @@ namespace {
 using detail::checkedCovariance;
 using detail::requireFiniteTime;
 
-std::string num(double v) {
-  return formatValue(v);
-}
-
 void requirePositive(double v, const char* field) {
   requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
                    "must be > 0 and finite");
@@ -54,7 +50,8 @@ Eigen::Quaterniond checkedQuaternion(const Eigen::Quaterniond& q, const char* wh
     throw InvalidInput(std::string(where) + ": quaternion has NaN/Inf entries");
   const double n = q.norm();
   if (!(n > 1e-9))
-    throw InvalidInput(std::string(where) + ": quaternion norm = " + num(n) + ": must be > 0");
+    throw InvalidInput(std::string(where) + ": quaternion norm = " + formatValue(n) +
+                       ": must be > 0");
   return Eigen::Quaterniond(q.coeffs() / n);
 }
 
@@ -129,16 +126,11 @@ void OrientationFilter::initialize(const Eigen::Quaterniond& q, const Eigen::Mat
 }
 
 void OrientationFilter::requireInitialized(const char* where) const {
-  if (!initialized_) throw InvalidInput(std::string(where) + ": filter is not initialized");
+  detail::requireInitialized(initialized_, where);
 }
 
 double OrientationFilter::checkedDt(double t, const char* where) const {
-  requireInitialized(where);
-  requireFiniteTime(t, where);
-  if (t < time_)
-    throw InvalidInput(std::string(where) + ": t = " + num(t) + " is before the filter time " +
-                       num(time_));
-  return t - time_;
+  return detail::checkedTimeStep(initialized_, t, time_, where);
 }
 
 void OrientationFilter::propagate(double dt, Eigen::Quaterniond& q, Matrix6d& P) const {

@@ -17,10 +17,6 @@ namespace {
 using detail::checkedCovariance;
 using detail::requireFiniteTime;
 
-std::string num(double v) {
-  return formatValue(v);
-}
-
 void requirePositive(double v, const char* field) {
   requireParameter(v > 0.0 && std::isfinite(v), "PositionFilterParams", field, v,
                    "must be > 0 and finite");
@@ -63,16 +59,11 @@ void PositionFilter::initialize(const Eigen::Vector3d& p, const Eigen::Matrix3d&
 }
 
 void PositionFilter::requireInitialized(const char* where) const {
-  if (!initialized_) throw InvalidInput(std::string(where) + ": filter is not initialized");
+  detail::requireInitialized(initialized_, where);
 }
 
 double PositionFilter::checkedDt(double t, const char* where) const {
-  requireInitialized(where);
-  requireFiniteTime(t, where);
-  if (t < time_)
-    throw InvalidInput(std::string(where) + ": t = " + num(t) + " is before the filter time " +
-                       num(time_));
-  return t - time_;
+  return detail::checkedTimeStep(initialized_, t, time_, where);
 }
 
 void PositionFilter::propagate(double dt, Eigen::Matrix<double, 6, 1>& x, Matrix6d& P) const {
