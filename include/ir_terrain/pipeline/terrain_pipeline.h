@@ -6,6 +6,7 @@
 // buffers are reused from frame to frame.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -23,6 +24,13 @@ struct TerrainPipelineParams {
   SegmentationParams segmentation;
   GainControlParams gain;
   tracking::TrackingParams tracking;
+  /// A frame bit-identical to the last one (a thermal camera's flat-field correction freezes
+  /// the image for 1-3 s) repeats the last result instead of being processed: no flicker, no
+  /// "no motion" tracking failures, the pose follows the motion model.
+  bool hold_frozen_frames = true;
+  /// Longest freeze held, s (with time stamps): a camera that repeats one image for longer is
+  /// treated as stuck, and its frames are processed again (tracking then reports the failure).
+  double max_frozen_s = 5.0;
   void validate() const;
 };
 
@@ -43,6 +51,11 @@ struct FrameResult {
   Segmentation segmentation;
   tracking::TrackingFrame tracking;  ///< state "off" without tracking
   StageTimes times;
+  /// The frame repeated the last one (hold_frozen_frames): everything but the pose was kept.
+  bool frozen = false;
+  /// Which pipeline run filled this result (0: none): a frozen frame can only be held when
+  /// `out` still holds the last frame's result, i.e. the same FrameResult is passed each frame.
+  std::uint64_t sequence = 0;
 };
 
 class TerrainPipeline {
@@ -51,13 +64,17 @@ class TerrainPipeline {
                   const TerrainPipelineParams& params = {});
 
   /// Processes one CV_8UC1 or CV_16UC1 frame without tracking. Throws InvalidInput for an empty
-  /// frame or another type; the pipeline stays usable for the next frame.
+  /// frame or another type; the pipeline stays usable for the next frame. Pass the same `out`
+  /// every frame: its buffers are reused, and a frozen frame keeps it (see hold_frozen_frames).
   void process(const cv::Mat& image, FrameResult& out);
   /// Processes one frame with tracking (when params.tracking.enabled): `stamp` in seconds.
   void process(const cv::Mat& image, double stamp, const CameraIntrinsics& intrinsics,
                FrameResult& out);
   /// Forgets the tracked features and the pose (a new odom frame starts with the next frame).
-  void resetTracking() { tracker_.reset(); }
+  void resetTracking() {
+    tracker_.reset();
+    last_sequence_ = 0;
+  }
 
   /// Changes the runtime parameters (segmentation, gain) between frames.
   void setParams(const TerrainPipelineParams& params);
@@ -78,6 +95,13 @@ class TerrainPipeline {
   std::vector<cv::Point2f> positions_;
   std::vector<int> unmatched_;
   cv::Mat unmatched_descriptors_, unmatched_memberships_;
+
+  // Frozen-frame detection: a copy of the last processed input and what processed it.
+  cv::Mat last_input_;
+  std::uint64_t last_sequence_ = 0;
+  bool last_tracking_ = false;
+  double last_stamp_ = 0;
+  double freeze_start_ = 0;  // stamp of the last frame that differed from its predecessor
 
   void run(const cv::Mat& image, const double* stamp, const CameraIntrinsics* intrinsics,
            FrameResult& out);

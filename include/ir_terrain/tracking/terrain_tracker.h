@@ -29,6 +29,14 @@
 
 namespace ir_terrain::tracking {
 
+/// The pose filters as tracking uses them: gaps in the measurements of up to 3 s (a thermal
+/// camera's flat-field freeze, dropped frames) are bridged by the motion model.
+inline PoseFilterParams trackingFilterDefaults() {
+  PoseFilterParams p;
+  p.max_dt = 3.0;
+  return p;
+}
+
 struct TrackingParams {
   bool enabled = true;
   bool transfer_memberships = true;  ///< a matched feature takes over its predecessor's membership
@@ -39,9 +47,12 @@ struct TrackingParams {
   double position_sigma_m = 0.02;    ///< measured relative translation: noise floor
   double position_sigma_rel = 0.2;   ///< ... plus this share of the step's length
   double rotation_sigma_deg = 0.3;   ///< measured relative rotation noise
+  /// Search radius for the first frame after a freeze (see TerrainTracker::hold()), >= the
+  /// matching radius: a 6 degree drift of the predicted heading moves features by ~70 px.
+  double reacquire_radius_px = 120.0;
   MatchingParams matching;
   RelativePoseParams geometry;
-  PoseFilterParams filter;
+  PoseFilterParams filter = trackingFilterDefaults();
   void validate() const;  ///< throws InvalidParameter naming the field and value
 };
 
@@ -54,7 +65,7 @@ struct TrackingFrame {
   int tracked = 0;                              ///< matched features
   int inliers = 0;                              ///< RANSAC inliers of the fundamental matrix
   bool pose_measured = false;                   ///< a relative pose was measured this frame
-  std::string state = "off";  ///< off, initializing, tracking, coasting, lost, reset
+  std::string state = "off";  ///< off, initializing, tracking, coasting, lost, reset, frozen
   std::string failure;        ///< why no pose was measured ("" when measured)
   double scale = 0;           ///< metres per unit baseline this frame (NaN: no scale)
   /// The measured motion of this frame (valid when pose_measured): current_T_previous camera,
@@ -84,6 +95,13 @@ class TerrainTracker {
   void finish(double stamp, const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& descriptors,
               const cv::Mat& memberships, const CameraIntrinsics& intrinsics, TrackingFrame& out);
 
+  /// A frame that repeats the last one (a thermal camera's flat-field correction freezes the
+  /// image for 1-3 s while the rover moves on): nothing is measured, the filters and the last
+  /// real frame are kept for the next real one, and `out` (the last frame's result) gets the
+  /// pose predicted for `stamp` and the state "frozen". `stamp` must be after the last frame's.
+  /// The next real frame is matched with reacquire_radius_px and no prior, since the motion
+  /// model may have drifted by a few degrees over the freeze.
+  void hold(double stamp, TrackingFrame& out);
   /// Forgets everything (e.g. the camera was restarted); the next frame starts a new odom.
   void reset();
   const TrackingParams& params() const { return params_; }
@@ -112,6 +130,8 @@ class TerrainTracker {
   CameraIntrinsics intrinsics_;  // of the last frame, for the predictions of the next
   Eigen::Isometry3d odom_T_camera_ = Eigen::Isometry3d::Identity();
   int failures_ = 0;
+  double frame_interval_ = 0;  // between the last two real frames, s
+  bool after_freeze_ = false;  // hold() was called since the last real frame
   long next_track_id_ = 0;
   std::vector<cv::Point2f> predicted_;
 };

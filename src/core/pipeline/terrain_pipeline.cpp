@@ -1,6 +1,8 @@
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 
+#include <atomic>
 #include <chrono>
+#include <cstring>
 
 #include "ir_terrain/common/errors.h"
 
@@ -15,7 +17,23 @@ double msSince(Clock::time_point start) {
 
 }  // namespace
 
+// Result tokens unique across pipelines, so a result filled by another pipeline is never held.
+std::atomic<std::uint64_t> next_sequence{1};
+
+bool sameImage(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  const size_t row_bytes = a.cols * a.elemSize();
+  for (int y = 0; y < a.rows; ++y) {
+    if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
+  }
+  return true;
+}
+
 void TerrainPipelineParams::validate() const {
+  if (!(max_frozen_s >= 0)) {
+    throw InvalidParameter("TerrainPipelineParams.max_frozen_s = " + std::to_string(max_frozen_s) +
+                           ": must be >= 0");
+  }
   segmentation.validate();
   gain.validate();
   tracking.validate();
@@ -38,6 +56,7 @@ void TerrainPipeline::setParams(const TerrainPipelineParams& params) {
   gain_.setParams(params.gain);
   segmenter_.setParams(params.segmentation);
   tracker_.setParams(params.tracking);
+  last_sequence_ = 0;  // the next frame follows the new settings, even if it repeats the last
 }
 
 void TerrainPipeline::setFeatureParams(const USurfParams& params) {
@@ -47,6 +66,7 @@ void TerrainPipeline::setFeatureParams(const USurfParams& params) {
         ") must stay the model's (" + std::to_string(model_->features.descriptor.subregions) + ")");
   }
   usurf_ = USurf(params);
+  last_sequence_ = 0;
 }
 
 void TerrainPipeline::process(const cv::Mat& image, FrameResult& out) {
@@ -67,6 +87,21 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
   const bool tracking = stamp && intrinsics && params_.tracking.enabled;
   if (intrinsics) intrinsics->validate();
   auto t = Clock::now();
+  const bool repeats = params_.hold_frozen_frames && last_sequence_ != 0 &&
+                       tracking == last_tracking_ && sameImage(image, last_input_);
+  // Time going backwards starts anew; a freeze longer than max_frozen_s is a stuck camera.
+  const bool in_order = !stamp || *stamp > last_stamp_;
+  const bool within_limit = !stamp || *stamp - freeze_start_ <= params_.max_frozen_s;
+  if (repeats && in_order && within_limit && out.sequence == last_sequence_) {
+    if (tracking) tracker_.hold(*stamp, out.tracking);
+    if (stamp) last_stamp_ = *stamp;
+    out.frozen = true;
+    out.times = StageTimes();
+    out.times.pose_ms = msSince(t);
+    return;
+  }
+  out.sequence = 0;  // until this run has filled `out`
+  out.frozen = false;
   gain_.apply(image, out.image8);
   out.times.gain_ms = msSince(t);
 
@@ -138,6 +173,14 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
     tracker_.finish(*stamp, out.keypoints, out.descriptors, out.memberships, *intrinsics, track);
   }
   out.times.pose_ms = msSince(t);
+
+  if (params_.hold_frozen_frames) image.copyTo(last_input_);
+  out.sequence = last_sequence_ = next_sequence++;
+  last_tracking_ = tracking;
+  if (stamp) {
+    if (!repeats || !in_order) freeze_start_ = *stamp;
+    last_stamp_ = *stamp;
+  }
 }
 
 }  // namespace ir_terrain

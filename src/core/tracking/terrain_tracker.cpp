@@ -20,6 +20,9 @@ void TrackingParams::validate() const {
   if (!(position_sigma_m > 0)) fail("position_sigma_m", position_sigma_m, "must be > 0");
   if (!(position_sigma_rel >= 0)) fail("position_sigma_rel", position_sigma_rel, "must be >= 0");
   if (!(rotation_sigma_deg > 0)) fail("rotation_sigma_deg", rotation_sigma_deg, "must be > 0");
+  if (!(reacquire_radius_px > 0)) {
+    fail("reacquire_radius_px", reacquire_radius_px, "must be > 0");
+  }
   matching.validate();
   geometry.validate();
   filter.validate();
@@ -56,11 +59,27 @@ void TerrainTracker::reset() {
   filter_ = PoseFilter(params_.filter);
   odom_T_camera_ = initialOdomTCamera();
   failures_ = 0;
+  frame_interval_ = 0;
 }
 
 Eigen::Isometry3d TerrainTracker::predictPose(double stamp) const {
   return filter_.initialized() && stamp >= previous_.stamp ? filter_.predict(stamp)
                                                            : odom_T_camera_;
+}
+
+void TerrainTracker::hold(double stamp, TrackingFrame& out) {
+  if (!params_.enabled) return;
+  after_freeze_ = previous_.valid;
+  out.state = "frozen";
+  out.failure = "frozen frame: the image repeats the last one";
+  out.pose_measured = false;
+  out.inliers = 0;
+  if (!filter_.initialized() || stamp < filter_.time()) return;  // nothing to predict with
+  // The camera moves on while the image is frozen: report where the motion model puts it.
+  out.odom_T_camera_prior = filter_.predict(stamp);
+  out.odom_T_camera = out.odom_T_camera_prior;
+  out.covariance = filter_.predictedCovariance(stamp);
+  if (frame_interval_ > 0) out.odom_T_camera_predicted = filter_.predict(stamp + frame_interval_);
 }
 
 void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoints,
@@ -101,8 +120,14 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
     Eigen::Vector2d uv;
     if (k.project(ray, &uv)) predicted_[j] = cv::Point2f(uv.x(), uv.y());
   }
+  if (after_freeze_) {
+    MatchingParams wide = params_.matching;
+    wide.search_radius_px = params_.reacquire_radius_px;
+    matcher_.setParams(wide);
+  }
   matcher_.match(predicted_, previous_.descriptors, previous_.class_ids, keypoints, descriptors,
                  out.match_of);
+  if (after_freeze_) matcher_.setParams(params_.matching);
   for (size_t i = 0; i < n; ++i) {
     if (out.match_of[i] < 0) continue;
     ++out.tracked;
@@ -169,7 +194,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
     try {
       // The filters' prediction of this step seeds the estimator (no global search needed).
       Eigen::Isometry3d prior;
-      const bool have_prior = filter_.initialized() && failures_ == 0;
+      const bool have_prior = filter_.initialized() && failures_ == 0 && !after_freeze_;
       if (have_prior) prior = filter_.predict(stamp).inverse() * odom_T_camera_;
       rel = estimator_.estimate(p1, p2, classes, intrinsics, have_prior ? &prior : nullptr);
     } catch (const Error& e) {
@@ -214,6 +239,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
     if (failures_ >= params_.lost_after_failures) {
       // Lost: keep the pose, restart the filters and the matching from this frame.
       out.state = "lost";
+      if (filter_.initialized()) odom_T_camera_ = filter_.estimate();
       filter_ = PoseFilter(params_.filter);
       failures_ = 0;
       current.has_point.assign(n, false);
@@ -227,6 +253,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       filter_.initialized() ? filter_.covariance() : Eigen::Matrix<double, 6, 6>::Identity();
   out.twist = filter_.initialized() ? filter_.twist() : Eigen::Matrix<double, 6, 1>::Zero();
   const double dt = previous_.valid ? stamp - previous_.stamp : 0.0;
+  if (dt > 0) frame_interval_ = dt;
   out.odom_T_camera_predicted =
       filter_.initialized() && dt > 0 ? filter_.predict(stamp + dt) : odom_T_camera_;
   for (size_t i = 0; i < n; ++i) {
@@ -237,6 +264,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
     filter_.update(stamp, odom_T_camera_, Eigen::Matrix<double, 6, 6>::Identity() * 1e-6);
   }
   previous_ = std::move(current);
+  after_freeze_ = false;
 }
 
 }  // namespace ir_terrain::tracking

@@ -1,0 +1,176 @@
+// The terrain pipeline on frames of the default drive with the shipped MLP-LM model: frozen
+// frames of a thermal camera's flat-field correction (the image repeats for 1-3 s while the
+// rover drives on) are held without flicker and without losing the pose; time going backwards
+// restarts tracking.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "ir_terrain/simulation/drive_simulation.h"
+
+namespace ir_terrain {
+namespace {
+
+using simulation::DefaultDrive;
+
+struct DriveFrame {
+  cv::Mat image, labels;
+  StampedPose pose;
+};
+
+class PipelineOnTheDefaultDrive : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    model_ = std::make_shared<learning::TerrainModel>(
+        learning::loadModel(std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml"));
+    sim_ = std::make_unique<simulation::DriveSimulation>(DefaultDrive::params());
+  }
+  static void TearDownTestSuite() {
+    model_.reset();
+    sim_.reset();
+  }
+  static const DriveFrame& frame(int index) {
+    static std::map<int, DriveFrame> frames;
+    auto it = frames.find(index);
+    if (it == frames.end()) {
+      DriveFrame f;
+      sim_->renderFrame(index, f.image, f.labels, f.pose);
+      it = frames.emplace(index, f).first;
+    }
+    return it->second;
+  }
+  static const CameraIntrinsics& intrinsics() { return sim_->intrinsics(); }
+  static double frameInterval() { return frame(1).pose.stamp - frame(0).pose.stamp; }
+
+  static std::shared_ptr<learning::TerrainModel> model_;
+  static std::unique_ptr<simulation::DriveSimulation> sim_;
+};
+
+std::shared_ptr<learning::TerrainModel> PipelineOnTheDefaultDrive::model_;
+std::unique_ptr<simulation::DriveSimulation> PipelineOnTheDefaultDrive::sim_;
+
+double positionError(const Eigen::Isometry3d& odom_T_camera, const Eigen::Isometry3d& odom_T_gt) {
+  return (odom_T_camera.translation() - odom_T_gt.translation()).norm();
+}
+
+TEST_F(PipelineOnTheDefaultDrive, HoldsAFlatFieldFreezeWithoutFlickerOrLosingThePose) {
+  // 20 real frames, a 1.5 s freeze on the last of them (the rover drives on: the next real
+  // frame is the one the camera sees 1.5 s later), then 20 real frames again.
+  const double dt = frameInterval();
+  const int before = 20, frozen = static_cast<int>(std::lround(1.5 / dt)), after = 20;
+  TerrainPipeline pipeline(model_);
+  FrameResult out;
+  cv::Mat held_labels;
+  Eigen::Isometry3d odom_T_world = Eigen::Isometry3d::Identity();
+  double worst_error_after = 0, worst_rotation_after = 0;
+  int tracking_after = 0;
+  for (int i = 0; i < before + frozen + after; ++i) {
+    const bool is_frozen = i >= before && i < before + frozen;
+    const DriveFrame& f = frame(is_frozen ? before - 1 : i);
+    const double stamp = frame(0).pose.stamp + i * dt;
+    pipeline.process(f.image, stamp, intrinsics(), out);
+    const tracking::TrackingFrame& t = out.tracking;
+    ASSERT_TRUE(t.odom_T_camera.matrix().allFinite()) << "frame " << i;
+    EXPECT_NE(t.state, "lost") << "frame " << i << ": " << t.failure;
+    EXPECT_NE(t.state, "reset") << "frame " << i << ": " << t.failure;
+    if (i == 0) odom_T_world = t.odom_T_camera * f.pose.world_T_camera.inverse();
+    if (i == before - 1) held_labels = out.segmentation.labels.clone();
+    if (is_frozen) {
+      EXPECT_TRUE(out.frozen) << "frame " << i;
+      EXPECT_EQ(t.state, "frozen") << "frame " << i;
+      ASSERT_EQ(cv::norm(out.segmentation.labels, held_labels, cv::NORM_INF), 0.0)
+          << "the labels of frozen frame " << i << " changed";
+      // The pose follows the motion model: towards where the camera really is by then.
+      const Eigen::Isometry3d truth_now = odom_T_world * frame(i).pose.world_T_camera;
+      // Measured: at most 0.31 m after 1.5 s (6 m driven).
+      EXPECT_LT(positionError(t.odom_T_camera, truth_now), 0.5) << "frozen frame " << i;
+    } else {
+      EXPECT_FALSE(out.frozen) << "frame " << i;
+    }
+    if (i >= before + frozen) {
+      const Eigen::Isometry3d truth = odom_T_world * f.pose.world_T_camera;
+      worst_error_after = std::max(worst_error_after, positionError(t.odom_T_camera, truth));
+      worst_rotation_after = std::max(
+          worst_rotation_after,
+          Eigen::AngleAxisd(t.odom_T_camera.linear().transpose() * truth.linear()).angle() * 180 /
+              M_PI);
+      tracking_after += t.state == "tracking";
+    }
+  }
+  std::printf(
+      "after the freeze: %d of %d frames tracking, worst position error %.3f m, rotation %.2f "
+      "deg\n",
+      tracking_after, after, worst_error_after, worst_rotation_after);
+  // Measured: 20 of 20 tracking, 0.84 m and 2.6 deg (0.07 m and 0.27 deg before the freeze;
+  // the camera drove 6 m unseen, and the first frame after it is matched 1.5 s apart).
+  EXPECT_GE(tracking_after, after - 5) << "tracking did not resume after the freeze";
+  EXPECT_LT(worst_error_after, 1.5);
+  EXPECT_LT(worst_rotation_after, 4.0);
+}
+
+TEST_F(PipelineOnTheDefaultDrive, ProcessesARepeatedFrameWhenHoldingIsOffOrTheResultIsAnother) {
+  TerrainPipelineParams params;
+  params.hold_frozen_frames = false;
+  TerrainPipeline off(model_, params);
+  FrameResult out;
+  off.process(frame(0).image, out);
+  off.process(frame(0).image, out);
+  EXPECT_FALSE(out.frozen);
+
+  // Holding needs the last result: a fresh FrameResult is filled by processing the frame.
+  TerrainPipeline on(model_);
+  FrameResult first, second;
+  on.process(frame(0).image, first);
+  on.process(frame(0).image, second);
+  EXPECT_FALSE(second.frozen);
+  EXPECT_EQ(second.keypoints.size(), first.keypoints.size());
+  on.process(frame(0).image, second);
+  EXPECT_TRUE(second.frozen);
+  // New settings apply to the next frame even if it repeats the last one.
+  TerrainPipelineParams stricter = on.params();
+  stricter.segmentation.threshold = 0.9;
+  on.setParams(stricter);
+  on.process(frame(0).image, second);
+  EXPECT_FALSE(second.frozen);
+  EXPECT_GT(cv::countNonZero(second.segmentation.labels == 0),
+            cv::countNonZero(first.segmentation.labels == 0));
+}
+
+TEST_F(PipelineOnTheDefaultDrive, AFreezeLongerThanTheLimitIsProcessedAgain) {
+  TerrainPipelineParams params;
+  params.max_frozen_s = 0.2;
+  TerrainPipeline pipeline(model_, params);
+  FrameResult out;
+  const double dt = frameInterval();
+  int held = 0;
+  for (int i = 0; i < 12; ++i) {
+    pipeline.process(frame(0).image, frame(0).pose.stamp + i * dt, intrinsics(), out);
+    held += out.frozen;
+  }
+  // Held while within 0.2 s of the last different frame; after that the camera is stuck.
+  EXPECT_EQ(held, static_cast<int>(std::floor(0.2 / dt + 1e-9)));
+  EXPECT_FALSE(out.frozen);
+}
+
+TEST_F(PipelineOnTheDefaultDrive, TimeGoingBackwardsRestartsTrackingAtTheSamePose) {
+  TerrainPipeline pipeline(model_);
+  FrameResult out;
+  for (int i = 0; i < 6; ++i) {
+    pipeline.process(frame(i).image, frame(i).pose.stamp, intrinsics(), out);
+  }
+  EXPECT_EQ(out.tracking.state, "tracking");
+  const Eigen::Isometry3d before = out.tracking.odom_T_camera;
+  // The bag restarts: frame 0 again, with its old stamp.
+  pipeline.process(frame(0).image, frame(0).pose.stamp, intrinsics(), out);
+  EXPECT_FALSE(out.frozen);
+  EXPECT_EQ(out.tracking.state, "reset");
+  EXPECT_TRUE(out.tracking.odom_T_camera.isApprox(before, 1e-9));
+  pipeline.process(frame(1).image, frame(1).pose.stamp, intrinsics(), out);
+  EXPECT_TRUE(out.tracking.state == "tracking" || out.tracking.state == "initializing")
+      << out.tracking.state;
+}
+
+}  // namespace
+}  // namespace ir_terrain
