@@ -14,7 +14,7 @@ add_compile_options(-Wall -Wextra)
 
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure)
+  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters)
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
@@ -99,6 +99,9 @@ target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
 add_executable(ir_terrain_bag_montage src/ros/bag_montage.cpp)
 target_include_directories(ir_terrain_bag_montage SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_bag_montage PRIVATE ir_terrain_ros)
+add_executable(ir_terrain_bag_edit src/ros/bag_edit.cpp)
+target_include_directories(ir_terrain_bag_edit SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(ir_terrain_bag_edit PRIVATE ir_terrain_ros)
 
 # --- Command-line tools on the core --------------------------------------------------------
 add_executable(ir_terrain_cli
@@ -121,7 +124,7 @@ install(TARGETS ir_terrain_core ir_terrain_ros ir_terrain_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS ir_terrain_cli ir_terrain_node ir_terrain_bag_montage
+install(TARGETS ir_terrain_cli ir_terrain_node ir_terrain_bag_montage ir_terrain_bag_edit
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/ir_terrain/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -180,7 +183,31 @@ if(CATKIN_ENABLE_TESTING)
             --out ${IR_TERRAIN_TEST_DATA}/short_drive --bag ${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDS ir_terrain_cli
     COMMENT "Rendering the short test drive")
-  add_custom_target(ir_terrain_test_data DEPENDS ${IR_TERRAIN_TEST_DATA}/short_drive.bag)
+  # The same drive as a thermal camera gives it (mono16), and copies with the faults of real
+  # recordings (ir_terrain_bag_edit): compressed images, a 1 s flat-field freeze.
+  add_custom_command(
+    OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
+    COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames 60 --train 20 --test 4 --bit-depth 16
+            --out ${IR_TERRAIN_TEST_DATA}/short_drive16
+            --bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
+    DEPENDS ir_terrain_cli
+    COMMENT "Rendering the short test drive in 16 bits")
+  function(ir_terrain_edit_test_bag input output)
+    add_custom_command(
+      OUTPUT ${IR_TERRAIN_TEST_DATA}/${output}
+      COMMAND $<TARGET_FILE:ir_terrain_bag_edit> --in ${IR_TERRAIN_TEST_DATA}/${input}
+              --out ${IR_TERRAIN_TEST_DATA}/${output} ${ARGN}
+      DEPENDS ${IR_TERRAIN_TEST_DATA}/${input} ir_terrain_bag_edit
+      COMMENT "Test bag ${output}")
+  endfunction()
+  ir_terrain_edit_test_bag(short_drive.bag short_drive_jpeg.bag --compress jpeg)
+  ir_terrain_edit_test_bag(short_drive16.bag short_drive16_png.bag --compress png)
+  ir_terrain_edit_test_bag(short_drive16.bag short_drive16_ffc.bag --freeze 20:30)
+  add_custom_target(ir_terrain_test_data DEPENDS
+    ${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
+    ${IR_TERRAIN_TEST_DATA}/short_drive_jpeg.bag ${IR_TERRAIN_TEST_DATA}/short_drive16_png.bag
+    ${IR_TERRAIN_TEST_DATA}/short_drive16_ffc.bag)
 
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)
@@ -200,6 +227,24 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_terrain_nodelet.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag dataset:=${IR_TERRAIN_TEST_DATA}/short_drive
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  # The same test on the thermal and compressed bags (figures measured: README, "Test bags").
+  set(D ${IR_TERRAIN_TEST_DATA})
+  add_rostest(test/ros/terrain_nodelet.test
+    ARGS bag:=${D}/short_drive16.bag dataset:=${D}/short_drive16 gain_mode:=fixed
+    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
+  add_rostest(test/ros/terrain_nodelet.test
+    ARGS bag:=${D}/short_drive16_png.bag dataset:=${D}/short_drive16 gain_mode:=fixed
+         image_transport:=compressed
+    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
+  add_rostest(test/ros/terrain_nodelet.test
+    ARGS bag:=${D}/short_drive_jpeg.bag dataset:=${D}/short_drive image_transport:=compressed
+    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
+  # A 1 s flat-field freeze (frames 20-49 repeat frame 19): held, never lost; the pose is
+  # predicted through it (measured: worst rotation error 3.1 deg, path 7.97 m vs 7.91 m).
+  add_rostest(test/ros/terrain_nodelet.test
+    ARGS bag:=${D}/short_drive16_ffc.bag dataset:=${D}/short_drive16 gain_mode:=fixed
+         expected_frozen:=30 max_rotation_error_deg:=5.0
+    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
   add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
   ir_terrain_add_rostest_gtest(ir_terrain_test_lazy_subscription test/ros/lazy_subscription.test
@@ -211,5 +256,10 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_replay_launch ${PROJECT_NAME}_generate_messages_cpp)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_replay_loop test/ros/replay_loop.test
+    test/ros/test_replay_loop.cpp
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  add_dependencies(ir_terrain_test_replay_loop ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(tests ir_terrain_test_data)
 endif()

@@ -29,6 +29,7 @@
   <depend>nav_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>message_filters</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
 

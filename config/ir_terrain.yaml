@@ -16,6 +16,13 @@ gain_freeze_after_frames: 30
 gain_manual_low: 0           # manual mode: counts mapped to 0 and 255
 gain_manual_high: 65535
 
+# Input (start-up only)
+image_transport: raw          # raw (sensor_msgs/Image) | compressed (<image>/compressed, PNG/JPEG)
+max_stamp_regression: 1.0     # s: a frame stamped up to this much before the last is stale
+                              # (dropped); further back, time jumped (bag loop): tracking restarts
+hold_frozen_frames: true      # identical consecutive frames (flat-field correction) repeat the
+max_frozen_s: 5.0             # last result for up to this long; longer: a stuck camera
+
 # Outputs and input queue
 overlay_alpha: 0.45  # opacity of the class colours on labels_color
 queue_size: 5
@@ -32,6 +39,7 @@ max_descriptor_distance: 0.35
 estimator: usac_magsac        # ransac | usac_magsac | usac_default
 ransac_threshold_px: 1.0
 camera_height_m: 1.6          # scale of the monocular translation
+reacquire_radius_px: 120.0    # search radius for the first frame after a freeze
 odom_frame: odom
 camera_frame: ""              # empty: the image's frame_id
 publish_tf: true

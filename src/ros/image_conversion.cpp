@@ -1,6 +1,7 @@
 #include "ir_terrain/ros/image_conversion.h"
 
 #include <sensor_msgs/image_encodings.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "ir_terrain/common/errors.h"
 
@@ -8,15 +9,29 @@ namespace ir_terrain::ros_io {
 
 namespace enc = sensor_msgs::image_encodings;
 
+namespace {
+
+void checkEncoding(const std::string& encoding) {
+  if (!isSupportedEncoding(encoding)) {
+    throw InvalidInput("unsupported image encoding '" + encoding +
+                       "': the terrain nodelet takes mono8, mono16 and 16UC1");
+  }
+}
+
+std::string trimmed(const std::string& s) {
+  const size_t first = s.find_first_not_of(' ');
+  if (first == std::string::npos) return "";
+  return s.substr(first, s.find_last_not_of(' ') - first + 1);
+}
+
+}  // namespace
+
 bool isSupportedEncoding(const std::string& encoding) {
   return encoding == enc::MONO8 || encoding == enc::MONO16 || encoding == enc::TYPE_16UC1;
 }
 
 cv::Mat imageView(const sensor_msgs::Image& msg) {
-  if (!isSupportedEncoding(msg.encoding)) {
-    throw InvalidInput("unsupported image encoding '" + msg.encoding +
-                       "': the terrain nodelet takes mono8, mono16 and 16UC1");
-  }
+  checkEncoding(msg.encoding);
   if (msg.width == 0 || msg.height == 0) {
     throw InvalidInput("empty image (" + std::to_string(msg.width) + "x" +
                        std::to_string(msg.height) + ")");
@@ -41,6 +56,60 @@ cv::Mat imageView(const sensor_msgs::Image& msg) {
   return cv::Mat(static_cast<int>(msg.height), static_cast<int>(msg.width),
                  bytes_per_pixel == 1 ? CV_8UC1 : CV_16UC1,
                  const_cast<std::uint8_t*>(msg.data.data()), msg.step);
+}
+
+cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
+  // "mono16; png compressed" carries the encoding before the ';'; "png" alone does not.
+  const size_t semicolon = msg.format.find(';');
+  const std::string encoding =
+      semicolon == std::string::npos ? "" : trimmed(msg.format.substr(0, semicolon));
+  if (!encoding.empty()) checkEncoding(encoding);
+  if (msg.data.empty()) throw InvalidInput("empty compressed image (format '" + msg.format + "')");
+  cv::Mat decoded;
+  try {
+    decoded = cv::imdecode(msg.data, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    decoded.release();  // reported below, as data that cannot be decoded
+  }
+  if (decoded.empty()) {
+    throw InvalidInput("cannot decode the compressed image (format '" + msg.format + "', " +
+                       std::to_string(msg.data.size()) + " bytes)");
+  }
+  if (decoded.type() != CV_8UC1 && decoded.type() != CV_16UC1) {
+    throw InvalidInput("the compressed image (format '" + msg.format + "') decodes to " +
+                       std::to_string(decoded.channels()) + " channel(s) of " +
+                       (decoded.depth() == CV_8U    ? "8"
+                        : decoded.depth() == CV_16U ? "16"
+                                                    : "other") +
+                       "-bit data: the terrain nodelet takes single-channel 8- or 16-bit images");
+  }
+  const bool sixteen = decoded.type() == CV_16UC1;
+  if (!encoding.empty() && sixteen != (encoding != enc::MONO8)) {
+    throw InvalidInput("the compressed image says '" + encoding + "' but decodes to " +
+                       (sixteen ? "16" : "8") + "-bit data");
+  }
+  return decoded;
+}
+
+sensor_msgs::CompressedImage encodeCompressedImage(const sensor_msgs::Image& msg,
+                                                   const std::string& codec, int jpeg_quality) {
+  const cv::Mat image = imageView(msg);
+  if (codec != "png" && codec != "jpeg") {
+    throw InvalidInput("unknown codec '" + codec + "': png or jpeg");
+  }
+  if (codec == "jpeg" && image.depth() != CV_8U) {
+    throw InvalidInput("jpeg holds 8-bit images only, not " + msg.encoding);
+  }
+  sensor_msgs::CompressedImage out;
+  out.header = msg.header;
+  out.format = msg.encoding + "; " + codec + " compressed";
+  const std::vector<int> options = codec == "jpeg"
+                                       ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, jpeg_quality}
+                                       : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
+  if (!cv::imencode("." + codec, image, out.data, options)) {
+    throw InvalidInput("OpenCV could not encode the image as " + codec);
+  }
+  return out;
 }
 
 }  // namespace ir_terrain::ros_io

@@ -44,6 +44,9 @@ TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh) const {
   pnh.param("estimator", t.geometry.estimator, t.geometry.estimator);
   pnh.param("ransac_threshold_px", t.geometry.ransac_threshold_px, t.geometry.ransac_threshold_px);
   pnh.param("camera_height_m", t.geometry.camera_height_m, t.geometry.camera_height_m);
+  pnh.param("reacquire_radius_px", t.reacquire_radius_px, t.reacquire_radius_px);
+  pnh.param("hold_frozen_frames", p.hold_frozen_frames, p.hold_frozen_frames);
+  pnh.param("max_frozen_s", p.max_frozen_s, p.max_frozen_s);
   return p;
 }
 
@@ -55,6 +58,17 @@ void TerrainNodelet::onInit() {
   pnh.param("overlay_alpha", overlay_alpha_, overlay_alpha_);
   int queue_size = 5;
   pnh.param("queue_size", queue_size, queue_size);
+  std::string transport = "raw";
+  pnh.param("image_transport", transport, transport);
+  if (transport != "raw" && transport != "compressed") {
+    NODELET_ERROR(
+        "ir_terrain: ~image_transport = '%s': this nodelet takes 'raw' (sensor_msgs/Image) or "
+        "'compressed' (sensor_msgs/CompressedImage, decoded with OpenCV); not subscribing",
+        transport.c_str());
+    return;
+  }
+  compressed_input_ = transport == "compressed";
+  pnh.param("max_stamp_regression", max_stamp_regression_, max_stamp_regression_);
   try {
     auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(model_path));
     pipeline_ = std::make_unique<TerrainPipeline>(model, readParams(pnh));
@@ -90,9 +104,25 @@ void TerrainNodelet::onInit() {
   diagnostics_timer_ =
       nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        updater_->update();
+        // The updater paces itself by ros::Time: after /clock went back (a looping bag) it
+        // would stay silent until the clock is past its old schedule.
+        const ros::Time now = ros::Time::now();
+        if (now < last_diagnostics_clock_) {
+          updater_->force_update();
+        } else {
+          updater_->update();
+        }
+        last_diagnostics_clock_ = now;
       });
   queue_size_ = queue_size;
+  if (compressed_input_) {
+    compressed_sync_ = std::make_unique<
+        message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>(
+        compressed_sub_, info_sub_, queue_size_);
+    compressed_sync_->registerCallback(boost::bind(&TerrainNodelet::onCompressedImage, this,
+                                                   boost::placeholders::_1,
+                                                   boost::placeholders::_2));
+  }
   // Lazy subscription, as image_proc does: the camera is subscribed only while an output has a
   // subscriber. tf has no subscriber count, so publishing the pose on tf keeps it subscribed.
   std::lock_guard<std::mutex> lock(connect_mutex_);
@@ -175,11 +205,26 @@ void TerrainNodelet::updateSubscriptionLocked() {
       features_pub_.getNumSubscribers() > 0 || status_pub_.getNumSubscribers() > 0 ||
       odometry_pub_.getNumSubscribers() > 0 || predicted_pub_.getNumSubscribers() > 0 ||
       points_pub_.getNumSubscribers() > 0;
-  if (wanted && !camera_sub_) {
-    camera_sub_ = it_->subscribeCamera("image", queue_size_, &TerrainNodelet::onImage, this);
-    NODELET_DEBUG("ir_terrain: subscribed to %s", camera_sub_.getTopic().c_str());
-  } else if (!wanted && camera_sub_) {
+  if (wanted && !subscribed_) {
+    ros::NodeHandle& nh = getNodeHandle();
+    if (compressed_input_) {
+      // As image_transport names them: <image>/compressed, camera_info beside the image.
+      const std::string image_topic = nh.resolveName("image");
+      compressed_sub_.subscribe(nh, image_topic + "/compressed", queue_size_);
+      info_sub_.subscribe(nh, image_transport::getCameraInfoTopic(image_topic), queue_size_);
+      NODELET_DEBUG("ir_terrain: subscribed to %s", compressed_sub_.getTopic().c_str());
+    } else {
+      // Raw, whatever the manager's ~image_transport says: this nodelet reads its own.
+      camera_sub_ = it_->subscribeCamera("image", queue_size_, &TerrainNodelet::onImage, this,
+                                         image_transport::TransportHints("raw"));
+      NODELET_DEBUG("ir_terrain: subscribed to %s", camera_sub_.getTopic().c_str());
+    }
+    subscribed_ = true;
+  } else if (!wanted && subscribed_) {
     camera_sub_.shutdown();
+    compressed_sub_.unsubscribe();
+    info_sub_.unsubscribe();
+    subscribed_ = false;
     NODELET_DEBUG("ir_terrain: nobody listens, unsubscribed from the camera");
   }
 }
@@ -224,6 +269,10 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
   status.add("frames processed", frames_);
   status.add("frames skipped (bad input)", skipped_);
   status.add("frames missing (stamp gaps)", gaps_);
+  status.add("frames dropped (stale stamps)", stale_);
+  status.add("time jumps back (tracking restarted)", time_jumps_);
+  status.add("frames without stamp (not tracked)", unstamped_);
+  status.add("frozen frames held", frozen_);
   status.add("processing time last (ms)", last_total_ms_);
   status.add("processing time worst (ms)", worst_total_ms_);
   status.add("frame budget (ms)", budget_ms);
@@ -236,50 +285,93 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
 
 void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
                              const sensor_msgs::CameraInfoConstPtr& info) {
+  processFrame(
+      image->header, [&image] { return imageView(*image); }, *info);
+}
+
+void TerrainNodelet::onCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
+                                       const sensor_msgs::CameraInfoConstPtr& info) {
+  processFrame(
+      image->header, [&image] { return decodeCompressedImage(*image); }, *info);
+}
+
+bool TerrainNodelet::admitStamp(const ros::Time& stamp) {
+  const ros::Time clock = ros::Time::now();
+  const bool clock_went_back = !last_clock_.isZero() && clock < last_clock_;
+  last_clock_ = clock;
+  if (last_stamp_.isZero() || stamp > last_stamp_) {
+    if (!last_stamp_.isZero() && (stamp - last_stamp_).toSec() > 1.5 / expected_rate_) {
+      gaps_ += std::lround((stamp - last_stamp_).toSec() * expected_rate_) - 1;
+    }
+    last_stamp_ = stamp;
+    return true;
+  }
+  if (clock_went_back || (last_stamp_ - stamp).toSec() > max_stamp_regression_) {
+    // A bag that loops or was restarted: the old frames say nothing about the new ones.
+    NODELET_WARN("ir_terrain: time went backwards (%.3f -> %.3f s): tracking restarts",
+                 last_stamp_.toSec(), stamp.toSec());
+    ++time_jumps_;
+    pipeline_->resetTracking();
+    last_stamp_ = stamp;
+    updater_->force_update();  // and restarts the diagnostics' schedule on the new clock
+    return true;
+  }
+  ++stale_;
+  NODELET_WARN_THROTTLE(5.0,
+                        "ir_terrain: stale frame dropped: stamped %.3f s, not after the last "
+                        "frame's %.3f s (%ld dropped so far)",
+                        stamp.toSec(), last_stamp_.toSec(), stale_);
+  return false;
+}
+
+void TerrainNodelet::processFrame(const std_msgs::Header& header,
+                                  const std::function<cv::Mat()>& decode,
+                                  const sensor_msgs::CameraInfo& info) {
   std::lock_guard<std::mutex> lock(mutex_);
   input_rate_->tick();
-  input_stamps_->tick(image->header.stamp);
-  const ros::Time previous_stamp = last_stamp_;
-  last_stamp_ = image->header.stamp;
-  if (!previous_stamp.isZero() && image->header.stamp > previous_stamp &&
-      (image->header.stamp - previous_stamp).toSec() > 1.5 / expected_rate_) {
-    gaps_ += std::lround((image->header.stamp - previous_stamp).toSec() * expected_rate_) - 1;
+  input_stamps_->tick(header.stamp);
+  const bool stamped = !header.stamp.isZero();
+  if (stamped && !admitStamp(header.stamp)) {
+    updater_->update();
+    return;
   }
+  if (!stamped) {
+    ++unstamped_;
+    NODELET_WARN_THROTTLE(5.0, "ir_terrain: frame %u has no stamp (zero): labelled, not tracked",
+                          header.seq);
+  }
+  const bool track = use_tracking_ && stamped;
   try {
-    const cv::Mat frame = imageView(*image);
-    if (use_tracking_) {
-      if (!previous_stamp.isZero() && image->header.stamp < previous_stamp) {
-        NODELET_WARN("ir_terrain: time went backwards (%.3f -> %.3f s): tracking restarts",
-                     previous_stamp.toSec(), image->header.stamp.toSec());
-        pipeline_->resetTracking();
-      }
-      pipeline_->process(frame, image->header.stamp.toSec(), intrinsicsOf(*info), result_);
+    const cv::Mat frame = decode();
+    if (track) {
+      pipeline_->process(frame, header.stamp.toSec(), intrinsicsOf(info), result_);
     } else {
       pipeline_->process(frame, result_);
     }
   } catch (const Error& e) {
-    NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: %s", image->header.seq,
-                           image->header.stamp.toSec(), e.what());
+    NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: %s", header.seq,
+                           header.stamp.toSec(), e.what());
     ++skipped_;
     updater_->update();
     return;
   } catch (const cv::Exception& e) {
-    NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: OpenCV: %s",
-                           image->header.seq, image->header.stamp.toSec(), e.what());
+    NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: OpenCV: %s", header.seq,
+                           header.stamp.toSec(), e.what());
     ++skipped_;
     updater_->update();
     return;
   }
+  frozen_ += result_.frozen;
   ++frames_;
   last_total_ms_ = result_.times.total();
   worst_total_ms_ = std::max(worst_total_ms_, last_total_ms_);
   updater_->update();
   if (labels_pub_.getNumSubscribers() > 0) {
     labels_pub_.publish(
-        cv_bridge::CvImage(image->header, enc::MONO8, result_.segmentation.labels).toImageMsg());
+        cv_bridge::CvImage(header, enc::MONO8, result_.segmentation.labels).toImageMsg());
   }
   if (color_pub_.getNumSubscribers() > 0) {
-    color_pub_.publish(cv_bridge::CvImage(image->header, enc::BGR8,
+    color_pub_.publish(cv_bridge::CvImage(header, enc::BGR8,
                                           overlayLabels(result_.image8, result_.segmentation.labels,
                                                         overlay_alpha_))
                            .toImageMsg());
@@ -287,11 +379,10 @@ void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
   if (confidence_pub_.getNumSubscribers() > 0) {
     cv::Mat confidence8;
     result_.segmentation.confidence.convertTo(confidence8, CV_8U, 255.0);
-    confidence_pub_.publish(
-        cv_bridge::CvImage(image->header, enc::MONO8, confidence8).toImageMsg());
+    confidence_pub_.publish(cv_bridge::CvImage(header, enc::MONO8, confidence8).toImageMsg());
   }
-  if (use_tracking_) publishPose(image->header);
-  publishFeatures(image->header);
+  if (track) publishPose(header);
+  publishFeatures(header);
 }
 
 void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {

@@ -138,7 +138,8 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   // Features and status: one of each per frame, consistent with each other; tracking runs.
   EXPECT_EQ(static_cast<int>(features.size()), expected_frames);
   EXPECT_EQ(static_cast<int>(statuses.size()), expected_frames);
-  int tracking_frames = 0;
+  int tracking_frames = 0, frozen_frames = 0;
+  const int expected_frozen = pnh.param("expected_frozen", 0);
   for (const auto& [key, status] : statuses) {
     ASSERT_TRUE(features.count(key)) << "status without features at " << key;
     const auto& f = *features.at(key);
@@ -151,8 +152,22 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     EXPECT_LE(status->tracked, status->features);
     EXPECT_GT(status->total_ms, 0.0f);
     tracking_frames += status->tracking_state == "tracking";
+    frozen_frames += status->tracking_state == "frozen";
+    // A freeze or anything else in the bag never loses the track or resets it.
+    EXPECT_NE(status->tracking_state, "lost") << "at " << key << ": " << status->failure;
+    EXPECT_NE(status->tracking_state, "reset") << "at " << key << ": " << status->failure;
   }
-  EXPECT_GE(tracking_frames, expected_frames - 2);
+  EXPECT_EQ(frozen_frames, expected_frozen);
+  EXPECT_GE(tracking_frames, expected_frames - 2 - expected_frozen);
+  // Frozen frames (flat-field correction) repeat the labels of the frame before: no flicker.
+  const sensor_msgs::Image* previous_labels = nullptr;
+  for (const auto& [frame, msg] : labels) {
+    const auto status = statuses.find(std::lround(msg->header.stamp.toSec() * 1000));
+    if (previous_labels && status != statuses.end() && status->second->tracking_state == "frozen") {
+      EXPECT_TRUE(msg->data == previous_labels->data) << "labels of frozen frame " << frame;
+    }
+    previous_labels = msg.get();
+  }
   RecordProperty("worst_rotation_error_deg", std::to_string(worst_rotation));
   RecordProperty("path_length_m", std::to_string(path_est) + " vs " + std::to_string(path_gt));
   std::printf("terrain nodelet: worst rotation error %.3f deg, path %.3f m (truth %.3f m)\n",

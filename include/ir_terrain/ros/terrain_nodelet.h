@@ -12,20 +12,31 @@
 //   features      ir_terrain/TerrainFeatures: every feature with membership, track id and age
 //   status        ir_terrain/TerrainStatus: counts, tracking state and per-stage times
 // Takes mono8, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
-// with a throttled error naming them. Never throws out of a callback.
+// with a throttled error naming them. Never throws out of a callback. With
+// ~image_transport = compressed it takes sensor_msgs/CompressedImage on <image>/compressed
+// (PNG 8/16-bit or JPEG, decoded with OpenCV) instead of the raw image.
+// Time: a frame stamped at or before the last one (by less than ~max_stamp_regression) is
+// stale and dropped; time going further back (a bag that loops or restarts, or /clock going
+// back) restarts tracking. Frames stamped zero get labels but no tracking. All are counted in
+// the diagnostics.
 // Lazy subscription (as image_proc): the camera is subscribed only while an output has a
 // subscriber, or always with ~always_subscribe, or while the pose goes out on tf.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <mutex>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/update_functions.h>
 #include <dynamic_reconfigure/server.h>
+#include <image_transport/camera_common.h>
 #include <image_transport/image_transport.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/time_synchronizer.h>
 #include <nodelet/nodelet.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <boost/thread/recursive_mutex.hpp>
@@ -43,10 +54,26 @@ class TerrainNodelet : public nodelet::Nodelet {
   void onInit() override;
   void onImage(const sensor_msgs::ImageConstPtr& image,
                const sensor_msgs::CameraInfoConstPtr& info);
+  void onCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
+                         const sensor_msgs::CameraInfoConstPtr& info);
+  // Both inputs end here: time checks, `decode` (which may throw InvalidInput), the pipeline
+  // and the outputs.
+  void processFrame(const std_msgs::Header& header, const std::function<cv::Mat()>& decode,
+                    const sensor_msgs::CameraInfo& info);
+  // Checks the frame's stamp against the last one: false for a stale frame (dropped).
+  bool admitStamp(const ros::Time& stamp);
   TerrainPipelineParams readParams(ros::NodeHandle& pnh) const;
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraSubscriber camera_sub_;
+  // ~image_transport = compressed: CompressedImage and CameraInfo, paired by stamp.
+  bool compressed_input_ = false;
+  bool subscribed_ = false;
+  message_filters::Subscriber<sensor_msgs::CompressedImage> compressed_sub_;
+  message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
+  std::unique_ptr<
+      message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>
+      compressed_sync_;
   image_transport::Publisher labels_pub_, color_pub_, confidence_pub_;
   ros::Publisher odometry_pub_, predicted_pub_, points_pub_, features_pub_, status_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
@@ -57,7 +84,8 @@ class TerrainNodelet : public nodelet::Nodelet {
   bool publish_tf_ = true;
   bool tf_predicted_ = true;
   std::string odom_frame_ = "odom", camera_frame_;
-  ros::Time last_stamp_;
+  ros::Time last_stamp_, last_clock_;
+  double max_stamp_regression_ = 1.0;  // s
   bool always_subscribe_ = false;
   int queue_size_ = 5;
   bool ready_ = false;
@@ -73,7 +101,9 @@ class TerrainNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::TimeStampStatus> input_stamps_;
   double expected_rate_ = 30.0, min_rate_ = 0, max_rate_ = 0;
   ros::WallTimer diagnostics_timer_;
-  long frames_ = 0, skipped_ = 0, gaps_ = 0;
+  ros::Time last_diagnostics_clock_;
+  long frames_ = 0, skipped_ = 0, gaps_ = 0, stale_ = 0, time_jumps_ = 0, unstamped_ = 0,
+       frozen_ = 0;
   double last_total_ms_ = 0, worst_total_ms_ = 0;
 
   void publishPose(const std_msgs::Header& header);
