@@ -14,7 +14,8 @@ add_compile_options(-Wall -Wextra)
 
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters)
+  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
+  std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
@@ -83,6 +84,7 @@ target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
 add_library(ir_terrain_ros
   src/ros/drive_bag_writer.cpp
   src/ros/image_conversion.cpp
+  src/ros/problem_throttle.cpp
 )
 target_include_directories(ir_terrain_ros PUBLIC include)
 target_include_directories(ir_terrain_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
@@ -204,10 +206,13 @@ if(CATKIN_ENABLE_TESTING)
   ir_terrain_edit_test_bag(short_drive.bag short_drive_jpeg.bag --compress jpeg)
   ir_terrain_edit_test_bag(short_drive16.bag short_drive16_png.bag --compress png)
   ir_terrain_edit_test_bag(short_drive16.bag short_drive16_ffc.bag --freeze 20:30)
+  ir_terrain_edit_test_bag(short_drive.bag short_drive_x10.bag --repeat 10)
+  ir_terrain_edit_test_bag(short_drive.bag short_drive_drops.bag --drop 0.2 --seed 3)
   add_custom_target(ir_terrain_test_data DEPENDS
     ${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
     ${IR_TERRAIN_TEST_DATA}/short_drive_jpeg.bag ${IR_TERRAIN_TEST_DATA}/short_drive16_png.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive16_ffc.bag)
+    ${IR_TERRAIN_TEST_DATA}/short_drive16_ffc.bag ${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
+    ${IR_TERRAIN_TEST_DATA}/short_drive_drops.bag)
 
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)
@@ -256,6 +261,15 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_replay_launch ${PROJECT_NAME}_generate_messages_cpp)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_bad_input test/ros/bad_input.test
+    test/ros/test_bad_input.cpp
+    ARGS good_image:=${IR_TERRAIN_TEST_DATA}/short_drive/images/000000.png
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  target_link_libraries(ir_terrain_test_bad_input ir_terrain_ros)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_soak test/ros/soak.test test/ros/test_soak.cpp
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  add_dependencies(ir_terrain_test_soak ${PROJECT_NAME}_generate_messages_cpp)
   ir_terrain_add_rostest_gtest(ir_terrain_test_replay_loop test/ros/replay_loop.test
     test/ros/test_replay_loop.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag

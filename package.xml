@@ -30,6 +30,7 @@
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>message_filters</depend>
+  <depend>std_srvs</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
 

@@ -4,11 +4,13 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/image_encodings.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <Eigen/Geometry>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/tracking/terrain_tracker.h"
 
 namespace ir_terrain::ros_io {
 
@@ -22,7 +24,9 @@ DriveBagWriter::DriveBagWriter(const std::string& path, const CameraIntrinsics& 
   }
 }
 
-DriveBagWriter::~DriveBagWriter() { bag_->close(); }
+DriveBagWriter::~DriveBagWriter() {
+  bag_->close();
+}
 
 void DriveBagWriter::write(const cv::Mat& image, const StampedPose& pose) {
   const ros::Time stamp(pose.stamp);
@@ -44,19 +48,32 @@ void DriveBagWriter::write(const cv::Mat& image, const StampedPose& pose) {
   info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   info.P = {intrinsics_.fx, 0, intrinsics_.cx, 0, 0, intrinsics_.fy, intrinsics_.cy, 0, 0, 0, 1, 0};
 
-  geometry_msgs::TransformStamped tf;
+  if (header.seq == 0 && !topics_.odom_frame.empty()) {
+    // Where the tracker's odom frame starts (the first camera pose, as the tracker anchors it),
+    // latched as a camera driver's static transforms are, so that rviz shows the estimated and
+    // the true camera in one tree.
+    const Eigen::Isometry3d world_T_odom =
+        pose.world_T_camera * tracking::initialOdomTCamera().inverse();
+    geometry_msgs::TransformStamped odom = tf2::eigenToTransform(world_T_odom);
+    odom.header.stamp = stamp;
+    odom.header.frame_id = topics_.world_frame;
+    odom.child_frame_id = topics_.odom_frame;
+    tf2_msgs::TFMessage static_msg;
+    static_msg.transforms.push_back(odom);
+    // A connection header given to rosbag replaces the one it makes: it needs all the fields.
+    auto latched = boost::make_shared<ros::M_string>();
+    (*latched)["type"] = ros::message_traits::datatype(static_msg);
+    (*latched)["md5sum"] = ros::message_traits::md5sum(static_msg);
+    (*latched)["message_definition"] = ros::message_traits::definition(static_msg);
+    (*latched)["latching"] = "1";
+    (*latched)["callerid"] = "/ir_terrain_simulator";
+    bag_->write("/tf_static", stamp, static_msg, latched);
+  }
+
+  geometry_msgs::TransformStamped tf = tf2::eigenToTransform(pose.world_T_camera);
   tf.header.stamp = stamp;
   tf.header.frame_id = topics_.world_frame;
   tf.child_frame_id = topics_.ground_truth_frame;
-  const Eigen::Vector3d t = pose.world_T_camera.translation();
-  const Eigen::Quaterniond q(pose.world_T_camera.linear());
-  tf.transform.translation.x = t.x();
-  tf.transform.translation.y = t.y();
-  tf.transform.translation.z = t.z();
-  tf.transform.rotation.x = q.x();
-  tf.transform.rotation.y = q.y();
-  tf.transform.rotation.z = q.z();
-  tf.transform.rotation.w = q.w();
   tf2_msgs::TFMessage tf_msg;
   tf_msg.transforms.push_back(tf);
 

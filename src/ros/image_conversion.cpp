@@ -14,7 +14,7 @@ namespace {
 void checkEncoding(const std::string& encoding) {
   if (!isSupportedEncoding(encoding)) {
     throw InvalidInput("unsupported image encoding '" + encoding +
-                       "': the terrain nodelet takes mono8, mono16 and 16UC1");
+                       "': the terrain nodelet takes mono8, 8UC1, mono16 and 16UC1");
   }
 }
 
@@ -27,7 +27,8 @@ std::string trimmed(const std::string& s) {
 }  // namespace
 
 bool isSupportedEncoding(const std::string& encoding) {
-  return encoding == enc::MONO8 || encoding == enc::MONO16 || encoding == enc::TYPE_16UC1;
+  return encoding == enc::MONO8 || encoding == enc::TYPE_8UC1 || encoding == enc::MONO16 ||
+         encoding == enc::TYPE_16UC1;
 }
 
 cv::Mat imageView(const sensor_msgs::Image& msg) {
@@ -36,7 +37,7 @@ cv::Mat imageView(const sensor_msgs::Image& msg) {
     throw InvalidInput("empty image (" + std::to_string(msg.width) + "x" +
                        std::to_string(msg.height) + ")");
   }
-  const int bytes_per_pixel = msg.encoding == enc::MONO8 ? 1 : 2;
+  const int bytes_per_pixel = msg.encoding == enc::MONO8 || msg.encoding == enc::TYPE_8UC1 ? 1 : 2;
   if (msg.step < msg.width * bytes_per_pixel) {
     throw InvalidInput("image step " + std::to_string(msg.step) + " is smaller than width " +
                        std::to_string(msg.width) + " x " + std::to_string(bytes_per_pixel) +
@@ -84,7 +85,7 @@ cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
                        "-bit data: the terrain nodelet takes single-channel 8- or 16-bit images");
   }
   const bool sixteen = decoded.type() == CV_16UC1;
-  if (!encoding.empty() && sixteen != (encoding != enc::MONO8)) {
+  if (!encoding.empty() && sixteen != (encoding == enc::MONO16 || encoding == enc::TYPE_16UC1)) {
     throw InvalidInput("the compressed image says '" + encoding + "' but decodes to " +
                        (sixteen ? "16" : "8") + "-bit data");
   }

@@ -3,6 +3,7 @@
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <ros/master.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/image_encodings.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -74,6 +75,7 @@ void TerrainNodelet::onInit() {
     pipeline_ = std::make_unique<TerrainPipeline>(model, readParams(pnh));
     NODELET_INFO("ir_terrain: model '%s' (%s) loaded from %s", model->name.c_str(),
                  model->type().c_str(), model_path.c_str());
+    model_path_ = model_path;
   } catch (const Error& e) {
     // Configuration error: say so once, loudly, and stay up without subscribing.
     NODELET_ERROR("ir_terrain: cannot start the terrain pipeline: %s (parameter ~model = '%s')",
@@ -113,6 +115,7 @@ void TerrainNodelet::onInit() {
           updater_->update();
         }
         last_diagnostics_clock_ = now;
+        checkInputTopics();
       });
   queue_size_ = queue_size;
   if (compressed_input_) {
@@ -152,11 +155,42 @@ void TerrainNodelet::onInit() {
       reconfigure_mutex_, pnh);
   reconfigure_->setCallback(
       [this](ir_terrain::TerrainConfig& config, uint32_t level) { onReconfigure(config, level); });
+  reload_service_ = pnh.advertiseService("reload_model", &TerrainNodelet::onReloadModel, this);
   ready_ = true;
   updateSubscriptionLocked();
 }
 
+bool TerrainNodelet::reloadModel(const std::string& path, std::string* message) {
+  try {
+    auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(path));
+    std::lock_guard<std::mutex> lock(mutex_);
+    pipeline_->setModel(model);
+    model_path_ = path;
+    *message = "model '" + model->name + "' (" + model->type() + ") loaded from " + path;
+    NODELET_INFO("ir_terrain: %s", message->c_str());
+    return true;
+  } catch (const Error& e) {
+    *message = std::string("model not changed (still ") + model_path_ + "): " + e.what();
+    NODELET_ERROR("ir_terrain: %s", message->c_str());
+    return false;
+  }
+}
+
+bool TerrainNodelet::onReloadModel(std_srvs::Trigger::Request& /*request*/,
+                                   std_srvs::Trigger::Response& response) {
+  // Reads ~model again: the way to load a model file that was replaced in place.
+  std::string path = model_path_;
+  getPrivateNodeHandle().getParam("model", path);
+  response.success = reloadModel(path, &response.message);
+  return true;
+}
+
 void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /*level*/) {
+  if (!config.model.empty() && config.model != model_path_) {
+    std::string message;
+    if (!reloadModel(config.model, &message)) config.model = model_path_;  // shows it was refused
+  }
+  config.model = model_path_;
   std::lock_guard<std::mutex> lock(mutex_);
   TerrainPipelineParams p = pipeline_->params();
   p.segmentation.radius_px = config.radius_px;
@@ -220,6 +254,7 @@ void TerrainNodelet::updateSubscriptionLocked() {
       NODELET_DEBUG("ir_terrain: subscribed to %s", camera_sub_.getTopic().c_str());
     }
     subscribed_ = true;
+    last_frame_wall_ = ros::WallTime::now();
   } else if (!wanted && subscribed_) {
     camera_sub_.shutdown();
     compressed_sub_.unsubscribe();
@@ -273,6 +308,7 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
   status.add("time jumps back (tracking restarted)", time_jumps_);
   status.add("frames without stamp (not tracked)", unstamped_);
   status.add("frozen frames held", frozen_);
+  status.add("frames with bad camera_info (not tracked)", bad_camera_info_);
   status.add("processing time last (ms)", last_total_ms_);
   status.add("processing time worst (ms)", worst_total_ms_);
   status.add("frame budget (ms)", budget_ms);
@@ -324,6 +360,45 @@ bool TerrainNodelet::admitStamp(const ros::Time& stamp) {
   return false;
 }
 
+void TerrainNodelet::checkInputTopics() {
+  // Images without camera_info never reach the callback (they are paired by stamp): say why
+  // nothing happens, once the input has been quiet for a while.
+  if (!subscribed_ || (ros::WallTime::now() - last_frame_wall_).toSec() < 3.0) return;
+  const std::string image = compressed_input_ ? compressed_sub_.getTopic() : camera_sub_.getTopic();
+  const std::string info = compressed_input_ ? info_sub_.getTopic() : camera_sub_.getInfoTopic();
+  ros::master::V_TopicInfo topics;
+  if (!ros::master::getTopics(topics)) return;
+  bool have_image = false, have_info = false;
+  for (const auto& t : topics) {
+    have_image |= t.name == image;
+    have_info |= t.name == info;
+  }
+  if (have_image && !have_info) {
+    reportProblem("not processed: images are published on " + image +
+                      " but nothing publishes their camera_info on " + info,
+                  nullptr);
+  } else if (have_image && frames_ + skipped_ == 0) {
+    // (image_transport warns too when the stamps of the two never agree)
+    reportProblem("not processed: no image on " + image +
+                      " has had a camera_info with the "
+                      "same stamp on " +
+                      info + " yet",
+                  nullptr);
+  }
+}
+
+void TerrainNodelet::reportProblem(const std::string& problem, const std_msgs::Header* header) {
+  long repeats = 0;
+  if (!problems_.shouldReport(problem, &repeats)) return;
+  char frame[64] = "";
+  if (header) {
+    std::snprintf(frame, sizeof(frame), "frame %u at %.3f ", header->seq, header->stamp.toSec());
+  }
+  const std::string more =
+      repeats > 0 ? " (" + std::to_string(repeats) + " more since the last report)" : "";
+  NODELET_ERROR("ir_terrain: %s%s%s", frame, problem.c_str(), more.c_str());
+}
+
 void TerrainNodelet::processFrame(const std_msgs::Header& header,
                                   const std::function<cv::Mat()>& decode,
                                   const sensor_msgs::CameraInfo& info) {
@@ -340,27 +415,42 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     NODELET_WARN_THROTTLE(5.0, "ir_terrain: frame %u has no stamp (zero): labelled, not tracked",
                           header.seq);
   }
-  const bool track = use_tracking_ && stamped;
+  bool track = use_tracking_ && stamped;
   try {
     const cv::Mat frame = decode();
+    // Bad intrinsics stop the tracking of this frame, not its labels.
+    CameraIntrinsics intrinsics;
     if (track) {
-      pipeline_->process(frame, header.stamp.toSec(), intrinsicsOf(info), result_);
+      try {
+        intrinsics = intrinsicsOf(info);
+        if (intrinsics.width != frame.cols || intrinsics.height != frame.rows) {
+          throw InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
+                             std::to_string(intrinsics.height) + ", the image " +
+                             std::to_string(frame.cols) + "x" + std::to_string(frame.rows));
+        }
+      } catch (const Error& e) {
+        track = false;
+        ++bad_camera_info_;
+        reportProblem(std::string(e.what()) + ": frame labelled, not tracked", &header);
+      }
+    }
+    if (track) {
+      pipeline_->process(frame, header.stamp.toSec(), intrinsics, result_);
     } else {
       pipeline_->process(frame, result_);
     }
   } catch (const Error& e) {
-    NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: %s", header.seq,
-                           header.stamp.toSec(), e.what());
+    reportProblem(std::string("skipped: ") + e.what(), &header);
     ++skipped_;
     updater_->update();
     return;
   } catch (const cv::Exception& e) {
-    NODELET_ERROR_THROTTLE(5.0, "ir_terrain: frame %u at %.3f skipped: OpenCV: %s", header.seq,
-                           header.stamp.toSec(), e.what());
+    reportProblem(std::string("skipped: OpenCV: ") + e.what(), &header);
     ++skipped_;
     updater_->update();
     return;
   }
+  last_frame_wall_ = ros::WallTime::now();
   frozen_ += result_.frozen;
   ++frames_;
   last_total_ms_ = result_.times.total();

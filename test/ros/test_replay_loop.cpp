@@ -30,7 +30,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
         statuses.emplace_back(m->header.stamp, m->tracking_state);
       });
   auto rosout_sub = nh.subscribe<rosgraph_msgs::Log>(
-      "/rosout_agg", 200, [&](const rosgraph_msgs::LogConstPtr& m) {
+      "/rosout", 500, [&](const rosgraph_msgs::LogConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         if (m->msg.find("TF_OLD_DATA") != std::string::npos) {
           ++tf_old_data;

@@ -82,6 +82,10 @@ class TerrainPipeline {
   /// descriptor layout must stay the model's.
   void setFeatureParams(const USurfParams& params);
 
+  /// Replaces the model between frames (its feature settings too). Tracking goes on unless
+  /// the descriptor layout changed. Throws InvalidInput for a null model; `*this` unchanged.
+  void setModel(std::shared_ptr<const learning::TerrainModel> model);
+
   const TerrainPipelineParams& params() const { return params_; }
   const learning::TerrainModel& model() const { return *model_; }
 

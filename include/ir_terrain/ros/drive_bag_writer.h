@@ -1,6 +1,7 @@
 // Writes a simulated or recorded drive into a rosbag as a camera driver would publish it:
 // sensor_msgs/Image on <ns>/image_raw, sensor_msgs/CameraInfo on <ns>/camera_info, and the
-// ground-truth camera pose on /tf as world -> <frame_id>_gt, all stamped with the image time.
+// ground-truth camera pose on /tf as world -> <frame_id>_gt, all stamped with the image time;
+// and once, latched on /tf_static, world -> odom: where the tracker's odom frame starts.
 #pragma once
 
 #include <memory>
@@ -22,6 +23,7 @@ struct DriveBagTopics {
   std::string frame_id = "ir_optical";
   std::string world_frame = "world";
   std::string ground_truth_frame = "ir_optical_gt";
+  std::string odom_frame = "odom";  ///< empty: no world -> odom on /tf_static
 };
 
 class DriveBagWriter {

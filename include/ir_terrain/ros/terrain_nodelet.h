@@ -11,7 +11,7 @@
 //   points        sensor_msgs/PointCloud2: this frame's triangulated points, odom frame
 //   features      ir_terrain/TerrainFeatures: every feature with membership, track id and age
 //   status        ir_terrain/TerrainStatus: counts, tracking state and per-stage times
-// Takes mono8, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
+// Takes mono8, 8UC1, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
 // with a throttled error naming them. Never throws out of a callback. With
 // ~image_transport = compressed it takes sensor_msgs/CompressedImage on <image>/compressed
 // (PNG 8/16-bit or JPEG, decoded with OpenCV) instead of the raw image.
@@ -38,11 +38,13 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <boost/thread/recursive_mutex.hpp>
 
 #include "ir_terrain/TerrainConfig.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "ir_terrain/ros/problem_throttle.h"
 
 namespace ir_terrain::ros_io {
 
@@ -103,7 +105,12 @@ class TerrainNodelet : public nodelet::Nodelet {
   ros::WallTimer diagnostics_timer_;
   ros::Time last_diagnostics_clock_;
   long frames_ = 0, skipped_ = 0, gaps_ = 0, stale_ = 0, time_jumps_ = 0, unstamped_ = 0,
-       frozen_ = 0;
+       frozen_ = 0, bad_camera_info_ = 0;
+  ProblemThrottle problems_;  // errors about the input, throttled per kind
+  ros::WallTime last_frame_wall_;
+  // An error about the input, throttled per kind of problem; `header`: of the frame, if any.
+  void reportProblem(const std::string& problem, const std_msgs::Header* header);
+  void checkInputTopics();
   double last_total_ms_ = 0, worst_total_ms_ = 0;
 
   void publishPose(const std_msgs::Header& header);
@@ -112,6 +119,11 @@ class TerrainNodelet : public nodelet::Nodelet {
   void publishFeatures(const std_msgs::Header& header);
   void diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status);
   void onReconfigure(ir_terrain::TerrainConfig& config, uint32_t level);
+  // Loads `path` as the new model; false (and the old model kept) when it cannot be used.
+  bool reloadModel(const std::string& path, std::string* message);
+  bool onReloadModel(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  ros::ServiceServer reload_service_;
+  std::string model_path_;
   std::mutex mutex_;
 };
 

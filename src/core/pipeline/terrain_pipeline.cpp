@@ -69,6 +69,16 @@ void TerrainPipeline::setFeatureParams(const USurfParams& params) {
   last_sequence_ = 0;
 }
 
+void TerrainPipeline::setModel(std::shared_ptr<const learning::TerrainModel> model) {
+  if (!model || !model->classifier) throw InvalidInput("terrain pipeline: no model");
+  const bool same_layout =
+      model->features.descriptor.subregions == model_->features.descriptor.subregions;
+  usurf_ = USurf(model->features);
+  model_ = std::move(model);
+  if (!same_layout) tracker_.reset();  // the tracked descriptors could not be matched
+  last_sequence_ = 0;
+}
+
 void TerrainPipeline::process(const cv::Mat& image, FrameResult& out) {
   run(image, nullptr, nullptr, out);
 }

@@ -1,0 +1,150 @@
+// Soak test of the terrain nodelet (soak.test): counts the frames the bag plays, the statuses
+// the nodelet answers and the drops its diagnostics count; samples the manager's resident
+// memory after warm-up; checks every pose on /odometry is finite.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+
+#include "ir_terrain/TerrainStatus.h"
+
+namespace {
+
+// The pid of the process whose command line holds `__name:=<name>`, or -1.
+int pidOfNode(const std::string& name) {
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline");
+    std::string arg;
+    while (std::getline(in, arg, '\0')) {
+      if (arg == "__name:=" + name) return std::stoi(pid);
+    }
+  }
+  return -1;
+}
+
+double residentMb(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1;
+}
+
+TEST(Soak, TenThousandFramesAtSixtyHertz) {
+  ros::NodeHandle nh, pnh("~");
+  const long frames = pnh.param("frames", 10000);
+  const double max_growth_mb = pnh.param("max_rss_growth_mb", 40.0);
+  const int pid = pidOfNode(pnh.param<std::string>("manager_name", "soak_manager"));
+  ASSERT_GT(pid, 0) << "no nodelet manager process";
+
+  std::mutex mutex;
+  long inputs = 0, answered = 0, non_finite = 0, jumps_seen = 0;
+  ros::Time last_input;
+  std::map<std::string, std::string> pipeline;  // last diagnostics of the pipeline
+  auto image_sub = nh.subscribe<sensor_msgs::Image>(
+      "/ir/image_raw", 2000, [&](const sensor_msgs::ImageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++inputs;
+        if (!last_input.isZero() && m->header.stamp < last_input) ++jumps_seen;
+        last_input = m->header.stamp;
+      });
+  auto status_sub = nh.subscribe<ir_terrain::TerrainStatus>(
+      "/status", 2000, [&](const ir_terrain::TerrainStatusConstPtr&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++answered;
+      });
+  auto odometry_sub =
+      nh.subscribe<nav_msgs::Odometry>("/odometry", 2000, [&](const nav_msgs::OdometryConstPtr& m) {
+        const auto& p = m->pose.pose;
+        const bool finite = std::isfinite(p.position.x) && std::isfinite(p.position.y) &&
+                            std::isfinite(p.position.z) && std::isfinite(p.orientation.w) &&
+                            std::isfinite(p.orientation.x) && std::isfinite(p.orientation.y) &&
+                            std::isfinite(p.orientation.z);
+        std::lock_guard<std::mutex> lock(mutex);
+        non_finite += !finite;
+      });
+  auto diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& s : m->status) {
+          if (s.name.find("pipeline") == std::string::npos) continue;
+          for (const auto& kv : s.values) pipeline[kv.key] = kv.value;
+        }
+      });
+  ros::AsyncSpinner spinner(3);
+  spinner.start();
+
+  double rss_after_warmup = -1, rss_max = 0;
+  const ros::WallTime start = ros::WallTime::now();
+  const ros::WallTime deadline = start + ros::WallDuration(frames / 60.0 * 1.5 + 60);
+  ros::WallTime last_report = start;
+  while (ros::WallTime::now() < deadline) {
+    long seen;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      seen = answered;
+      if (inputs >= frames) break;
+    }
+    const double rss = residentMb(pid);
+    if (seen >= 1000) {
+      if (rss_after_warmup < 0) rss_after_warmup = rss;
+      rss_max = std::max(rss_max, rss);
+    }
+    if ((ros::WallTime::now() - last_report).toSec() > 20) {
+      std::printf("soak: %ld frames answered, %.1f MB resident\n", seen, rss);
+      std::fflush(stdout);
+      last_report = ros::WallTime::now();
+    }
+    ros::WallDuration(0.5).sleep();
+  }
+  ros::WallDuration(2.5).sleep();  // the last answers and one more diagnostics period
+  spinner.stop();
+
+  std::lock_guard<std::mutex> lock(mutex);
+  const double seconds = (ros::WallTime::now() - start).toSec();
+  auto count = [&](const std::string& key) {
+    return pipeline.count(key) ? std::stol(pipeline.at(key)) : -1L;
+  };
+  const long gaps = count("frames missing (stamp gaps)"),
+             stale = count("frames dropped (stale stamps)"),
+             skipped = count("frames skipped (bad input)"),
+             jumps = count("time jumps back (tracking restarted)");
+  std::printf(
+      "soak: %ld frames played in %.0f s, %ld answered; diagnostics: %ld missing (stamp gaps), "
+      "%ld stale, %ld skipped, %ld time jumps (%ld seen); resident memory %.1f MB after "
+      "warm-up, %.1f MB at most\n",
+      inputs, seconds, answered, gaps, stale, skipped, jumps, jumps_seen, rss_after_warmup,
+      rss_max);
+  RecordProperty("answered", std::to_string(answered));
+  RecordProperty("rss_growth_mb", std::to_string(rss_max - rss_after_warmup));
+  ASSERT_GE(inputs, frames) << "the bag did not play " << frames << " frames in time";
+  ASSERT_GE(gaps, 0) << "no pipeline diagnostics";
+  // Every frame answered, or counted: as a stamp gap, stale or skipped. A frame lost in the
+  // jump back at a loop of the bag has no gap to show it: at most one per jump.
+  EXPECT_GE(answered + gaps + stale + skipped, inputs - jumps_seen);
+  EXPECT_LE(answered, inputs);
+  EXPECT_GE(answered, inputs * 8 / 10) << "most frames should be answered at 60 Hz";
+  EXPECT_EQ(skipped, 0);
+  EXPECT_EQ(non_finite, 0) << "non-finite poses";
+  ASSERT_GT(rss_after_warmup, 0);
+  EXPECT_LT(rss_max - rss_after_warmup, max_growth_mb) << "resident memory grew";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_soak");
+  const int result = RUN_ALL_TESTS();
+  ros::shutdown();
+  return result;
+}
