@@ -133,6 +133,10 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # --- Benchmarks (Google Benchmark): ir_terrain_bench, see doc/benchmarks.md ------------------
+# The nodelet's end-to-end latency (bench/latency.launch).
+add_executable(ir_terrain_latency_probe bench/latency_probe.cpp)
+target_include_directories(ir_terrain_latency_probe SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(ir_terrain_latency_probe PRIVATE ir_terrain_ros)
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
@@ -249,6 +253,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/terrain_nodelet.test
     ARGS bag:=${D}/short_drive16_ffc.bag dataset:=${D}/short_drive16 gain_mode:=fixed
          expected_frozen:=30 max_rotation_error_deg:=5.0
+    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
+  # Frames dropped at random (20 %): every frame left is answered, the track holds.
+  add_rostest(test/ros/terrain_nodelet.test
+    ARGS bag:=${D}/short_drive_drops.bag dataset:=${D}/short_drive
     DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
   add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)

@@ -4,6 +4,8 @@
 // the ground truth in the bag (world -> ir_optical_gt).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <sensor_msgs/Image.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_msgs/TFMessage.h>
@@ -24,7 +26,16 @@ namespace {
 TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   ros::NodeHandle nh, pnh("~");
   const std::string dataset_dir = pnh.param<std::string>("dataset", "");
-  const int expected_frames = pnh.param("expected_frames", 60);
+  // Frames to expect: as many as the bag holds (some bags have frames dropped on purpose).
+  int expected_frames = pnh.param("expected_frames", 60);
+  const std::string bag_path = pnh.param<std::string>("bag", "");
+  if (!bag_path.empty()) {
+    rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
+    expected_frames =
+        static_cast<int>(rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{
+                                               "/ir/image_raw", "/ir/image_raw/compressed"}))
+                             .size());
+  }
   const double max_mean_error = pnh.param("max_mean_error", 0.35);
   const ir_terrain::Dataset dataset = ir_terrain::Dataset::open(dataset_dir);
   // Frame of each stamp, from poses.txt.
