@@ -278,6 +278,10 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_soak ${PROJECT_NAME}_generate_messages_cpp)
+  ir_terrain_add_rostest_gtest(ir_terrain_test_manager_restart test/ros/manager_restart.test
+    test/ros/test_manager_restart.cpp
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   ir_terrain_add_rostest_gtest(ir_terrain_test_replay_loop test/ros/replay_loop.test
     test/ros/test_replay_loop.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag

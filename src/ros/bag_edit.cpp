@@ -105,10 +105,12 @@ int main(int argc, char** argv) {
     rosbag::Bag in(o.in, rosbag::bagmode::Read), out(o.out, rosbag::bagmode::Write);
     rosbag::View all(in);
     if (all.size() == 0) throw rosbag::BagException("the bag is empty");
-    // A copy starts one mean message interval after the last one ends.
+    // A copy starts one mean frame interval after the last one ends.
+    size_t images = 0;
+    for (const rosbag::MessageInstance& m : all) images += m.isType<sensor_msgs::Image>();
     const ros::Duration length = all.getEndTime() - all.getBeginTime();
     const ros::Duration period =
-        length + ros::Duration(length.toSec() / std::max<size_t>(1, all.size() - 1));
+        length + ros::Duration(length.toSec() / std::max<size_t>(1, images - 1));
     sensor_msgs::ImageConstPtr last_shown;  // the frame a freeze repeats
     for (int copy = 0; copy < o.repeat; ++copy) {
       const ros::Duration shift = period * copy;

@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -89,7 +90,10 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   ros::AsyncSpinner spinner(3);
   spinner.start();
 
-  double rss_after_warmup = -1, rss_max = 0;
+  // Resident memory: the median of the samples just after warm-up against the median of the
+  // last ones (a leak grows; a queue filling for a moment does not).
+  std::vector<double> rss_samples;
+  double rss_max = 0;
   const ros::WallTime start = ros::WallTime::now();
   const ros::WallTime deadline = start + ros::WallDuration(frames / 60.0 * 1.5 + 60);
   ros::WallTime last_report = start;
@@ -102,7 +106,7 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
     }
     const double rss = residentMb(pid);
     if (seen >= 1000) {
-      if (rss_after_warmup < 0) rss_after_warmup = rss;
+      rss_samples.push_back(rss);
       rss_max = std::max(rss_max, rss);
     }
     if ((ros::WallTime::now() - last_report).toSec() > 20) {
@@ -116,6 +120,15 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   spinner.stop();
 
   std::lock_guard<std::mutex> lock(mutex);
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return -1.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const size_t n = std::min<size_t>(10, rss_samples.size() / 2);
+  const double rss_after_warmup =
+      median(std::vector<double>(rss_samples.begin(), rss_samples.begin() + n));
+  const double rss_at_end = median(std::vector<double>(rss_samples.end() - n, rss_samples.end()));
   const double seconds = (ros::WallTime::now() - start).toSec();
   auto count = [&](const std::string& key) {
     return pipeline.count(key) ? std::stol(pipeline.at(key)) : -1L;
@@ -124,39 +137,42 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
              stale = count("frames dropped (stale stamps)"),
              skipped = count("frames skipped (bad input)"),
              jumps = count("time jumps back (tracking restarted)");
-  // Frames lost after the last answered frame of a pass of the bag (before time jumps back)
-  // leave no stamp gap for the nodelet to count; the test sees them here.
-  long lost_at_pass_ends = 0;
+  // Frames lost next to a jump back (before the first or after the last answered frame of a
+  // pass of the bag) leave no stamp gap for the nodelet to count; the test sees them here.
+  long lost_at_pass_edges = 0;
   for (size_t begin = 0; begin < played.size();) {
     size_t end = begin + 1;
     while (end < played.size() && played[end - 1] < played[end]) ++end;
-    size_t last_answered = end;
+    size_t first = end, last = end;
     for (size_t i = begin; i < end; ++i) {
-      if (answered_stamps.count(played[i])) last_answered = i;
+      if (!answered_stamps.count(played[i])) continue;
+      if (first == end) first = i;
+      last = i;
     }
-    lost_at_pass_ends += last_answered == end ? end - begin : end - 1 - last_answered;
+    lost_at_pass_edges += first == end ? end - begin : (first - begin) + (end - 1 - last);
     begin = end;
   }
   std::printf(
       "soak: %ld frames played in %.0f s, %ld answered; diagnostics: %ld missing (stamp gaps), "
-      "%ld stale, %ld skipped, %ld time jumps (%ld seen); %ld lost at the ends of passes; "
-      "resident memory %.1f MB after warm-up, %.1f MB at most\n",
-      inputs, seconds, answered, gaps, stale, skipped, jumps, jumps_seen, lost_at_pass_ends,
-      rss_after_warmup, rss_max);
+      "%ld stale, %ld skipped, %ld time jumps (%ld seen); %ld lost next to jumps back; "
+      "resident memory %.1f MB after warm-up, %.1f MB at the end, %.1f MB at most; diagnostics "
+      "say %ld processed\n",
+      inputs, seconds, answered, gaps, stale, skipped, jumps, jumps_seen, lost_at_pass_edges,
+      rss_after_warmup, rss_at_end, rss_max, count("frames processed"));
   RecordProperty("answered", std::to_string(answered));
-  RecordProperty("rss_growth_mb", std::to_string(rss_max - rss_after_warmup));
+  RecordProperty("rss_growth_mb", std::to_string(rss_at_end - rss_after_warmup));
   ASSERT_GE(inputs, frames) << "the bag did not play " << frames << " frames in time";
   ASSERT_GE(gaps, 0) << "no pipeline diagnostics";
-  // Every frame answered, or counted: as a stamp gap, stale or skipped (or lost at the end of
-  // a pass, where no later stamp shows the gap).
-  EXPECT_GE(answered + gaps + stale + skipped + lost_at_pass_ends, inputs);
+  // Every frame answered, or counted: as a stamp gap, stale or skipped (or lost next to a
+  // jump back, where no stamp shows the gap).
+  EXPECT_GE(answered + gaps + stale + skipped + lost_at_pass_edges, inputs);
   EXPECT_LE(answered, inputs);
   EXPECT_GE(answered, inputs / 2) << "most frames should be answered at 60 Hz";
   EXPECT_EQ(jumps, jumps_seen) << "time jumps back counted";
   EXPECT_EQ(skipped, 0);
   EXPECT_EQ(non_finite, 0) << "non-finite poses";
   ASSERT_GT(rss_after_warmup, 0);
-  EXPECT_LT(rss_max - rss_after_warmup, max_growth_mb) << "resident memory grew";
+  EXPECT_LT(rss_at_end - rss_after_warmup, max_growth_mb) << "resident memory grew";
 }
 
 }  // namespace

@@ -1,0 +1,95 @@
+// manager_restart.test: kills the nodelet manager (SIGKILL) while frames flow, and checks that
+// after roslaunch respawned it the nodelet answers the frames again.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+
+namespace {
+
+int pidOfNode(const std::string& name) {
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline");
+    std::string arg;
+    while (std::getline(in, arg, '\0')) {
+      if (arg == "__name:=" + name) return std::stoi(pid);
+    }
+  }
+  return -1;
+}
+
+TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
+  ros::NodeHandle nh, pnh("~");
+  const std::string manager = pnh.param<std::string>("manager_name", "restart_manager");
+  std::mutex mutex;
+  long labels = 0, inputs = 0;
+  auto labels_sub =
+      nh.subscribe<sensor_msgs::Image>("/labels", 100, [&](const sensor_msgs::ImageConstPtr&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++labels;
+      });
+  auto image_sub = nh.subscribe<sensor_msgs::Image>("/ir/image_raw", 100,
+                                                    [&](const sensor_msgs::ImageConstPtr&) {
+                                                      std::lock_guard<std::mutex> lock(mutex);
+                                                      ++inputs;
+                                                    });
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  auto count = [&](long* l, long* i) {
+    std::lock_guard<std::mutex> lock(mutex);
+    *l = labels;
+    *i = inputs;
+  };
+  auto waitForLabels = [&](long at_least, double seconds) {
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
+    long l = 0, i = 0;
+    while (ros::WallTime::now() < deadline) {
+      count(&l, &i);
+      if (l >= at_least) return true;
+      ros::WallDuration(0.05).sleep();
+    }
+    return false;
+  };
+  ASSERT_TRUE(waitForLabels(30, 40.0)) << "no labels before the fault";
+
+  const int pid = pidOfNode(manager);
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  long before = 0, inputs_at_kill = 0;
+  count(&before, &inputs_at_kill);
+  // Respawned: a new manager process, and labels again.
+  const ros::WallTime killed = ros::WallTime::now();
+  int new_pid = -1;
+  while ((new_pid = pidOfNode(manager)) <= 0 || new_pid == pid) {
+    ASSERT_LT((ros::WallTime::now() - killed).toSec(), 30.0) << "the manager was not respawned";
+    ros::WallDuration(0.1).sleep();
+  }
+  ASSERT_TRUE(waitForLabels(before + 1, 40.0)) << "no labels after the manager came back";
+  const double recovery = (ros::WallTime::now() - killed).toSec();
+  // And it keeps answering: over the next 3 s, (nearly) every frame.
+  long l0 = 0, i0 = 0, l1 = 0, i1 = 0;
+  count(&l0, &i0);
+  ros::WallDuration(3.0).sleep();
+  count(&l1, &i1);
+  std::printf(
+      "manager restart: labels again %.1f s after the kill; then %ld of %ld frames answered\n",
+      recovery, l1 - l0, i1 - i0);
+  EXPECT_GE(l1 - l0, (i1 - i0) * 9 / 10);
+  spinner.stop();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_manager_restart");
+  const int result = RUN_ALL_TESTS();
+  ros::shutdown();
+  return result;
+}
