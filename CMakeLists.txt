@@ -221,7 +221,7 @@ if(CATKIN_ENABLE_TESTING)
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)
     cmake_parse_arguments(RT "" "" "ARGS;DEPENDENCIES" ${ARGN})
-    add_executable(${target} EXCLUDE_FROM_ALL ${source})
+    add_executable(${target} EXCLUDE_FROM_ALL ${source} test/ros/rostest_main.cpp)
     target_include_directories(${target} PRIVATE include ${catkin_INCLUDE_DIRS} ${GTEST_INCLUDE_DIRS})
     target_link_libraries(${target} ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
     add_dependencies(tests ${target})

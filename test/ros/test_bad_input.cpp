@@ -311,11 +311,3 @@ TEST_F(BadInput, AModelReloadKeepsTheOldModelWhenTheNewOneIsBad) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_bad_input");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

@@ -129,11 +129,3 @@ TEST(Reconfigure, TheNextFramesFollowANewThreshold) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_lazy_subscription");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

@@ -5,24 +5,13 @@
 #include <sensor_msgs/Image.h>
 
 #include <csignal>
-#include <filesystem>
-#include <fstream>
 #include <mutex>
+
+#include "node_process.h"
 
 namespace {
 
-int pidOfNode(const std::string& name) {
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string pid = entry.path().filename();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "cmdline");
-    std::string arg;
-    while (std::getline(in, arg, '\0')) {
-      if (arg == "__name:=" + name) return std::stoi(pid);
-    }
-  }
-  return -1;
-}
+using ir_terrain::test::pidOfNode;
 
 TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   ros::NodeHandle nh, pnh("~");
@@ -85,11 +74,3 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_manager_restart");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

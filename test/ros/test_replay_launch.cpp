@@ -99,11 +99,3 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_replay_launch");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

@@ -29,8 +29,8 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
         std::lock_guard<std::mutex> lock(mutex);
         statuses.emplace_back(m->header.stamp, m->tracking_state);
       });
-  auto rosout_sub = nh.subscribe<rosgraph_msgs::Log>(
-      "/rosout", 500, [&](const rosgraph_msgs::LogConstPtr& m) {
+  auto rosout_sub =
+      nh.subscribe<rosgraph_msgs::Log>("/rosout", 500, [&](const rosgraph_msgs::LogConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         if (m->msg.find("TF_OLD_DATA") != std::string::npos) {
           ++tf_old_data;
@@ -116,11 +116,3 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_replay_loop");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

@@ -43,14 +43,15 @@ TEST(SimulatorBag, PlaysImagesCameraInfoAndTfAtTheRecordedRate) {
         rec.info_stamps.push_back(m->header.stamp);
         rec.fx = m->K[0];
       });
-  auto tf_sub = nh.subscribe<tf2_msgs::TFMessage>("/tf", 100, [&](const tf2_msgs::TFMessageConstPtr& m) {
-    std::lock_guard<std::mutex> lock(rec.mutex);
-    for (const auto& t : m->transforms) {
-      if (t.header.frame_id == "world" && t.child_frame_id == "ir_optical_gt") {
-        rec.gt_tf[t.header.stamp] = t;
-      }
-    }
-  });
+  auto tf_sub =
+      nh.subscribe<tf2_msgs::TFMessage>("/tf", 100, [&](const tf2_msgs::TFMessageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        for (const auto& t : m->transforms) {
+          if (t.header.frame_id == "world" && t.child_frame_id == "ir_optical_gt") {
+            rec.gt_tf[t.header.stamp] = t;
+          }
+        }
+      });
 
   ros::AsyncSpinner spinner(2);
   spinner.start();
@@ -79,8 +80,7 @@ TEST(SimulatorBag, PlaysImagesCameraInfoAndTfAtTheRecordedRate) {
   EXPECT_EQ(rec.info_stamps, rec.image_stamps);
   // Recorded rate: stamps exactly 1 / rate apart.
   for (size_t i = 1; i < rec.image_stamps.size(); ++i) {
-    EXPECT_NEAR((rec.image_stamps[i] - rec.image_stamps[i - 1]).toSec(), 1.0 / expected_rate,
-                1e-6);
+    EXPECT_NEAR((rec.image_stamps[i] - rec.image_stamps[i - 1]).toSec(), 1.0 / expected_rate, 1e-6);
   }
   // Played in real time: the arrival rate matches the recorded one.
   const double span = (rec.image_arrivals.back() - rec.image_arrivals.front()).toSec();
@@ -97,11 +97,3 @@ TEST(SimulatorBag, PlaysImagesCameraInfoAndTfAtTheRecordedRate) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_simulator_bag");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

@@ -6,41 +6,22 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <std_srvs/SetBool.h>
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <mutex>
+
 #include <set>
 #include <vector>
+#include "node_process.h"
 
 #include "ir_terrain/TerrainStatus.h"
 
 namespace {
 
-// The pid of the process whose command line holds `__name:=<name>`, or -1.
-int pidOfNode(const std::string& name) {
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string pid = entry.path().filename();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "cmdline");
-    std::string arg;
-    while (std::getline(in, arg, '\0')) {
-      if (arg == "__name:=" + name) return std::stoi(pid);
-    }
-  }
-  return -1;
-}
-
-double residentMb(int pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1;
-}
+using ir_terrain::test::pidOfNode;
+using ir_terrain::test::residentMb;
 
 TEST(Soak, TenThousandFramesAtSixtyHertz) {
   ros::NodeHandle nh, pnh("~");
@@ -50,7 +31,7 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   ASSERT_GT(pid, 0) << "no nodelet manager process";
 
   std::mutex mutex;
-  long inputs = 0, answered = 0, non_finite = 0, jumps_seen = 0;
+  long inputs = 0, answered = 0, non_finite = 0, jumps_seen = 0, inputs_at_pause = 0;
   ros::Time last_input;
   std::vector<ros::Time> played;  // input stamps in the order the bag played them
   std::set<ros::Time> answered_stamps;
@@ -116,6 +97,14 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
     }
     ros::WallDuration(0.5).sleep();
   }
+  // Pause the bag, so that every frame played has been answered or dropped when counting.
+  std_srvs::SetBool pause;
+  pause.request.data = true;
+  const bool paused = ros::service::call("/player/pause_playback", pause);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    inputs_at_pause = inputs;
+  }
   ros::WallDuration(2.5).sleep();  // the last answers and one more diagnostics period
   spinner.stop();
 
@@ -161,6 +150,8 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
       rss_after_warmup, rss_at_end, rss_max, count("frames processed"));
   RecordProperty("answered", std::to_string(answered));
   RecordProperty("rss_growth_mb", std::to_string(rss_at_end - rss_after_warmup));
+  ASSERT_TRUE(paused) << "rosbag play did not pause";
+  EXPECT_LE(inputs - inputs_at_pause, 5) << "frames still played after the pause";
   ASSERT_GE(inputs, frames) << "the bag did not play " << frames << " frames in time";
   ASSERT_GE(gaps, 0) << "no pipeline diagnostics";
   // Every frame answered, or counted: as a stamp gap, stale or skipped (or lost next to a
@@ -176,11 +167,3 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_soak");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}

@@ -188,11 +188,3 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
 }
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_terrain_nodelet");
-  const int result = RUN_ALL_TESTS();
-  ros::shutdown();
-  return result;
-}
