@@ -140,7 +140,7 @@ target_link_libraries(ir_terrain_latency_probe PRIVATE ir_terrain_ros)
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
-    bench/bench_terrain.cpp)
+    bench/bench_terrain.cpp bench/bench_pipeline.cpp)
   target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_core benchmark::benchmark)
   target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
