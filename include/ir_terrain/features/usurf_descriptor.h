@@ -5,13 +5,20 @@
 //    subregions; each subregion holds 5 x 5 regularly spaced samples, so the window holds
 //    M = 5N samples per side with spacing d = 20s / M (d = s for N = 4, d = 4s/3 for N = 3).
 //    Sample (k, l) (k = column, l = row, 0..M-1) is at (x + (k - (M-1)/2) d, y + (l - (M-1)/2) d).
-//  - At each sample: Haar wavelet responses of side h = max(2, 2 * round(s)) pixels, computed on
-//    the integral image (box centre at the pixel corner nearest to the sample, ties to the
-//    bottom-right, i.e. box columns [floor(px + 1) - h/2, floor(px + 1) + h/2)):
+//  - At each sample: Haar wavelet responses of side h = 2 * max(1, round(1.65 s)) (about 3.3s)
+//    pixels, computed on the integral image (box centre at the pixel corner nearest to the
+//    sample, ties to the bottom-right, i.e. box columns [floor(px + 1) - h/2, floor(px + 1) +
+//    h/2)):
 //      dx = sum(right half) - sum(left half)   (> 0 when intensity increases with x),
 //      dy = sum(bottom half) - sum(top half)   (> 0 when intensity increases with y, i.e. DOWN
 //                                               the image rows).
-//    Both are weighted by a Gaussian of sigma 3.3s centred on the keypoint.
+//    Both are weighted by a Gaussian of sigma 6.6s centred on the keypoint.
+//    Why not the paper's 2s and 3.3s: the original SURF library (Bay et al.'s own code) samples
+//    Haar wavelets of side 2 floor(1.65 s) and weights with a Gaussian of two subregion widths
+//    (13.2s for 3x3), and both matter for an upright descriptor under rotation. Measured, 36
+//    values (doc/benchmarks.md): graffiti precision 0.40 with (2s, 3.3s), 0.59 with (3.3s,
+//    6.6s); on 12 images warped by 17 degrees 0.59 and 0.81; 6.6s beat 3.3s, 5s, 8s, 10s, 13.2s
+//    and no weighting on that set.
 //  - Pooling: in subregion units u = (k + 0.5) / 5 - 0.5 (subregion c is centred at u = c), a
 //    sample adds its weighted dx, dy, |dx|, |dy| to the subregions floor(u) and floor(u) + 1 with
 //    bilinear weights (1 - frac(u), frac(u)) along each axis (weights to subregions outside the
@@ -38,8 +45,9 @@ namespace ir_terrain {
 /// Pooling weights of the sample rows (implementation detail of USurfDescriptor): sample row l
 /// goes to subregion rows first[l] (weight w0[l]) and second[l] (weight w1[l], 0 if none).
 struct RowTaps {
-  int first[20] = {}, second[20] = {};
-  float w0[20] = {}, w1[20] = {};
+  static constexpr int kMaxSamples = 20;  // M for the largest N (4)
+  int first[kMaxSamples] = {}, second[kMaxSamples] = {};
+  float w0[kMaxSamples] = {}, w1[kMaxSamples] = {};
 };
 
 struct USurfDescriptorParams {
@@ -68,6 +76,9 @@ class USurfDescriptor {
 
   const USurfDescriptorParams& params() const { return params_; }
 
+  /// Samples per side M = 5N rounded up to whole 8-lane vectors (implementation detail).
+  static constexpr int kPaddedSamples = 24;
+
  private:
   template <typename Sum>
   void describeImpl(const IntegralImage& integral, const std::vector<cv::KeyPoint>& keypoints,
@@ -75,14 +86,10 @@ class USurfDescriptor {
 
   USurfDescriptorParams params_;
   int n_ = 3;
-  // Pooling weights along one axis (scale-independent in sample units): subregion c receives the
-  // samples [begin, end) with weights w = bilinear weight x 1-D Gaussian factor.
-  struct Taps {
-    int begin = 0, end = 0;
-    float w[20] = {};
-  };
-  std::vector<Taps> taps_;
   RowTaps row_taps_;
+  // Pooling weights along the columns: subregion column c receives sample column k with weight
+  // column_weights_[c][k] (bilinear weight x 1-D Gaussian factor; 0 beyond M).
+  alignas(32) float column_weights_[4][kPaddedSamples] = {};
   std::vector<int> order_;  // visiting order (work buffer)
 };
 

@@ -5,16 +5,26 @@
 #include <string>
 #include <type_traits>
 
-#include <opencv2/core/hal/intrin.hpp>
-
 #include "ir_terrain/common/errors.h"
+
+// The kernel is plain C++ written for the auto-vectoriser. On x86-64 GCC compiles it twice, for
+// the baseline and for x86-64-v3 (AVX2, FMA), and picks the version at load time (ifunc): the
+// project is built without -march flags, and the AVX2 version is 2.5x faster. The two versions
+// may differ in the last bits of the descriptor values (FMA contraction).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define IR_TERRAIN_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define IR_TERRAIN_CPU_CLONES
+#endif
 
 namespace ir_terrain {
 
 namespace {
 
 constexpr int kSamplesPerSubregion = 5;
-constexpr int kMaxSamples = 4 * kSamplesPerSubregion;  // M for the largest N (4)
+// Haar side and Gaussian sigma in units of the scale s (see the header for why not 2 and 3.3).
+constexpr float kHaarHalfSide = 1.65f;
+constexpr double kGaussianSigma = 6.6;
 
 // Makes `m` a rows x cols CV_32F matrix, reusing its buffer when possible.
 void prepareOutput(cv::Mat& m, int rows, int cols) {
@@ -36,40 +46,127 @@ inline int boxStart(float p, int half, int h, int extent) {
   return c0;
 }
 
-// Haar responses of the M x M samples (M = 5N) of one window, pooled along the rows into the N
-// subregion rows: col_acc[kMaxSamples * r + k] += sum over sample rows l of w(l, r) *
-// (dx, dy, |dx|, |dy|)(k, l). Sample row l has non-zero weight in at most two subregion rows,
-// rows.first[l] and rows.first[l] + 1 (weights rows.w0[l], rows.w1[l]; w1 = 0 and the same
-// subregion when there is only one). Row-major traversal reads the table rows sequentially.
-template <int N, typename Sum>
-void sampleWindow(const Sum* table, const int* cols, const size_t* rows, const RowTaps& taps,
-                  cv::v_float32x4* col_acc) {
+// Everything the kernel reads and writes for one describe() call.
+template <typename Sum>
+struct DescribeJob {
+  const Sum* table;
+  size_t stride;
+  int width, height;
+  int max_side;  // largest even box side inside the image
+  const cv::KeyPoint* keypoints;
+  const int* order;  // visiting order of the keypoints
+  size_t count;
+  const RowTaps* row_taps;
+  const float (*column_weights)[USurfDescriptor::kPaddedSamples];
+  float* out;  // row i of the descriptors at out + i * out_step
+  size_t out_step;
+};
+
+// Haar responses of the box of side h whose top-left table entry is column c of `top` (the
+// rows mid and bottom are half and h table rows below); signs as in the header.
+template <typename Sum>
+inline void haarAt(const Sum* top, const Sum* mid, const Sum* bottom, int c, int half, int h,
+                   float& dx, float& dy) {
   using S = std::make_signed_t<Sum>;
+  const Sum a = top[c], b = top[c + half], e = top[c + h];
+  const Sum f = mid[c], g = mid[c + h];
+  const Sum p = bottom[c], q = bottom[c + half], t = bottom[c + h];
+  dx = static_cast<float>(static_cast<S>((t - e) - Sum(2) * (q - b) + (p - a)));
+  dy = static_cast<float>(static_cast<S>((t - p) - Sum(2) * (g - f) + (e - a)));
+}
+
+template <int N, typename Sum>
+__attribute__((always_inline)) inline void describeKeypoints(const DescribeJob<Sum>& job) {
   constexpr int M = kSamplesPerSubregion * N;
-  // Clears the sign bit of lanes 2 and 3: (dx, dy, dx, dy) -> (dx, dy, |dx|, |dy|).
-  const cv::v_float32x4 abs_mask =
-      cv::v_reinterpret_as_f32(cv::v_uint32x4(0xffffffffu, 0xffffffffu, 0x7fffffffu, 0x7fffffffu));
-  for (int r = 0; r < N; ++r)
-    for (int k = 0; k < M; ++k) col_acc[kMaxSamples * r + k] = cv::v_setzero_f32();
-  for (int l = 0; l < M; ++l) {
-    const Sum* r0 = table + rows[l];
-    const Sum* r1 = table + rows[M + l];
-    const Sum* r2 = table + rows[2 * M + l];
-    const cv::v_float32x4 w0 = cv::v_setall_f32(taps.w0[l]), w1 = cv::v_setall_f32(taps.w1[l]);
-    cv::v_float32x4* acc0 = col_acc + kMaxSamples * taps.first[l];
-    cv::v_float32x4* acc1 = col_acc + kMaxSamples * taps.second[l];
-    for (int k = 0; k < M; ++k) {
-      const int c0 = cols[k], c1 = cols[M + k], c2 = cols[2 * M + k];
-      const Sum a = r0[c0], b = r0[c1], c = r0[c2];
-      const Sum dd = r1[c0], f = r1[c2];
-      const Sum g = r2[c0], hh = r2[c1], kk = r2[c2];
-      const float dx = static_cast<float>(static_cast<S>(kk - c + g - a - Sum(2) * (hh - b)));
-      const float dy = static_cast<float>(static_cast<S>(kk - g + c - a - Sum(2) * (f - dd)));
-      const cv::v_float32x4 v = cv::v_float32x4(dx, dy, dx, dy) & abs_mask;
-      acc0[k] = cv::v_fma(w0, v, acc0[k]);
-      acc1[k] = cv::v_fma(w1, v, acc1[k]);
+  constexpr int MP = (M + 7) / 8 * 8;  // padded to whole 8-lane vectors
+  static_assert(MP <= USurfDescriptor::kPaddedSamples, "padding");
+  const RowTaps& taps = *job.row_taps;
+  int cols[M], rows[M];
+  float dx[MP] = {}, dy[MP] = {};
+  for (size_t o = 0; o < job.count; ++o) {
+    const int p = job.order[o];
+    const cv::KeyPoint& kp = job.keypoints[p];
+    float* out = job.out + static_cast<size_t>(p) * job.out_step;
+    if (job.max_side < 2) {
+      std::fill(out, out + 4 * N * N, 0.0f);
+      continue;
     }
+    // Sample geometry: left / top corners of the Haar boxes of sample columns k and rows l.
+    const float s = 1.2f * kp.size / 9.0f;
+    const float d = 20.0f * s / static_cast<float>(M);
+    const int h =
+        std::min(2 * std::max(1, static_cast<int>(std::lround(kHaarHalfSide * s))), job.max_side);
+    const int half = h / 2;
+    for (int k = 0; k < M; ++k) {
+      const float off = (static_cast<float>(k) - 0.5f * static_cast<float>(M - 1)) * d;
+      cols[k] = boxStart(kp.pt.x + off, half, h, job.width);
+      rows[k] = boxStart(kp.pt.y + off, half, h, job.height);
+    }
+    // Sample rows pooled into subregion rows: acc[channel][subregion row][sample column],
+    // channels (dx, dy, |dx|, |dy|).
+    float acc[4][N][MP] = {};
+    for (int l = 0; l < M; ++l) {
+      const Sum* top = job.table + static_cast<size_t>(rows[l]) * job.stride;
+      const Sum* mid = top + static_cast<size_t>(half) * job.stride;
+      const Sum* bottom = top + static_cast<size_t>(h) * job.stride;
+      for (int k = 0; k < M; ++k) haarAt(top, mid, bottom, cols[k], half, h, dx[k], dy[k]);
+      const float w0 = taps.w0[l], w1 = taps.w1[l];
+      float* x0 = acc[0][taps.first[l]];
+      float* y0 = acc[1][taps.first[l]];
+      float* ax0 = acc[2][taps.first[l]];
+      float* ay0 = acc[3][taps.first[l]];
+      for (int k = 0; k < MP; ++k) {
+        x0[k] += w0 * dx[k];
+        y0[k] += w0 * dy[k];
+        ax0[k] += w0 * std::abs(dx[k]);
+        ay0[k] += w0 * std::abs(dy[k]);
+      }
+      if (taps.second[l] != taps.first[l]) {
+        float* x1 = acc[0][taps.second[l]];
+        float* y1 = acc[1][taps.second[l]];
+        float* ax1 = acc[2][taps.second[l]];
+        float* ay1 = acc[3][taps.second[l]];
+        for (int k = 0; k < MP; ++k) {
+          x1[k] += w1 * dx[k];
+          y1[k] += w1 * dy[k];
+          ax1[k] += w1 * std::abs(dx[k]);
+          ay1[k] += w1 * std::abs(dy[k]);
+        }
+      }
+    }
+    // Pool the sample columns into the subregion columns (8 partial sums per value, so that the
+    // loops vectorise without reassociating floats); normalise.
+    float flat[4 * N * N];
+    float norm2 = 0.0f;
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c < N; ++c)
+        for (int ch = 0; ch < 4; ++ch) {
+          const float* w = job.column_weights[c];
+          const float* a = acc[ch][r];
+          float part[8] = {};
+          for (int j = 0; j < MP; j += 8)
+            for (int t = 0; t < 8; ++t) part[t] += w[j + t] * a[j + t];
+          const float v = ((part[0] + part[1]) + (part[2] + part[3])) +
+                          ((part[4] + part[5]) + (part[6] + part[7]));
+          flat[4 * (N * r + c) + ch] = v;
+          norm2 += v * v;
+        }
+    const float inv = norm2 > 0.0f ? 1.0f / std::sqrt(norm2) : 0.0f;
+    for (int i = 0; i < 4 * N * N; ++i) out[i] = flat[i] * inv;
   }
+}
+
+IR_TERRAIN_CPU_CLONES void describe3(const DescribeJob<uint32_t>& job) {
+  describeKeypoints<3>(job);
+}
+IR_TERRAIN_CPU_CLONES void describe4(const DescribeJob<uint32_t>& job) {
+  describeKeypoints<4>(job);
+}
+IR_TERRAIN_CPU_CLONES void describe3(const DescribeJob<int64_t>& job) {
+  describeKeypoints<3>(job);
+}
+IR_TERRAIN_CPU_CLONES void describe4(const DescribeJob<int64_t>& job) {
+  describeKeypoints<4>(job);
 }
 
 }  // namespace
@@ -84,9 +181,9 @@ USurfDescriptor::USurfDescriptor(const USurfDescriptorParams& params) : params_(
   params_.validate();
   n_ = params_.subregions;
   const int m = kSamplesPerSubregion * n_;
-  // sigma = 3.3 s in pixels = 3.3 s / d samples = 3.3 M / 20 samples; the 2-D Gaussian is
-  // separable, so each axis carries exp(-t^2 / (2 sigma^2)).
-  const double sigma = 3.3 * m / 20.0;
+  // The 2-D Gaussian is separable: each axis carries exp(-t^2 / (2 sigma^2)), t and sigma in
+  // samples (sigma = kGaussianSigma s / d with d = 20 s / m).
+  const double sigma = kGaussianSigma * m / 20.0;
   const double centre = 0.5 * (m - 1);
   std::vector<float> w(static_cast<size_t>(n_) * m, 0.0f);  // w[c * m + k]
   for (int k = 0; k < m; ++k) {
@@ -109,18 +206,8 @@ USurfDescriptor::USurfDescriptor(const USurfDescriptorParams& params) : params_(
     row_taps_.second[l] = second < 0 ? first : second;
     row_taps_.w1[l] = second < 0 ? 0.0f : w[static_cast<size_t>(second) * m + l];
   }
-  taps_.resize(n_);
-  for (int c = 0; c < n_; ++c) {
-    Taps& t = taps_[c];
-    t.begin = m;
-    t.end = 0;
-    for (int k = 0; k < m; ++k)
-      if (w[static_cast<size_t>(c) * m + k] > 0.0f) {
-        t.begin = std::min(t.begin, k);
-        t.end = k + 1;
-      }
-    for (int k = t.begin; k < t.end; ++k) t.w[k - t.begin] = w[static_cast<size_t>(c) * m + k];
-  }
+  for (int c = 0; c < n_; ++c)
+    for (int k = 0; k < m; ++k) column_weights_[c][k] = w[static_cast<size_t>(c) * m + k];
 }
 
 void USurfDescriptor::describe(const IntegralImage& integral,
@@ -140,79 +227,30 @@ template <typename Sum>
 void USurfDescriptor::describeImpl(const IntegralImage& integral,
                                    const std::vector<cv::KeyPoint>& keypoints,
                                    cv::Mat& descriptors) {
-  const Sum* table = integral.table<Sum>();
-  const int width = integral.width(), height = integral.height();
-  const size_t stride = static_cast<size_t>(integral.stride());
-  const int n = n_, m = kSamplesPerSubregion * n_, dim = size();
-  const int max_side = std::min(width, height) & ~1;  // largest even box side inside the image
-
-  int cols[3 * kMaxSamples];
-  size_t rows[3 * kMaxSamples];
-  cv::v_float32x4 col_acc[4 * kMaxSamples];
-
+  const int width = integral.width();
   // Visit the keypoints top to bottom: neighbouring windows share cache lines of the table.
-  std::vector<int>& order = order_;
-  order.resize(keypoints.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
+  order_.resize(keypoints.size());
+  for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
     return keypoints[a].pt.y < keypoints[b].pt.y ||
            (keypoints[a].pt.y == keypoints[b].pt.y && a < b);
   });
-  // Sample geometry of a keypoint: box columns cols[k], cols[m + k], cols[2m + k] (left, middle,
-  // right edge) and row offsets rows[l], rows[m + l], rows[2m + l] (top, middle, bottom).
-  auto geometry = [&](const cv::KeyPoint& kp, int* cols_out, size_t* rows_out) {
-    const float s = 1.2f * kp.size / 9.0f;
-    const float d = 20.0f * s / static_cast<float>(m);
-    int h = 2 * std::max(1, static_cast<int>(std::lround(s)));
-    if (h > max_side) h = max_side;
-    const int half = h / 2;
-    for (int k = 0; k < m; ++k) {
-      const float off = (static_cast<float>(k) - 0.5f * static_cast<float>(m - 1)) * d;
-      const int c0 = boxStart(kp.pt.x + off, half, h, width);
-      cols_out[k] = c0;
-      cols_out[m + k] = c0 + half;
-      cols_out[2 * m + k] = c0 + h;
-      const int r0 = boxStart(kp.pt.y + off, half, h, height);
-      rows_out[k] = static_cast<size_t>(r0) * stride;
-      rows_out[m + k] = static_cast<size_t>(r0 + half) * stride;
-      rows_out[2 * m + k] = static_cast<size_t>(r0 + h) * stride;
-    }
-  };
-  for (size_t o = 0; o < order.size(); ++o) {
-    const int p = order[o];
-    float* out = descriptors.ptr<float>(p);
-    if (max_side < 2) {
-      std::fill(out, out + dim, 0.0f);
-      continue;
-    }
-    geometry(keypoints[p], cols, rows);
-    if (n == 3)
-      sampleWindow<3, Sum>(table, cols, rows, row_taps_, col_acc);
-    else
-      sampleWindow<4, Sum>(table, cols, rows, row_taps_, col_acc);
-    // Pool the columns into the subregions.
-    cv::v_float32x4 acc[16];
-    for (int r = 0; r < n; ++r) {
-      const cv::v_float32x4* col = col_acc + kMaxSamples * r;
-      for (int c = 0; c < n; ++c) {
-        const Taps& t = taps_[c];
-        cv::v_float32x4 s0 = cv::v_setzero_f32(), s1 = cv::v_setzero_f32();
-        int k = t.begin;
-        for (; k + 1 < t.end; k += 2) {
-          s0 = cv::v_fma(cv::v_setall_f32(t.w[k - t.begin]), col[k], s0);
-          s1 = cv::v_fma(cv::v_setall_f32(t.w[k + 1 - t.begin]), col[k + 1], s1);
-        }
-        if (k < t.end) s0 = cv::v_fma(cv::v_setall_f32(t.w[k - t.begin]), col[k], s0);
-        acc[n * r + c] = s0 + s1;
-      }
-    }
-    float flat[4 * 16];
-    for (int e = 0; e < n * n; ++e) cv::v_store(flat + 4 * e, acc[e]);
-    double norm2 = 0.0;
-    for (int i = 0; i < dim; ++i) norm2 += static_cast<double>(flat[i]) * flat[i];
-    const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.0f;
-    for (int i = 0; i < dim; ++i) out[i] = flat[i] * inv;
-  }
+  DescribeJob<Sum> job{integral.table<Sum>(),
+                       static_cast<size_t>(integral.stride()),
+                       width,
+                       integral.height(),
+                       std::min(width, integral.height()) & ~1,
+                       keypoints.data(),
+                       order_.data(),
+                       keypoints.size(),
+                       &row_taps_,
+                       column_weights_,
+                       descriptors.ptr<float>(0),
+                       descriptors.step1()};
+  if (n_ == 3)
+    describe3(job);
+  else
+    describe4(job);
 }
 
 }  // namespace ir_terrain
