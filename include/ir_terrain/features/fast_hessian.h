@@ -13,10 +13,11 @@
 // neighbourhood of (x, y, layer) within one octave (so each octave yields layers - 2 detection
 // layers). The extremum is refined by a Newton step on the quadratic fit of the 3x3x3
 // neighbourhood (central differences). If an offset exceeds 0.5 (sample or layer), the fit is
-// redone at the neighbouring sample in that direction, at most twice (as Lowe does for SIFT);
-// the point is rejected if no fit ends with all offsets <= 0.5, or if the fit is singular.
-// (Without the re-fit, maxima half-way between samples were lost: repeatability on the graffiti
-// pair 0.395 instead of 0.411.)
+// redone at the neighbouring sample in that direction, at most twice (as Lowe does for SIFT).
+// The last fit is kept if all its offsets are <= 1 (the original SURF library keeps up to 1.5);
+// the point is rejected otherwise, if a re-fit would leave the valid range, or if the fit is
+// singular. Keeping only offsets <= 0.5 lost the maxima whose fits alternate between two
+// samples: graffiti repeatability 0.402 instead of 0.428 at about 1500 points.
 //
 // Evaluation: per octave the layers are computed row by row into a ring of 8 rows per layer and
 // each sample row is searched as soon as the rows it needs are available (responses stay in
@@ -52,9 +53,9 @@ namespace ir_terrain {
 
 struct FastHessianParams {
   /// Minimum det(H) (intensities in [0, 1], responses divided by L^2); >= 0.
-  /// 0.0015 gives about 1500 points on the 800x640 graffiti image graf1 (4 octaves, step 1).
+  /// 0.00165 gives about 1500 points on the 800x640 graffiti image graf1 (4 octaves, step 1).
   /// With grid selection use a lower value (e.g. 0.0003) so that most cells hold a candidate.
-  float hessian_threshold = 0.0015f;
+  float hessian_threshold = 0.00165f;
   /// Number of octaves, in [1, 6]. Octaves whose filters do not fit the image give no points.
   int octaves = 4;
   /// Filter sizes per octave, in [3, 8] (Bay et al.: 4).

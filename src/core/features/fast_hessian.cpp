@@ -284,13 +284,15 @@ struct ResponseRing {
 };
 
 // Quadratic fit of the 3x3x3 neighbourhood of sample (j, i) of layer m (central differences) and
-// one Newton step. If an offset exceeds max_offset the fit is repeated at the neighbouring sample
+// one Newton step. If an offset exceeds move_offset the fit is repeated at the neighbouring sample
 // in that direction (at most kMaxMoves times, staying where the 3x3x3 neighbourhood is valid);
-// returns false if no fit with all |offset| <= max_offset is found or the fit is singular.
+// the last fit is kept if all |offset| <= max_offset. Returns false if it is not, if a move would
+// leave the valid neighbourhood or if the fit is singular.
 // On success (m, i, j) is the sample of the final fit, offset its (x, y, layer) offset and value
 // the interpolated det(H).
 bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int layers,
-                    double max_offset, int& m, int& i, int& j, double offset[3], double& value) {
+                    double move_offset, double max_offset, int& m, int& i, int& j, double offset[3],
+                    double& value) {
   constexpr int kMaxMoves = 2;
   for (int move = 0;; ++move) {
     const int below = m - 1, mid = m, above = m + 1;
@@ -317,18 +319,21 @@ bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int lay
     hess.computeInverseAndDetWithCheck(inv, det, invertible, 1e-30);
     if (!invertible) return false;
     const Eigen::Vector3d o = -(inv * grad);
-    if (std::abs(o[0]) <= max_offset && std::abs(o[1]) <= max_offset &&
-        std::abs(o[2]) <= max_offset) {
+    const bool centred = std::abs(o[0]) <= move_offset && std::abs(o[1]) <= move_offset &&
+                         std::abs(o[2]) <= move_offset;
+    if (centred || move == kMaxMoves) {
+      if (!(std::abs(o[0]) <= max_offset && std::abs(o[1]) <= max_offset &&
+            std::abs(o[2]) <= max_offset))
+        return false;
       offset[0] = o[0];
       offset[1] = o[1];
       offset[2] = o[2];
       value = v + 0.5 * grad.dot(o);
       return true;
     }
-    if (move == kMaxMoves) return false;
-    const int nj = j + (o[0] > max_offset ? 1 : o[0] < -max_offset ? -1 : 0);
-    const int ni = i + (o[1] > max_offset ? 1 : o[1] < -max_offset ? -1 : 0);
-    const int nm = m + (o[2] > max_offset ? 1 : o[2] < -max_offset ? -1 : 0);
+    const int nj = j + (o[0] > move_offset ? 1 : o[0] < -move_offset ? -1 : 0);
+    const int ni = i + (o[1] > move_offset ? 1 : o[1] < -move_offset ? -1 : 0);
+    const int nm = m + (o[2] > move_offset ? 1 : o[2] < -move_offset ? -1 : 0);
     if (nm < 1 || nm > layers - 2) return false;
     const LayerGeometry& g = geom[nm + 1];
     if (nj < g.j0 + 1 || nj > g.j1 - 1 || ni < g.i0 + 1 || ni > g.i1 - 1) return false;
@@ -386,7 +391,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
   if (responses_.size() < ring_size) responses_.resize(ring_size);
 
   LayerGeometry geom[8];
-  constexpr double kMaxOffset = 0.5;  // samples / layers, Bay et al.
+  // Offsets in samples / layers: re-fit beyond 0.5 (Bay et al.), keep the last fit within 1.
   const bool avx2 = cpuHasAvx2();
   const cv::v_float32x4 vthreshold = cv::v_setall_f32(threshold);
   for (int o = 0; o < params_.octaves; ++o) {
@@ -472,7 +477,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
 
           int rm = m, ri = i, rj = j;
           double offset[3], value = v;
-          if (!refineExtremum(ring, geom, layers, kMaxOffset, rm, ri, rj, offset, value)) continue;
+          if (!refineExtremum(ring, geom, layers, 0.5, 1.0, rm, ri, rj, offset, value)) continue;
           const LayerGeometry& gm = geom[rm];
           const int x = rj * step, y = ri * step;
           std::make_signed_t<Sum> dxx, dyy;

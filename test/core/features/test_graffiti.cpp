@@ -38,7 +38,7 @@ GraffitiResult evaluate(int subregions) {
   const cv::Mat a = cv::imread(dir + "/graf1.png", cv::IMREAD_GRAYSCALE);
   const cv::Mat b = cv::imread(dir + "/graf3.png", cv::IMREAD_GRAYSCALE);
   const cv::Matx33d H = loadHomography(dir + "/H1to3p.xml");
-  USurfParams p;  // upright, 4 octaves, default threshold 0.0015 = about 1500 points on graf1
+  USurfParams p;  // upright, 4 octaves, default threshold 0.00165 = about 1500 points on graf1
   p.selection.enabled = false;
   p.descriptor.subregions = subregions;
   USurf usurf(p);
@@ -74,19 +74,17 @@ TEST_F(Graffiti, RepeatabilityAndPrecision36) {
       r.repeatability.points1_in_overlap, r.repeatability.points2_in_overlap, r.precision.precision,
       r.precision.correct, r.precision.matches);
   EXPECT_NEAR(static_cast<double>(r.points1), 1500.0, 150.0);
+  // The goals (the original SURF library's own 36-value figures); measured 0.428 and
+  // 0.617 (doc/benchmarks.md).
   EXPECT_GE(r.repeatability.repeatability, 0.40);
-  // The goal is precision >= 0.58; measured 0.40. graf3 is rotated by about 17 degrees
-  // locally (besides the 30-degree viewpoint change), beyond the tolerance of an upright
-  // descriptor: even at ground-truth positions and scales the 36-value descriptor reaches only
-  // 0.65. This bound guards against regressions of the reached value.
-  EXPECT_GE(r.precision.precision, 0.38);
+  EXPECT_GE(r.precision.precision, 0.58);
 }
 
 TEST_F(Graffiti, Precision64) {
   const GraffitiResult r = evaluate(4);
   std::printf("graf1/graf3 U-SURF-64: precision %.3f (%d/%d)\n", r.precision.precision,
               r.precision.correct, r.precision.matches);
-  EXPECT_GE(r.precision.precision, 0.35);
+  EXPECT_GE(r.precision.precision, 0.62);  // measured 0.665
 }
 
 }  // namespace
