@@ -94,6 +94,8 @@ class FastHessianDetector {
   std::vector<float> responses_;   // ring of 8 response rows per layer (see the .cpp)
   std::vector<uint32_t> phase32_;  // column-decimated copy of the integral image (see .cpp)
   std::vector<int64_t> phase64_;
+  std::vector<uint8_t> candidates_;  // first-test mask of one response row (see the .cpp)
+  std::vector<uint8_t> lazy_ready_;  // computed blocks of the lazily computed layers
 };
 
 }  // namespace ir_terrain

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <type_traits>
 
@@ -13,6 +14,12 @@
 #endif
 
 #include "ir_terrain/common/errors.h"
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define IR_TERRAIN_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define IR_TERRAIN_CPU_CLONES
+#endif
 
 namespace ir_terrain {
 
@@ -61,42 +68,60 @@ struct PhaseView {
   size_t row_len = 0;
   int phase_len = 0;
   int step = 1;
-  // Address of the entry read by sample j0 at table row `row`, column j0 * step + off.
-  const Sum* at(int row, int j0, int off) const {
+  // Offset from the entry (row 0, column 0) to the entry read by sample 0 at row `row`, column
+  // `off` (the entry of sample j at the same offsets is j entries further).
+  ptrdiff_t offset(int row, int off) const {
     const int q = off >= 0 ? off / step : -((-off + step - 1) / step);  // floor(off / step)
     const int phase = off - q * step;
-    return base + static_cast<size_t>(row) * row_len + static_cast<size_t>(phase) * phase_len +
-           (j0 + q);
+    return static_cast<ptrdiff_t>(row) * static_cast<ptrdiff_t>(row_len) +
+           static_cast<ptrdiff_t>(phase) * phase_len + q;
   }
 };
 
-// dst[phase * phase_len + q] = src[q * step + phase] for the `stride` entries of one table row.
+// dst[phase * phase_len + q] = src[q * kStep + phase] for the `stride` entries of one table row.
+template <int kStep, typename Sum>
+inline void deinterleave(const Sum* __restrict src, int stride, Sum* __restrict dst,
+                         int phase_len) {
+  const int groups = stride / kStep;
+  for (int q = 0; q < groups; ++q)
+    for (int phase = 0; phase < kStep; ++phase)
+      dst[static_cast<size_t>(phase) * phase_len + q] = src[q * kStep + phase];
+  for (int c = groups * kStep; c < stride; ++c)
+    dst[static_cast<size_t>(c % kStep) * phase_len + c / kStep] = src[c];
+}
+
+// Phase copies of `rows` table rows for steps 2, 4 and 8 (the octaves 1 to 3 of step 1): strided
+// loads for the auto-vectoriser, compiled for x86-64-v3 and the baseline.
 template <typename Sum>
-void deinterleave(const Sum* src, int stride, int step, Sum* dst, int phase_len) {
-  int q = 0;
-  if constexpr (std::is_same_v<Sum, uint32_t>) {
-    if (step == 2) {
-      for (; (q + 4) * 2 <= stride; q += 4) {
-        cv::v_uint32x4 a, b;
-        cv::v_load_deinterleave(src + 2 * q, a, b);
-        cv::v_store(dst + q, a);
-        cv::v_store(dst + phase_len + q, b);
-      }
-    } else if (step == 4) {
-      for (; (q + 4) * 4 <= stride; q += 4) {
-        cv::v_uint32x4 a, b, c, d;
-        cv::v_load_deinterleave(src + 4 * q, a, b, c, d);
-        cv::v_store(dst + q, a);
-        cv::v_store(dst + phase_len + q, b);
-        cv::v_store(dst + 2 * phase_len + q, c);
-        cv::v_store(dst + 3 * phase_len + q, d);
-      }
+__attribute__((always_inline)) inline void deinterleaveRows(const Sum* table, int stride, int rows,
+                                                            int step, Sum* buffer, size_t row_len,
+                                                            int phase_len) {
+  for (int r = 0; r < rows; ++r) {
+    const Sum* src = table + static_cast<size_t>(r) * stride;
+    Sum* dst = buffer + static_cast<size_t>(r) * row_len;
+    switch (step) {
+      case 2:
+        deinterleave<2>(src, stride, dst, phase_len);
+        break;
+      case 4:
+        deinterleave<4>(src, stride, dst, phase_len);
+        break;
+      case 8:
+        deinterleave<8>(src, stride, dst, phase_len);
+        break;
+      default:
+        for (int c = 0; c < stride; ++c)
+          dst[static_cast<size_t>(c % step) * phase_len + c / step] = src[c];
     }
   }
-  for (int phase = 0; phase < step; ++phase) {
-    Sum* d = dst + static_cast<size_t>(phase) * phase_len;
-    for (int c = q * step + phase, k = q; c < stride; c += step) d[k++] = src[c];
-  }
+}
+IR_TERRAIN_CPU_CLONES void deinterleaveTable(const uint32_t* table, int stride, int rows, int step,
+                                             uint32_t* buffer, size_t row_len, int phase_len) {
+  deinterleaveRows(table, stride, rows, step, buffer, row_len, phase_len);
+}
+IR_TERRAIN_CPU_CLONES void deinterleaveTable(const int64_t* table, int stride, int rows, int step,
+                                             int64_t* buffer, size_t row_len, int phase_len) {
+  deinterleaveRows(table, stride, rows, step, buffer, row_len, phase_len);
 }
 
 template <typename Sum>
@@ -114,40 +139,43 @@ PhaseView<Sum> makePhaseView(const Sum* table, int stride, int rows, int step,
   v.row_len = static_cast<size_t>(v.phase_len) * step;
   const size_t need = v.row_len * rows;
   if (buffer.size() < need) buffer.resize(need);
-  for (int r = 0; r < rows; ++r) {
-    const Sum* src = table + static_cast<size_t>(r) * stride;
-    Sum* dst = buffer.data() + static_cast<size_t>(r) * v.row_len;
-    deinterleave(src, stride, step, dst, v.phase_len);
-  }
+  deinterleaveTable(table, stride, rows, step, buffer.data(), v.row_len, v.phase_len);
   v.base = buffer.data();
   return v;
 }
 
-// The 32 table entries of the three box filters for one sample, as pointers valid for the first
-// sample of a row segment; sample j of the segment reads p[k][j].
-//   p[0..3]   Dyy outer box (rows y-r, y+r+1) x (cols x-l0+1, x+l0)
-//   p[4..7]   Dyy middle lobe (rows y-b, y+b+1), same columns
-//   p[8..11]  Dxx outer box (rows y-l0+1, y+l0) x (cols x-r, x+r+1)
-//   p[12..15] Dxx middle lobe, columns (x-b, x+b+1)
-//   p[16..31] Dxy grid rows (y-l0, y, y+1, y+l0+1) x cols (x-l0, x, x+1, x+l0+1), row-major
+// The 32 table entries of the three box filters of one layer, as offsets from the phase-view
+// entry (row y, sample j) of the filter centre (x = j * step, y); sample j of a row segment
+// reads entry base + y * row_len + j + offset[k]:
+//   [0..3]   Dyy outer box (rows y-r, y+r+1) x (cols x-l0+1, x+l0)
+//   [4..7]   Dyy middle lobe (rows y-b, y+b+1), same columns
+//   [8..11]  Dxx outer box (rows y-l0+1, y+l0) x (cols x-r, x+r+1)
+//   [12..15] Dxx middle lobe, columns (x-b, x+b+1)
+//   [16..31] Dxy grid rows (y-l0, y, y+1, y+l0+1) x cols (x-l0, x, x+1, x+l0+1), row-major
 // Each box is ordered (top-left, top-right, bottom-left, bottom-right).
+struct FilterTaps {
+  ptrdiff_t offset[32];
+};
+
 template <typename Sum>
-void filterTaps(const PhaseView<Sum>& v, const LayerGeometry& g, int y, int j0, const Sum* p[32]) {
+FilterTaps filterTaps(const PhaseView<Sum>& v, const LayerGeometry& g) {
   const int l0 = g.lobe, r = g.radius, b = g.half;
-  auto box = [&](const Sum** q, int r0, int r1, int c0, int c1) {
-    q[0] = v.at(r0, j0, c0);
-    q[1] = v.at(r0, j0, c1);
-    q[2] = v.at(r1, j0, c0);
-    q[3] = v.at(r1, j0, c1);
+  FilterTaps t;
+  auto box = [&](ptrdiff_t* q, int r0, int r1, int c0, int c1) {
+    q[0] = v.offset(r0, c0);
+    q[1] = v.offset(r0, c1);
+    q[2] = v.offset(r1, c0);
+    q[3] = v.offset(r1, c1);
   };
-  box(p + 0, y - r, y + r + 1, -l0 + 1, l0);
-  box(p + 4, y - b, y + b + 1, -l0 + 1, l0);
-  box(p + 8, y - l0 + 1, y + l0, -r, r + 1);
-  box(p + 12, y - l0 + 1, y + l0, -b, b + 1);
-  const int rows[4] = {y - l0, y, y + 1, y + l0 + 1};
+  box(t.offset + 0, -r, r + 1, -l0 + 1, l0);
+  box(t.offset + 4, -b, b + 1, -l0 + 1, l0);
+  box(t.offset + 8, -l0 + 1, l0, -r, r + 1);
+  box(t.offset + 12, -l0 + 1, l0, -b, b + 1);
+  const int rows[4] = {-l0, 0, 1, l0 + 1};
   const int cols[4] = {-l0, 0, 1, l0 + 1};
   for (int a = 0; a < 4; ++a)
-    for (int c = 0; c < 4; ++c) p[16 + 4 * a + c] = v.at(rows[a], j0, cols[c]);
+    for (int c = 0; c < 4; ++c) t.offset[16 + 4 * a + c] = v.offset(rows[a], cols[c]);
+  return t;
 }
 
 // Scalar kernel: det(H) for samples [from, n) of a row segment.
@@ -165,7 +193,7 @@ void hessianRowScalar(const Sum* const p[32], int from, int n, float norm, float
     const float dxy =
         static_cast<float>(static_cast<S>(quad(0, 0) + quad(2, 2) - quad(0, 2) - quad(2, 0))) *
         norm;
-    out[j] = dxx * dyy - 0.81f * dxy * dxy;
+    out[j] = dxx * dyy - 0.81f * (dxy * dxy);  // rounded as the SIMD kernels
   }
 }
 
@@ -194,7 +222,7 @@ void hessianRow<uint32_t>(const uint32_t* const p[32], int n, float norm, float*
     const cv::v_float32x4 dyy = tof(box(0) - my - my - my);
     const cv::v_float32x4 dxx = tof(box(8) - mx - mx - mx);
     const cv::v_float32x4 dxy = tof(quad(0, 0) + quad(2, 2) - quad(0, 2) - quad(2, 0));
-    cv::v_store(out + j, dxx * dyy - w * dxy * dxy);
+    cv::v_store(out + j, dxx * dyy - w * (dxy * dxy));
   }
   hessianRowScalar<uint32_t>(p, j, n, norm, out);
 }
@@ -262,19 +290,26 @@ bool cpuHasAvx2() {
 #endif
 }
 
-// det(H) of sample row i of one layer, columns j_begin..j_end (inclusive) into out[j].
+// det(H) of the samples j_begin..j_end (inclusive) of the sample row at table row y of one layer
+// into out[j].
 template <typename Sum>
-void computeRow(const PhaseView<Sum>& view, int step, const LayerGeometry& g, float norm, int i,
-                int j_begin, int j_end, float* out, bool avx2) {
-  const Sum* taps[32];
-  filterTaps<Sum>(view, g, i * step, j_begin, taps);
-  hessianRowDispatch<Sum>(taps, j_end - j_begin + 1, norm, out + j_begin, avx2);
+void computeRow(const PhaseView<Sum>& view, const FilterTaps& taps, float norm, int y, int j_begin,
+                int j_end, float* out, bool avx2) {
+  const Sum* p[32];
+  const Sum* centre =
+      view.base + static_cast<ptrdiff_t>(y) * static_cast<ptrdiff_t>(view.row_len) + j_begin;
+  for (int k = 0; k < 32; ++k) p[k] = centre + taps.offset[k];
+  hessianRowDispatch<Sum>(p, j_end - j_begin + 1, norm, out + j_begin, avx2);
 }
 
 // Response rows of the current octave: a ring of kRingRows rows per layer. Searching sample row i
 // reads rows i - 3 .. i + 3 (neighbourhood of i +- 2 after two re-fits), so 8 rows suffice and
 // the responses stay in cache instead of going through full-size maps.
 constexpr int kRingRows = 8;
+// The first and last layer of an octave are read only around the candidates of their neighbour
+// layers: they are computed lazily, in blocks of kLazyBlock samples of a row (on graf1 about a
+// third of their blocks is needed).
+constexpr int kLazyBlock = 16;
 struct ResponseRing {
   float* base = nullptr;
   int gw = 0;
@@ -289,13 +324,17 @@ struct ResponseRing {
 // the last fit is kept if all |offset| <= max_offset. Returns false if it is not, if a move would
 // leave the valid neighbourhood or if the fit is singular.
 // On success (m, i, j) is the sample of the final fit, offset its (x, y, layer) offset and value
-// the interpolated det(H).
+// the interpolated det(H). ensure(layer, i, j) is called before the 3x3 neighbourhood of (i, j)
+// of the layers below and above is read (they may be computed lazily).
+template <typename Ensure>
 bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int layers,
                     double move_offset, double max_offset, int& m, int& i, int& j, double offset[3],
-                    double& value) {
+                    double& value, const Ensure& ensure) {
   constexpr int kMaxMoves = 2;
   for (int move = 0;; ++move) {
     const int below = m - 1, mid = m, above = m + 1;
+    ensure(below, i, j);
+    ensure(above, i, j);
     auto at = [&](int layer, int di, int dj) {
       return static_cast<double>(ring.row(layer, i + di)[j + dj]);
     };
@@ -340,6 +379,18 @@ bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int lay
     j = nj;
     i = ni;
     m = nm;
+  }
+}
+
+// mask[j] = 1 for the samples j in [0, n) of `row` above the threshold and above their left,
+// right, upper and lower neighbours (a cheap first test; most samples fail it), else 0. Plain
+// loops for the auto-vectoriser, compiled for x86-64-v3 and the baseline (see usurf_descriptor).
+IR_TERRAIN_CPU_CLONES void markCandidates(const float* row, const float* up, const float* down,
+                                          int n, float threshold, uint8_t* mask) {
+  for (int j = 0; j < n; ++j) {
+    const float c = row[j];
+    mask[j] = static_cast<uint8_t>((c > threshold) & (c > row[j - 1]) & (c > row[j + 1]) &
+                                   (c > up[j]) & (c > down[j]));
   }
 }
 
@@ -393,7 +444,10 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
   LayerGeometry geom[8];
   // Offsets in samples / layers: re-fit beyond 0.5 (Bay et al.), keep the last fit within 1.
   const bool avx2 = cpuHasAvx2();
-  const cv::v_float32x4 vthreshold = cv::v_setall_f32(threshold);
+  if (candidates_.size() < static_cast<size_t>(gw0) + 8) candidates_.resize(gw0 + 8);
+  const int lazy_blocks = (gw0 + kLazyBlock - 1) / kLazyBlock;
+  const size_t ready_size = static_cast<size_t>(lazy_blocks) * kRingRows * layers;
+  if (lazy_ready_.size() < ready_size) lazy_ready_.resize(ready_size);
   for (int o = 0; o < params_.octaves; ++o) {
     const int step = step0 << o;
     const int gw = (width - 1) / step + 1;
@@ -420,6 +474,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
     const LayerGeometry& g2 = geom[2];
     int next_row[8], row_end[8], col_begin[8], col_end[8];
     float norm[8];
+    FilterTaps taps[8];
     for (int l = 0; l < layers; ++l) {
       const LayerGeometry& g = geom[l];
       next_row[l] = std::max(g.i0, g2.i0);
@@ -427,14 +482,39 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
       col_begin[l] = std::max(g.j0, g2.j0);
       col_end[l] = std::min(g.j1, g2.j1);
       norm[l] = static_cast<float>(integral.unitScale() / (static_cast<double>(g.size) * g.size));
+      taps[l] = filterTaps(view, g);
     }
+    auto lazy = [&](int l) { return l == 0 || l == layers - 1; };
+    auto readyFlags = [&](int l, int r) {
+      return lazy_ready_.data() +
+             (static_cast<size_t>(l) * kRingRows + (r & (kRingRows - 1))) * lazy_blocks;
+    };
+    // Computes the blocks of the 3x3 neighbourhood of (i, j) of a lazy layer not yet computed.
+    auto ensure = [&](int l, int i, int j) {
+      if (!lazy(l)) return;
+      const int b0 = (j - 1 - col_begin[l]) / kLazyBlock, b1 = (j + 1 - col_begin[l]) / kLazyBlock;
+      for (int r = i - 1; r <= i + 1; ++r) {
+        uint8_t* ready = readyFlags(l, r);
+        for (int b = b0; b <= b1; ++b) {
+          if (ready[b]) continue;
+          const int c0 = col_begin[l] + b * kLazyBlock;
+          computeRow<Sum>(view, taps[l], norm[l], r * step, c0,
+                          std::min(c0 + kLazyBlock - 1, col_end[l]), ring.row(l, r), avx2);
+          ready[b] = 1;
+        }
+      }
+    };
     for (int i = g2.i0 + 1; i <= g2.i1 - 1; ++i) {
       for (int l = 0; l < layers; ++l) {
         const int last = std::min(i + 3, row_end[l]);
         if (col_end[l] < col_begin[l]) continue;
-        for (; next_row[l] <= last; ++next_row[l])
-          computeRow<Sum>(view, step, geom[l], norm[l], next_row[l], col_begin[l], col_end[l],
-                          ring.row(l, next_row[l]), avx2);
+        for (; next_row[l] <= last; ++next_row[l]) {
+          if (lazy(l))
+            std::memset(readyFlags(l, next_row[l]), 0, lazy_blocks);
+          else
+            computeRow<Sum>(view, taps[l], norm[l], next_row[l] * step, col_begin[l], col_end[l],
+                            ring.row(l, next_row[l]), avx2);
+        }
       }
       for (int m = 1; m + 1 < layers; ++m) {
         const LayerGeometry& gu = geom[m + 1];
@@ -445,53 +525,53 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
             {ring.row(m - 1, i - 1), ring.row(m - 1, i), ring.row(m - 1, i + 1)},
             {ring.row(m, i - 1), row, ring.row(m, i + 1)},
             {ring.row(m + 1, i - 1), ring.row(m + 1, i), ring.row(m + 1, i + 1)}};
-        const int j_end = gu.j1;  // exclusive
-        for (int j = gu.j0 + 1; j < j_end; ++j) {
-          // Pre-filter 4 samples at a time: above the threshold and above the 4 in-layer
-          // neighbours left, right, up and down (most samples fail; the full test follows).
-          while (j + 4 <= j_end) {
-            const cv::v_float32x4 c = cv::v_load(row + j);
-            const cv::v_float32x4 pass =
-                (c > vthreshold) & (c > cv::v_load(row + j - 1)) & (c > cv::v_load(row + j + 1)) &
-                (c > cv::v_load(planes[1][0] + j)) & (c > cv::v_load(planes[1][2] + j));
-            if (cv::v_check_any(pass)) break;
-            j += 4;
-          }
-          if (j >= j_end) break;
-          const float v = row[j];
-          if (!(v > threshold)) continue;
-          bool is_max = true;
-          for (int dl = 0; dl < 3 && is_max; ++dl) {
-            for (int di = 0; di < 3 && is_max; ++di) {
-              const float* p = planes[dl][di] + (j - 1);
-              for (int dj = 0; dj < 3; ++dj) {
-                if (dl == 1 && di == 1 && dj == 1) continue;
-                if (!(v > p[dj])) {
-                  is_max = false;
-                  break;
-                }
+        const int j_begin = gu.j0 + 1, j_end = gu.j1;  // exclusive
+        if (j_end <= j_begin) continue;
+        uint8_t* mask = candidates_.data();
+        markCandidates(row + j_begin, planes[1][0] + j_begin, planes[1][2] + j_begin,
+                       j_end - j_begin, threshold, mask);
+        std::memset(mask + (j_end - j_begin), 0, 8);
+        // Visit the samples that passed, 8 mask bytes at a time.
+        for (int base = j_begin; base < j_end; base += 8) {
+          uint64_t word;
+          std::memcpy(&word, mask + (base - j_begin), sizeof(word));
+          for (; word != 0; word &= word - 1) {
+            const int j = base + (__builtin_ctzll(word) >> 3);
+            // Strict maximum of the 26 neighbours: the computed layers first, then the lazy ones.
+            const float v = row[j];
+            auto above = [&](int dl) {
+              for (int di = 0; di < 3; ++di) {
+                const float* p = planes[dl][di] + (j - 1);
+                for (int dj = 0; dj < 3; ++dj)
+                  if (!(v > p[dj]) && !(dl == 1 && di == 1 && dj == 1)) return false;
               }
-            }
-          }
-          if (!is_max) continue;
+              return true;
+            };
+            if (!above(1) || (!lazy(m - 1) && !above(0)) || (!lazy(m + 1) && !above(2))) continue;
+            ensure(m - 1, i, j);
+            ensure(m + 1, i, j);
+            const bool is_max = above(0) && above(2);
+            if (!is_max) continue;
 
-          int rm = m, ri = i, rj = j;
-          double offset[3], value = v;
-          if (!refineExtremum(ring, geom, layers, 0.5, 1.0, rm, ri, rj, offset, value)) continue;
-          const LayerGeometry& gm = geom[rm];
-          const int x = rj * step, y = ri * step;
-          std::make_signed_t<Sum> dxx, dyy;
-          rawSecondDerivatives<Sum>(table, stride, x, y, gm, dxx, dyy);
-          const int layer_step = geom[rm + 1].size - gm.size;
-          cv::KeyPoint kp;
-          kp.pt.x = static_cast<float>((rj + offset[0]) * step);
-          kp.pt.y = static_cast<float>((ri + offset[1]) * step);
-          kp.size = static_cast<float>(gm.size + offset[2] * layer_step);
-          kp.angle = -1.0f;
-          kp.response = static_cast<float>(value);
-          kp.octave = o;
-          kp.class_id = (dxx + dyy >= 0) ? 1 : -1;
-          keypoints.push_back(kp);
+            int rm = m, ri = i, rj = j;
+            double offset[3], value = v;
+            if (!refineExtremum(ring, geom, layers, 0.5, 1.0, rm, ri, rj, offset, value, ensure))
+              continue;
+            const LayerGeometry& gm = geom[rm];
+            const int x = rj * step, y = ri * step;
+            std::make_signed_t<Sum> dxx, dyy;
+            rawSecondDerivatives<Sum>(table, stride, x, y, gm, dxx, dyy);
+            const int layer_step = geom[rm + 1].size - gm.size;
+            cv::KeyPoint kp;
+            kp.pt.x = static_cast<float>((rj + offset[0]) * step);
+            kp.pt.y = static_cast<float>((ri + offset[1]) * step);
+            kp.size = static_cast<float>(gm.size + offset[2] * layer_step);
+            kp.angle = -1.0f;
+            kp.response = static_cast<float>(value);
+            kp.octave = o;
+            kp.class_id = (dxx + dyy >= 0) ? 1 : -1;
+            keypoints.push_back(kp);
+          }
         }
       }
     }
