@@ -22,7 +22,11 @@
 // Evaluation: per octave the layers are computed row by row into a ring of 8 rows per layer and
 // each sample row is searched as soon as the rows it needs are available (responses stay in
 // cache; the buffer is 8 x layers rows instead of full maps). Layers are computed only inside
-// the valid range of layer 2, outside of which no response is read.
+// the valid range of layer 2, outside of which no response is read. The first and the last
+// layer of an octave serve only as neighbours of the detection layers: they are computed lazily,
+// in blocks of 16 samples, where a candidate that already beats its neighbours in the other
+// layers needs them (the result is the same as computing them fully; on graf1 it halves the
+// time of the first octave).
 //
 // Output cv::KeyPoint, appended in octave / sample row / layer / column order:
 //   pt       sub-pixel position, pixel centres at integer coordinates;
