@@ -307,8 +307,8 @@ void computeRow(const PhaseView<Sum>& view, const FilterTaps& taps, float norm, 
 // the responses stay in cache instead of going through full-size maps.
 constexpr int kRingRows = 8;
 // The first and last layer of an octave are read only around the candidates of their neighbour
-// layers: they are computed lazily, in blocks of kLazyBlock samples of a row (on graf1 about a
-// third of their blocks is needed).
+// layers: they are computed lazily, in blocks of kLazyBlock samples of a row (on graf1 9 % of
+// their blocks at threshold 0.00165, 35 % at 3e-5).
 constexpr int kLazyBlock = 16;
 struct ResponseRing {
   float* base = nullptr;
