@@ -136,6 +136,10 @@ if(benchmark_FOUND)
   target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+# Study behind the descriptor's parameters (doc/benchmarks.md); built on request only.
+add_executable(ir_terrain_descriptor_study EXCLUDE_FROM_ALL bench/descriptor_study.cpp)
+target_link_libraries(ir_terrain_descriptor_study PRIVATE ir_terrain_core)
+
 # --- Tests ---------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

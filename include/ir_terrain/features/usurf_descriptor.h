@@ -15,10 +15,10 @@
 //    Both are weighted by a Gaussian of sigma 6.6s centred on the keypoint.
 //    Why not the paper's 2s and 3.3s: the original SURF library (Bay et al.'s own code) samples
 //    Haar wavelets of side 2 floor(1.65 s) and weights with a Gaussian of two subregion widths
-//    (13.2s for 3x3), and both matter for an upright descriptor under rotation. Measured, 36
-//    values (doc/benchmarks.md): graffiti precision 0.40 with (2s, 3.3s), 0.59 with (3.3s,
-//    6.6s); on 12 images warped by 17 degrees 0.59 and 0.81; 6.6s beat 3.3s, 5s, 8s, 10s, 13.2s
-//    and no weighting on that set.
+//    (13.2s for 3x3), and both matter for an upright descriptor under rotation. Measured with
+//    ir_terrain_descriptor_study (doc/benchmarks.md), 36 values: graffiti precision 0.41 with
+//    (2s, 3.3s), 0.62 with (3.3s, 6.6s); 12 images warped by 17 degrees 0.61 and 0.84. Of the
+//    sigmas 3.3s, 5s, 6.6s, 8s, 10s, 13.2s and none, 6.6s and 8s were best (within 0.01).
 //  - Pooling: in subregion units u = (k + 0.5) / 5 - 0.5 (subregion c is centred at u = c), a
 //    sample adds its weighted dx, dy, |dx|, |dy| to the subregions floor(u) and floor(u) + 1 with
 //    bilinear weights (1 - frac(u), frac(u)) along each axis (weights to subregions outside the
@@ -32,6 +32,9 @@
 //  - Border: a Haar box that would leave the image is shifted (clamped) to the nearest position
 //    inside it, i.e. samples near the border repeat the nearest valid response. No keypoint is
 //    dropped: descriptor row i always belongs to keypoints[i].
+//  - Arithmetic: Haar sums are exact (integers); weighting and pooling in float. On x86-64 the
+//    kernel exists for the baseline and for x86-64-v3 (AVX2, FMA), chosen at load time; their
+//    values may differ in the last bits (fused multiply-adds).
 #pragma once
 
 #include <vector>
