@@ -13,13 +13,8 @@
 #include <immintrin.h>
 #endif
 
+#include "../common/cpu_clones.h"
 #include "ir_terrain/common/errors.h"
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define IR_TERRAIN_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define IR_TERRAIN_CPU_CLONES
-#endif
 
 namespace ir_terrain {
 
@@ -91,7 +86,7 @@ inline void deinterleave(const Sum* __restrict src, int stride, Sum* __restrict 
 }
 
 // Phase copies of `rows` table rows for steps 2, 4 and 8 (the octaves 1 to 3 of step 1): strided
-// loads for the auto-vectoriser, compiled for x86-64-v3 and the baseline.
+// loads for the auto-vectoriser (see cpu_clones.h).
 template <typename Sum>
 __attribute__((always_inline)) inline void deinterleaveRows(const Sum* table, int stride, int rows,
                                                             int step, Sum* buffer, size_t row_len,
@@ -384,7 +379,7 @@ bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int lay
 
 // mask[j] = 1 for the samples j in [0, n) of `row` above the threshold and above their left,
 // right, upper and lower neighbours (a cheap first test; most samples fail it), else 0. Plain
-// loops for the auto-vectoriser, compiled for x86-64-v3 and the baseline (see usurf_descriptor).
+// loops for the auto-vectoriser (see cpu_clones.h).
 IR_TERRAIN_CPU_CLONES void markCandidates(const float* row, const float* up, const float* down,
                                           int n, float threshold, uint8_t* mask) {
   for (int j = 0; j < n; ++j) {

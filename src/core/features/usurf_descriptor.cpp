@@ -5,17 +5,8 @@
 #include <string>
 #include <type_traits>
 
+#include "../common/cpu_clones.h"
 #include "ir_terrain/common/errors.h"
-
-// The kernel is plain C++ written for the auto-vectoriser. On x86-64 GCC compiles it twice, for
-// the baseline and for x86-64-v3 (AVX2, FMA), and picks the version at load time (ifunc): the
-// project is built without -march flags, and the AVX2 version is 2.5x faster. The two versions
-// may differ in the last bits of the descriptor values (FMA contraction).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define IR_TERRAIN_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define IR_TERRAIN_CPU_CLONES
-#endif
 
 namespace ir_terrain {
 
@@ -75,6 +66,8 @@ inline void haarAt(const Sum* top, const Sum* mid, const Sum* bottom, int c, int
   dy = static_cast<float>(static_cast<S>((t - p) - Sum(2) * (g - f) + (e - a)));
 }
 
+// The kernel: plain loops for the auto-vectoriser, inlined into the CPU clones below (see
+// cpu_clones.h; the x86-64-v3 version was 15 % faster than the baseline one on graf1).
 template <int N, typename Sum>
 __attribute__((always_inline)) inline void describeKeypoints(const DescribeJob<Sum>& job) {
   constexpr int M = kSamplesPerSubregion * N;
