@@ -16,8 +16,10 @@
 // redone at the neighbouring sample in that direction, at most twice (as Lowe does for SIFT).
 // The last fit is kept if all its offsets are <= 1 (the original SURF library keeps up to 1.5);
 // the point is rejected otherwise, if a re-fit would leave the valid range, or if the fit is
-// singular. Keeping only offsets <= 0.5 lost the maxima whose fits alternate between two
-// samples: graffiti repeatability 0.402 instead of 0.428 at about 1500 points.
+// singular. Keeping only offsets <= 0.5 lost maxima half-way between samples, whose fits mostly
+// alternate between two samples (on graf1, 72 of the 84 points kept with an offset above 0.5
+// were back at their first sample): graffiti repeatability 0.402 instead of 0.428 at about
+// 1500 points.
 //
 // Evaluation: per octave the layers are computed row by row into a ring of 8 rows per layer and
 // each sample row is searched as soon as the rows it needs are available (responses stay in
