@@ -133,6 +133,10 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # --- Benchmarks (Google Benchmark): ir_terrain_bench, see doc/benchmarks.md ------------------
+# Cost against image size and feature count, table and plot (doc/benchmarks.md).
+add_executable(ir_terrain_scaling bench/pipeline_scaling.cpp)
+target_link_libraries(ir_terrain_scaling PRIVATE ir_terrain_core)
+target_compile_definitions(ir_terrain_scaling PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The nodelet's end-to-end latency (bench/latency.launch).
 add_executable(ir_terrain_latency_probe bench/latency_probe.cpp)
 target_include_directories(ir_terrain_latency_probe SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
@@ -238,29 +242,30 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES ir_terrain_test_data)
   ir_terrain_add_rostest_gtest(ir_terrain_test_terrain_nodelet test/ros/terrain_nodelet.test
     test/ros/test_terrain_nodelet.cpp
-    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag dataset:=${IR_TERRAIN_TEST_DATA}/short_drive
+    ARGS variant:=raw8 bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
+         dataset:=${IR_TERRAIN_TEST_DATA}/short_drive
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   # The same test on the thermal and compressed bags (figures measured: README, "Test bags").
   set(D ${IR_TERRAIN_TEST_DATA})
   add_rostest(test/ros/terrain_nodelet.test
-    ARGS bag:=${D}/short_drive16.bag dataset:=${D}/short_drive16 gain_mode:=fixed
+    ARGS variant:=mono16 bag:=${D}/short_drive16.bag dataset:=${D}/short_drive16 gain_mode:=fixed
     DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   add_rostest(test/ros/terrain_nodelet.test
-    ARGS bag:=${D}/short_drive16_png.bag dataset:=${D}/short_drive16 gain_mode:=fixed
+    ARGS variant:=png16 bag:=${D}/short_drive16_png.bag dataset:=${D}/short_drive16 gain_mode:=fixed
          image_transport:=compressed
     DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   add_rostest(test/ros/terrain_nodelet.test
-    ARGS bag:=${D}/short_drive_jpeg.bag dataset:=${D}/short_drive image_transport:=compressed
+    ARGS variant:=jpeg8 bag:=${D}/short_drive_jpeg.bag dataset:=${D}/short_drive image_transport:=compressed
     DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   # A 1 s flat-field freeze (frames 20-49 repeat frame 19): held, never lost; the pose is
   # predicted through it (measured: worst rotation error 3.1 deg, path 7.97 m vs 7.91 m).
   add_rostest(test/ros/terrain_nodelet.test
-    ARGS bag:=${D}/short_drive16_ffc.bag dataset:=${D}/short_drive16 gain_mode:=fixed
+    ARGS variant:=ffc16 bag:=${D}/short_drive16_ffc.bag dataset:=${D}/short_drive16 gain_mode:=fixed
          expected_frozen:=30 max_rotation_error_deg:=5.0
     DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   # Frames dropped at random (20 %): every frame left is answered, the track holds.
   add_rostest(test/ros/terrain_nodelet.test
-    ARGS bag:=${D}/short_drive_drops.bag dataset:=${D}/short_drive
+    ARGS variant:=drops bag:=${D}/short_drive_drops.bag dataset:=${D}/short_drive
     DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
   add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
