@@ -51,6 +51,8 @@ add_library(ir_terrain_core
   src/core/features/usurf.cpp
   src/core/features/detector_evaluation.cpp
   src/core/learning/descriptor_index.cpp
+  src/core/learning/exact_nearest_neighbors.cpp
+  src/core/learning/condensing.cpp
   src/core/learning/training_set.cpp
   src/core/learning/nearest_neighbor_classifier.cpp
   src/core/learning/mlp.cpp
@@ -151,6 +153,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/features/test_detector_evaluation.cpp
     test/core/features/test_graffiti.cpp
     test/core/learning/test_nearest_neighbor.cpp
+    test/core/learning/test_exact_nearest_neighbors.cpp
+    test/core/learning/test_condensing.cpp
     test/core/learning/test_mlp.cpp
     test/core/learning/test_terrain_model.cpp
     test/core/segmentation/test_membership_segmenter.cpp

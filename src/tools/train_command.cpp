@@ -1,4 +1,5 @@
-// `ir_terrain train`: features of labelled frames -> edited training set -> classifier -> model.
+// `ir_terrain train`: features of labelled frames -> edited training set -> (nn: condensed to
+// prototypes) -> classifier -> model.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "commands.h"
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/learning/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "progress_bar.h"
@@ -51,9 +53,9 @@ std::string perClass(const std::array<int, kNumClasses>& counts) {
 int runTrain(const Arguments& args) {
   ArgumentParser p("train",
                    "Trains a terrain classifier on the U-SURF features of labelled frames and\n"
-                   "writes a model file. Reports features per class before and after editing,\n"
-                   "the training time, the model size and the feature-level accuracy on the\n"
-                   "held-out frames.");
+                   "writes a model file. Reports features per class before and after editing\n"
+                   "(and the NN's prototypes per class after condensing), the training time, the\n"
+                   "model size and the feature-level accuracy on the held-out frames.");
   p.addOption("dataset", "dataset folder (images/, labels/, train.txt)", "");
   p.addOption("classifier", "nn, mlp-rprop or mlp-lm", "");
   p.addOption("out", "model file to write (.yml, or .yml.gz compressed)", "");
@@ -64,6 +66,10 @@ int runTrain(const Arguments& args) {
   addTrainingSetOptions(p);
   p.addOption("nn-k", "nn: neighbours that vote", "1");
   p.addOption("sigma-factor", "nn: strength width in typical nearest-neighbour distances", "1.5");
+  p.addFlag("no-condense", "nn: keep every edited feature instead of condensed prototypes");
+  p.addOption("condense-margin", "nn: condensing keeps a feature unless (1 + M) d_own < d_other",
+              formatValue(learning::CondensingParams().margin));
+  p.addOption("nn-search", "nn: exact, or flann (randomised k-d trees, approximate)", "exact");
   p.addOption("hidden", "mlp: hidden layer sizes", "40,20");
   p.addOption("max-epochs", "mlp: epoch limit (default: 300 for rprop, 60 for lm)", "", true);
   p.addOption("patience", "mlp: stop after this many epochs without validation gain", "", true);
@@ -86,6 +92,13 @@ int runTrain(const Arguments& args) {
   readTrainingSetOptions(p, &extraction, &editing);
   tp.nn.k = p.getInt("nn-k");
   tp.nn.sigma_factor = p.getDouble("sigma-factor");
+  tp.condense = !p.getFlag("no-condense");
+  tp.condensing.margin = p.getDouble("condense-margin");
+  try {
+    tp.nn.search = learning::neighborSearchFromName(p.get("nn-search"));
+  } catch (const InvalidParameter& e) {
+    throw UsageError(std::string("ir_terrain train: --nn-search: ") + e.what());
+  }
   tp.hidden_layers = parseLayers(p.get("hidden"));
   const bool lm = tp.classifier == "mlp-lm";
   tp.options.max_epochs = p.has("max-epochs") ? p.getInt("max-epochs") : (lm ? 60 : 300);
@@ -130,6 +143,7 @@ int runTrain(const Arguments& args) {
     epoch_bar = std::make_unique<ProgressBar>(tp.classifier, tp.options.max_epochs);
   }
   learning::TrainingReport report;
+  learning::CondensingReport condensing;
   auto classifier = learning::trainClassifier(
       set, tp,
       [&](const learning::EpochRecord& e) {
@@ -138,9 +152,14 @@ int runTrain(const Arguments& args) {
                       e.validation_mse);
         epoch_bar->update(e.epoch, note);
       },
-      &report);
+      &report, &condensing);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (epoch_bar) epoch_bar->finish(report.stop_reason);
+  if (tp.classifier == "nn" && tp.condense) {
+    summary.condensing_margin = tp.condensing.margin;
+    std::printf("train: condensing (margin %g, %d passes) kept %s prototypes\n",
+                tp.condensing.margin, condensing.passes, perClass(condensing.after).c_str());
+  }
 
   // Held-out accuracy before saving, so that the model records how well it did when made.
   std::string held_out_report;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ir_terrain/evaluation/confusion_matrix.h"
+#include "ir_terrain/learning/condensing.h"
 #include "ir_terrain/learning/levenberg_marquardt_trainer.h"
 #include "ir_terrain/learning/mlp_training.h"
 #include "ir_terrain/learning/nearest_neighbor_classifier.h"
@@ -19,6 +20,8 @@ namespace ir_terrain::learning {
 struct ClassifierTrainingParams {
   std::string classifier = "mlp-lm";  ///< "nn", "mlp-rprop" or "mlp-lm"
   NearestNeighborParams nn;
+  bool condense = true;  ///< nn: keep only the prototypes that condensing chooses
+  CondensingParams condensing;
   std::vector<int> hidden_layers = {40, 20};  ///< the method's 36-40-20-3
   RpropParams rprop;
   LevenbergMarquardtParams lm;
@@ -27,11 +30,13 @@ struct ClassifierTrainingParams {
 };
 
 /// Trains the classifier named by params.classifier. For the MLPs, `report` receives the epochs
-/// and `on_epoch` is called after each one.
+/// and `on_epoch` is called after each one; for the NN, `condensing` receives the prototypes per
+/// class (when params.condense is set).
 std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
                                                    const ClassifierTrainingParams& params,
                                                    const EpochCallback& on_epoch = {},
-                                                   TrainingReport* report = nullptr);
+                                                   TrainingReport* report = nullptr,
+                                                   CondensingReport* condensing = nullptr);
 
 /// Feature-level scores: each feature of `set` is given the class of its largest membership
 /// and counted against its label.

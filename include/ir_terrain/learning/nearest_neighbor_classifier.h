@@ -1,39 +1,58 @@
-// Nearest-neighbour classifier over the training descriptors, with a strength that falls with
-// the distance. For a query with neighbours j = 1..k at Euclidean distances d_j:
+// Nearest-neighbour classifier over prototype descriptors (the training features, or the ones
+// condensing kept: condensing.h), with a strength that falls with the distance. For a query with
+// neighbours j = 1..k at Euclidean distances d_j:
 //
 //   membership_c = (1 / k) * sum_j [label_j == c] * exp(-d_j^2 / (2 (sigma_factor * d0)^2))
 //
-// where d0, the training set's typical nearest-neighbour distance, is the median over the
-// training features of the distance to their nearest other training feature. A query as close
-// to its neighbour as training features usually are gets a strength exp(-1 / (2 sigma_factor^2))
-// (0.80 for the default 1.5); one twice as far, 0.41.
+// where d0 is the typical distance from a training feature to its nearest prototype: the median
+// over the training features of the distance to the nearest prototype other than the feature
+// itself (without condensing, the nearest other training feature). A query as close to its
+// prototype as training features usually are gets a strength exp(-1 / (2 sigma_factor^2)) (0.80
+// for the default 1.5); one twice as far, 0.41.
+//
+// The neighbours come from an exact search (exact_nearest_neighbors.h, the default) or from
+// FLANN's randomised k-d trees (descriptor_index.h: approximate, for large prototype sets).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "ir_terrain/learning/descriptor_index.h"
+#include "ir_terrain/learning/exact_nearest_neighbors.h"
 #include "ir_terrain/learning/terrain_classifier.h"
 
 namespace ir_terrain::learning {
 
+enum class NeighborSearch { kExact, kFlann };
+
+/// "exact" or "flann"; throws InvalidParameter naming the text for anything else.
+NeighborSearch neighborSearchFromName(const std::string& name);
+std::string neighborSearchName(NeighborSearch search);
+
 struct NearestNeighborParams {
   int k = 1;                  ///< neighbours that vote, in [1, 50]
   double sigma_factor = 1.5;  ///< width of the strength's Gaussian in units of d0, > 0
-  DescriptorIndexParams index;
-  void validate() const;  ///< throws InvalidParameter naming the field and value
+  NeighborSearch search = NeighborSearch::kExact;
+  ExactSearchParams exact;      ///< for search = kExact
+  DescriptorIndexParams index;  ///< FLANN's, for search = kFlann
+  void validate() const;        ///< throws InvalidParameter naming the field and value
 };
 
 class NearestNeighborClassifier : public TerrainClassifier {
  public:
   explicit NearestNeighborClassifier(const NearestNeighborParams& params = {});
 
-  /// Stores the training set (copied), builds the index and measures d0.
-  void train(const cv::Mat& descriptors, const std::vector<int>& labels);
+  /// Stores the prototypes (copied) and builds the index. d0 is measured from the rows of
+  /// `training_features` (the whole training set the prototypes were chosen from), or from the
+  /// prototypes themselves when it is empty.
+  void train(const cv::Mat& descriptors, const std::vector<int>& labels,
+             const cv::Mat& training_features = cv::Mat());
   /// Restores a trained classifier (model files): no measuring, d0 as stored.
   void restore(const cv::Mat& descriptors, const std::vector<int>& labels, double typical_distance);
 
   std::string type() const override { return "nn"; }
   int descriptorSize() const override { return descriptors_.cols; }
+  bool trained() const { return !descriptors_.empty(); }
   void classify(const cv::Mat& descriptors, cv::Mat& memberships) const override;
 
   const NearestNeighborParams& params() const { return params_; }
@@ -44,10 +63,14 @@ class NearestNeighborClassifier : public TerrainClassifier {
   double strength(double distance) const;
 
  private:
+  void buildIndex();
+  void knn(const cv::Mat& queries, int k, cv::Mat& indices, cv::Mat& distances) const;
+
   NearestNeighborParams params_;
   cv::Mat descriptors_;
   std::vector<int> labels_;
-  DescriptorIndex index_;
+  ExactNearestNeighbors exact_;
+  DescriptorIndex flann_;
   double typical_distance_ = 1.0;
 };
 

@@ -4,15 +4,19 @@
 // Model files are OpenCV FileStorage YAML (add .gz to the name for a compressed file), one
 // versioned format for all three classifiers:
 //
-//   format: ir_terrain_model          version: 1
+//   format: ir_terrain_model          version: 2 (version 1 files are read too)
 //   type: nn | mlp-rprop | mlp-lm      name: free text (defaults to the type)
 //   class_names: [grass, trees, road]
 //   features: {hessian_threshold, octaves, layers_per_octave, initial_sampling_step,
 //              grid_selection, cell_size_px, max_features, subregions, descriptor_size}
 //   training: {dataset, split, frames, extracted: [per class], kept: [per class], seconds,
-//              min_label_purity, editing_k, editing_min_agreeing, held_out_split,
-//              held_out_accuracy}
-//   nn:  {k, sigma_factor, trees, checks, typical_distance, descriptors, labels}
+//              min_label_purity, editing_k, editing_min_agreeing, condensing_margin,
+//              held_out_split, held_out_accuracy}
+//   nn:  {k, sigma_factor, search: exact | flann, bound_dims, trees, checks, typical_distance,
+//         descriptors, labels}
+//
+// Version 2 added training.condensing_margin (-1: not condensed), nn.search and nn.bound_dims;
+// a version 1 file is read as not condensed, searched by FLANN.
 //   mlp: {layer_sizes, weights, input_mean, input_scale, epochs, best_validation_mse}
 //
 // loadModel() checks every field and refuses, with a message naming the file and the field,
@@ -31,7 +35,8 @@
 
 namespace ir_terrain::learning {
 
-constexpr int kModelFormatVersion = 1;
+constexpr int kModelFormatVersion = 2;
+constexpr int kOldestModelFormatVersion = 1;  ///< the oldest version loadModel() still reads
 
 struct TrainingSummary {
   std::string dataset;
@@ -39,6 +44,7 @@ struct TrainingSummary {
   int frames = 0;
   std::array<int, kNumClasses> extracted{};  ///< features per class before editing
   std::array<int, kNumClasses> kept{};       ///< after editing
+  double condensing_margin = -1;             ///< nn: margin of condensing; -1 if not condensed
   double seconds = 0;                        ///< training time (extraction excluded)
   double min_label_purity = 0;
   int editing_k = 0;

@@ -14,6 +14,7 @@ void ClassifierTrainingParams::validate() const {
                            "': must be nn, mlp-rprop or mlp-lm");
   }
   nn.validate();
+  condensing.validate();
   for (int units : hidden_layers) {
     if (units < 1 || units > 10000) {
       throw InvalidParameter("ClassifierTrainingParams.hidden_layers holds " +
@@ -28,12 +29,22 @@ void ClassifierTrainingParams::validate() const {
 std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
                                                    const ClassifierTrainingParams& params,
                                                    const EpochCallback& on_epoch,
-                                                   TrainingReport* report) {
+                                                   TrainingReport* report,
+                                                   CondensingReport* condensing) {
   params.validate();
   if (set.size() == 0) throw InvalidInput("trainClassifier: the training set is empty");
   if (params.classifier == "nn") {
     auto nn = std::make_shared<NearestNeighborClassifier>(params.nn);
-    nn->train(set.descriptors, set.labels);
+    if (!params.condense) {
+      nn->train(set.descriptors, set.labels);
+      return nn;
+    }
+    const std::vector<int> rows =
+        condensePrototypes(set.descriptors, set.labels, params.condensing, condensing);
+    std::vector<bool> keep(set.size(), false);
+    for (int row : rows) keep[row] = true;
+    const TrainingSet prototypes = set.subset(keep);
+    nn->train(prototypes.descriptors, prototypes.labels, set.descriptors);
     return nn;
   }
   // Squared error against one-hot targets, as in the method.

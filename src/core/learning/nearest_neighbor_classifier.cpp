@@ -8,6 +8,16 @@
 
 namespace ir_terrain::learning {
 
+NeighborSearch neighborSearchFromName(const std::string& name) {
+  if (name == "exact") return NeighborSearch::kExact;
+  if (name == "flann") return NeighborSearch::kFlann;
+  throw InvalidParameter("neighbour search '" + name + "': expected exact or flann");
+}
+
+std::string neighborSearchName(NeighborSearch search) {
+  return search == NeighborSearch::kExact ? "exact" : "flann";
+}
+
 void NearestNeighborParams::validate() const {
   if (k < 1 || k > 50) {
     throw InvalidParameter("NearestNeighborParams.k = " + std::to_string(k) +
@@ -17,11 +27,12 @@ void NearestNeighborParams::validate() const {
     throw InvalidParameter("NearestNeighborParams.sigma_factor = " + std::to_string(sigma_factor) +
                            ": must be finite and > 0");
   }
+  exact.validate();
   index.validate();
 }
 
 NearestNeighborClassifier::NearestNeighborClassifier(const NearestNeighborParams& params)
-    : params_(params), index_(params.index) {
+    : params_(params), exact_(params.exact), flann_(params.index) {
   params_.validate();
 }
 
@@ -45,6 +56,23 @@ void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels
 
 }  // namespace
 
+void NearestNeighborClassifier::buildIndex() {
+  if (params_.search == NeighborSearch::kExact) {
+    exact_.build(descriptors_);
+  } else {
+    flann_.build(descriptors_);
+  }
+}
+
+void NearestNeighborClassifier::knn(const cv::Mat& queries, int k, cv::Mat& indices,
+                                    cv::Mat& distances) const {
+  if (params_.search == NeighborSearch::kExact) {
+    exact_.knn(queries, k, indices, distances);
+  } else {
+    flann_.knn(queries, k, indices, distances);
+  }
+}
+
 void NearestNeighborClassifier::restore(const cv::Mat& descriptors, const std::vector<int>& labels,
                                         double typical_distance) {
   checkTrainingSet(descriptors, labels);
@@ -54,23 +82,34 @@ void NearestNeighborClassifier::restore(const cv::Mat& descriptors, const std::v
   descriptors_ = descriptors.clone();
   labels_ = labels;
   typical_distance_ = typical_distance;
-  index_.build(descriptors_);
+  buildIndex();
 }
 
-void NearestNeighborClassifier::train(const cv::Mat& descriptors, const std::vector<int>& labels) {
+void NearestNeighborClassifier::train(const cv::Mat& descriptors, const std::vector<int>& labels,
+                                      const cv::Mat& training_features) {
   checkTrainingSet(descriptors, labels);
+  const cv::Mat& reference = training_features.empty() ? descriptors : training_features;
+  if (reference.type() != CV_32F || reference.cols != descriptors.cols) {
+    throw InvalidInput("nearest-neighbour training features must be CV_32F with " +
+                       std::to_string(descriptors.cols) + " columns");
+  }
   descriptors_ = descriptors.clone();
   labels_ = labels;
-  index_.build(descriptors_);
-  // d0: median distance from each training feature to its nearest other one.
+  buildIndex();
+  // d0: median distance from each training feature to its nearest prototype other than itself
+  // (the first neighbour at a distance > 0: exact duplicates say nothing about the spread).
   cv::Mat indices, distances;
-  index_.knn(descriptors_, 2, indices, distances);
+  knn(reference, 2, indices, distances);
   std::vector<float> nearest;
-  nearest.reserve(descriptors_.rows);
+  nearest.reserve(reference.rows);
   for (int i = 0; i < indices.rows; ++i) {
-    const int j = indices.at<int>(i, 0) == i ? 1 : 0;
-    const float d = distances.at<float>(i, j);
-    if (d > 0) nearest.push_back(d);  // exact duplicates say nothing about the spread
+    for (int j = 0; j < indices.cols; ++j) {
+      const float d = distances.at<float>(i, j);
+      if (indices.at<int>(i, j) >= 0 && d > 0) {
+        nearest.push_back(d);
+        break;
+      }
+    }
   }
   if (nearest.empty()) {
     typical_distance_ = 1.0;
@@ -86,7 +125,7 @@ double NearestNeighborClassifier::strength(double distance) const {
 }
 
 void NearestNeighborClassifier::classify(const cv::Mat& descriptors, cv::Mat& memberships) const {
-  if (index_.empty()) throw InvalidInput("nearest-neighbour classifier used before training");
+  if (!trained()) throw InvalidInput("nearest-neighbour classifier used before training");
   if (descriptors.empty()) {  // a frame without features
     memberships.create(0, kNumClasses, CV_32F);
     return;
@@ -101,7 +140,7 @@ void NearestNeighborClassifier::classify(const cv::Mat& descriptors, cv::Mat& me
   memberships.create(descriptors.rows, kNumClasses, CV_32F);
   memberships.setTo(0);
   cv::Mat indices, distances;
-  index_.knn(descriptors, params_.k, indices, distances);
+  knn(descriptors, params_.k, indices, distances);
   const float inv_k = 1.0f / indices.cols;
   const double sigma = params_.sigma_factor * typical_distance_;
   const double inv_two_sigma2 = 1.0 / (2 * sigma * sigma);

@@ -36,6 +36,7 @@ void writeTraining(cv::FileStorage& fs, const TrainingSummary& t) {
   fs << "kept" << std::vector<int>(t.kept.begin(), t.kept.end());
   fs << "seconds" << t.seconds << "min_label_purity" << t.min_label_purity;
   fs << "editing_k" << t.editing_k << "editing_min_agreeing" << t.editing_min_agreeing;
+  fs << "condensing_margin" << t.condensing_margin;
   fs << "held_out_split" << t.held_out_split << "held_out_accuracy" << t.held_out_accuracy;
   fs << "}";
 }
@@ -151,7 +152,7 @@ USurfParams readFeatures(const Reader& r) {
   return f;
 }
 
-TrainingSummary readTraining(const Reader& r) {
+TrainingSummary readTraining(const Reader& r, int version) {
   TrainingSummary t;
   t.dataset = r.text("training.dataset");
   t.split = r.text("training.split");
@@ -166,17 +167,33 @@ TrainingSummary readTraining(const Reader& r) {
   t.min_label_purity = r.number("training.min_label_purity");
   t.editing_k = r.integer("training.editing_k", 0, 1000);
   t.editing_min_agreeing = r.integer("training.editing_min_agreeing", 0, 1000);
+  if (version >= 2) {
+    t.condensing_margin = r.number("training.condensing_margin");
+    if (t.condensing_margin != -1 && !(t.condensing_margin >= 0 && t.condensing_margin <= 10)) {
+      r.fail("training.condensing_margin", "must be -1 (not condensed) or in [0, 10]");
+    }
+  }
   t.held_out_split = r.text("training.held_out_split");
   t.held_out_accuracy = r.number("training.held_out_accuracy");
   return t;
 }
 
-std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int descriptor_size) {
+std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int version,
+                                                       int descriptor_size) {
   NearestNeighborParams p;
   p.k = r.integer("nn.k", 1, 50);
   p.sigma_factor = r.number("nn.sigma_factor");
   p.index.trees = r.integer("nn.trees", 1, 16);
   p.index.checks = r.integer("nn.checks", 1, 100000);
+  p.search = NeighborSearch::kFlann;  // version 1 knew no other
+  if (version >= 2) {
+    try {
+      p.search = neighborSearchFromName(r.text("nn.search"));
+    } catch (const InvalidParameter& e) {
+      r.fail("nn.search", std::string("is invalid: ") + e.what());
+    }
+    p.exact.bound_dims = r.integer("nn.bound_dims", 1, 16);
+  }
   if (!(p.sigma_factor > 0)) r.fail("nn.sigma_factor", "must be > 0");
   const double d0 = r.number("nn.typical_distance");
   if (!(d0 > 0)) r.fail("nn.typical_distance", "must be > 0");
@@ -257,6 +274,8 @@ void saveModel(const std::string& path, const TerrainModel& model) {
     fs << "nn"
        << "{";
     fs << "k" << nn->params().k << "sigma_factor" << nn->params().sigma_factor;
+    fs << "search" << neighborSearchName(nn->params().search);
+    fs << "bound_dims" << nn->params().exact.bound_dims;
     fs << "trees" << nn->params().index.trees << "checks" << nn->params().index.checks;
     fs << "typical_distance" << nn->typicalDistance();
     fs << "descriptors" << nn->descriptors();
@@ -295,8 +314,9 @@ TerrainModel loadModel(const std::string& path) {
                           "'ir_terrain_model')");
   }
   const int version = r.integer("version", 0, 1 << 30);
-  if (version != kModelFormatVersion) {
-    r.fail("version", "= " + std::to_string(version) + ": this build reads version " +
+  if (version < kOldestModelFormatVersion || version > kModelFormatVersion) {
+    r.fail("version", "= " + std::to_string(version) + ": this build reads versions " +
+                          std::to_string(kOldestModelFormatVersion) + " to " +
                           std::to_string(kModelFormatVersion));
   }
   const std::string type = r.text("type");
@@ -313,10 +333,10 @@ TerrainModel loadModel(const std::string& path) {
   TerrainModel model;
   model.name = r.text("name");
   model.features = readFeatures(r);
-  model.training = readTraining(r);
+  model.training = readTraining(r, version);
   const int descriptor_size =
       4 * model.features.descriptor.subregions * model.features.descriptor.subregions;
-  model.classifier = type == "nn" ? readNearestNeighbor(r, descriptor_size)
+  model.classifier = type == "nn" ? readNearestNeighbor(r, version, descriptor_size)
                                   : readMlp(r, type.substr(4), descriptor_size);
   return model;
 }

@@ -20,18 +20,25 @@ cv::Mat randomDescriptors(int rows, std::uint32_t seed) {
   return d;
 }
 
-TerrainModel nnModel() {
+TerrainModel nnModel(NeighborSearch search = NeighborSearch::kExact) {
   const cv::Mat d = randomDescriptors(300, 1);
   std::vector<int> labels(300);
   for (int i = 0; i < 300; ++i) labels[i] = 1 + i % 3;
-  auto nn = std::make_shared<NearestNeighborClassifier>();
+  NearestNeighborParams params;
+  params.search = search;
+  auto nn = std::make_shared<NearestNeighborClassifier>(params);
   nn->train(d, labels);
   TerrainModel m;
   m.name = "test-nn";
   m.classifier = nn;
   m.training.frames = 3;
   m.training.kept = {100, 100, 100};
+  m.training.condensing_margin = 0.25;
   return m;
+}
+
+const NearestNeighborClassifier& nnOf(const TerrainModel& m) {
+  return dynamic_cast<const NearestNeighborClassifier&>(*m.classifier);
 }
 
 TerrainModel mlpModel() {
@@ -75,6 +82,14 @@ TEST(TerrainModel, SavedAndLoadedGivesIdenticalMemberships) {
   saveModel(path("model.yml.gz"), nnModel());
   expectMembershipsIdentical(nnModel(), loadModel(path("model.yml.gz")));
   EXPECT_EQ(loadModel(path("model_nn.yml")).name, "test-nn");
+  // The NN's search and the condensing margin are kept.
+  const TerrainModel exact = loadModel(path("model_nn.yml"));
+  EXPECT_EQ(nnOf(exact).params().search, NeighborSearch::kExact);
+  EXPECT_EQ(exact.training.condensing_margin, 0.25);
+  saveModel(path("model_flann.yml"), nnModel(NeighborSearch::kFlann));
+  const TerrainModel flann = loadModel(path("model_flann.yml"));
+  EXPECT_EQ(nnOf(flann).params().search, NeighborSearch::kFlann);
+  expectMembershipsIdentical(nnModel(NeighborSearch::kFlann), flann);
 }
 
 std::string loadError(const std::string& file) {
@@ -104,11 +119,17 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
   EXPECT_NE(loadError(path("empty.yml")).find("empty"), std::string::npos);
 
   std::string wrong_version = mlp;
-  wrong_version.replace(wrong_version.find("version: 1"), 10, "version: 2");
-  writeText(path("v2.yml"), wrong_version);
-  EXPECT_NE(loadError(path("v2.yml")).find("'version' = 2: this build reads version 1"),
+  wrong_version.replace(wrong_version.find("version: 2"), 10, "version: 3");
+  writeText(path("v3.yml"), wrong_version);
+  EXPECT_NE(loadError(path("v3.yml")).find("'version' = 3: this build reads versions 1 to 2"),
             std::string::npos)
-      << loadError(path("v2.yml"));
+      << loadError(path("v3.yml"));
+
+  std::string bad_search = nn;
+  bad_search.replace(bad_search.find("search: exact"), 13, "search: kdtree");
+  writeText(path("bad_search.yml"), bad_search);
+  EXPECT_NE(loadError(path("bad_search.yml")).find("'nn.search'"), std::string::npos)
+      << loadError(path("bad_search.yml"));
 
   std::string nan_weight = mlp;
   const size_t data = nan_weight.find("data: [", nan_weight.find("weights:"));
@@ -138,6 +159,29 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
   writeText(path("other.yml"), "%YAML:1.0\n---\nfoo: 1\n");
   EXPECT_NE(loadError(path("other.yml")).find("not an ir_terrain model"), std::string::npos);
   EXPECT_NE(loadError(path("missing.yml")).find("does not exist"), std::string::npos);
+}
+
+// Version 1 files (before condensing and the exact search) still load: not condensed, FLANN.
+TEST(TerrainModel, ReadsVersionOneFiles) {
+  saveModel(path("v2_nn.yml"), nnModel(NeighborSearch::kFlann));
+  std::string v1 = slurp(path("v2_nn.yml"));
+  v1.replace(v1.find("version: 2"), 10, "version: 1");
+  for (const std::string field : {"   condensing_margin:", "   search:", "   bound_dims:"}) {
+    const size_t at = v1.find(field);
+    ASSERT_NE(at, std::string::npos) << field;
+    v1.erase(at, v1.find('\n', at) - at + 1);
+  }
+  writeText(path("v1_nn.yml"), v1);
+  const TerrainModel loaded = loadModel(path("v1_nn.yml"));
+  EXPECT_EQ(nnOf(loaded).params().search, NeighborSearch::kFlann);
+  EXPECT_EQ(loaded.training.condensing_margin, -1);
+  expectMembershipsIdentical(nnModel(NeighborSearch::kFlann), loaded);
+  // In a version 2 file the new fields are required.
+  std::string no_search = slurp(path("v2_nn.yml"));
+  no_search.replace(no_search.find("   search:"), 10, "   serach:");
+  writeText(path("v2_no_search.yml"), no_search);
+  EXPECT_NE(loadError(path("v2_no_search.yml")).find("'nn.search' is missing"), std::string::npos)
+      << loadError(path("v2_no_search.yml"));
 }
 
 }  // namespace

@@ -1,0 +1,469 @@
+#include "ir_terrain/learning/exact_nearest_neighbors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#define IR_TERRAIN_AVX2_SEARCH 1
+#endif
+
+namespace ir_terrain::learning {
+
+namespace {
+
+constexpr int kLanes = 8;
+constexpr int kGroupBlocks = 4;  ///< blocks per group: the scan for candidates skips whole groups
+constexpr int kMaxBoundDims = 16;
+// Marks a row that needs no measuring: padding lanes, and rows already measured. Every ordered
+// comparison with NaN is false, so such a row is never the lane minimum nor a candidate.
+const float kSkip = std::numeric_limits<float>::quiet_NaN();
+
+using RowMatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// partial[j] = |q|^2 + |p_j|^2 - 2 q.p_j over the first m coordinates, for every row j of the
+// `groups` groups of blocks; group_min[8 g + l] = the smallest partial of lane l over the blocks
+// of group g; best[l] (if not null) = the row of lane l with the smallest partial (-1 if none).
+// minus_2q holds -2 q_d eight times for each d.
+void boundGroupsPlain(const float* lanes, const float* lane_norms, int groups, int m,
+                      const float* minus_2q, float q_norm, float* partial, float* group_min,
+                      int* best) {
+  const float inf = std::numeric_limits<float>::infinity();
+  float best_value[kLanes];
+  std::fill(best_value, best_value + kLanes, inf);
+  if (best) std::fill(best, best + kLanes, -1);
+  for (int b = 0; b < groups * kGroupBlocks; ++b) {
+    const float* block = lanes + static_cast<size_t>(b) * m * kLanes;
+    float acc[kLanes];
+    for (int l = 0; l < kLanes; ++l) acc[l] = lane_norms[b * kLanes + l] + q_norm;
+    for (int d = 0; d < m; ++d) {
+      for (int l = 0; l < kLanes; ++l) acc[l] += minus_2q[d * kLanes] * block[d * kLanes + l];
+    }
+    float* g = group_min + b / kGroupBlocks * kLanes;
+    for (int l = 0; l < kLanes; ++l) {
+      partial[b * kLanes + l] = acc[l];
+      if (b % kGroupBlocks == 0) g[l] = inf;
+      if (acc[l] < g[l]) g[l] = acc[l];
+      if (best && acc[l] < best_value[l]) {
+        best_value[l] = acc[l];
+        best[l] = b * kLanes + l;
+      }
+    }
+  }
+}
+
+// Bit l set when values[l] <= limit (never for NaN).
+unsigned laneMaskPlain(const float* values, float limit) {
+  unsigned mask = 0;
+  for (int l = 0; l < kLanes; ++l) mask |= static_cast<unsigned>(values[l] <= limit) << l;
+  return mask;
+}
+
+// The first group from `group` on with a lane minimum <= limit; `groups` if there is none.
+int nextGroupPlain(const float* group_min, int group, int groups, float limit) {
+  for (; group < groups; ++group) {
+    if (laneMaskPlain(group_min + group * kLanes, limit)) return group;
+  }
+  return groups;
+}
+
+float squaredDistancePlain(const float* a, const float* b, int n) {
+  float sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const float t = a[i] - b[i];
+    sum += t * t;
+  }
+  return sum;
+}
+
+#ifdef IR_TERRAIN_AVX2_SEARCH
+// Lane by lane, the smallest partial distance seen and its row.
+struct LaneBest {
+  __m256 value;
+  __m256i row;
+};
+
+__attribute__((target("avx2"))) inline LaneBest laneBestStart() {
+  return {_mm256_set1_ps(std::numeric_limits<float>::infinity()), _mm256_set1_epi32(-1)};
+}
+
+// `first` is the row of lane 0.
+__attribute__((target("avx2"))) inline void keepLaneBest(__m256 value, int first, LaneBest& best) {
+  const __m256 better = _mm256_cmp_ps(value, best.value, _CMP_LT_OQ);
+  best.value = _mm256_blendv_ps(best.value, value, better);
+  const __m256i rows =
+      _mm256_add_epi32(_mm256_set1_epi32(first), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  best.row = _mm256_blendv_epi8(best.row, rows, _mm256_castps_si256(better));
+}
+
+__attribute__((target("avx2"))) inline void mergeLaneBest(const LaneBest& other, LaneBest& best) {
+  const __m256 better = _mm256_cmp_ps(other.value, best.value, _CMP_LT_OQ);
+  best.value = _mm256_blendv_ps(best.value, other.value, better);
+  best.row = _mm256_blendv_epi8(best.row, other.row, _mm256_castps_si256(better));
+}
+
+// The same, 8 rows per instruction. The four blocks of a group are handled side by side, each
+// with its own accumulator and lane minimum: one chain of dependent instructions would wait on
+// their latency.
+template <bool kTrackBest>
+__attribute__((target("avx2,fma"))) void boundGroupsAvx2(const float* lanes,
+                                                         const float* lane_norms, int groups, int m,
+                                                         const float* minus_2q, float q_norm,
+                                                         float* partial, float* group_min,
+                                                         int* best) {
+  const __m256 vq_norm = _mm256_set1_ps(q_norm);
+  LaneBest b0 = laneBestStart(), b1 = b0, b2 = b0, b3 = b0;
+  const size_t block_size = static_cast<size_t>(m) * kLanes;
+  for (int g = 0; g < groups; ++g) {
+    const int b = g * kGroupBlocks;
+    const float* p = lanes + b * block_size;
+    const float* n = lane_norms + b * kLanes;
+    __m256 a0 = _mm256_add_ps(_mm256_loadu_ps(n), vq_norm);
+    __m256 a1 = _mm256_add_ps(_mm256_loadu_ps(n + kLanes), vq_norm);
+    __m256 a2 = _mm256_add_ps(_mm256_loadu_ps(n + 2 * kLanes), vq_norm);
+    __m256 a3 = _mm256_add_ps(_mm256_loadu_ps(n + 3 * kLanes), vq_norm);
+    for (int d = 0; d < m; ++d) {
+      const __m256 w = _mm256_loadu_ps(minus_2q + d * kLanes);
+      const float* pd = p + d * kLanes;
+      a0 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd), a0);
+      a1 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd + block_size), a1);
+      a2 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd + 2 * block_size), a2);
+      a3 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd + 3 * block_size), a3);
+    }
+    float* out = partial + b * kLanes;
+    _mm256_storeu_ps(out, a0);
+    _mm256_storeu_ps(out + kLanes, a1);
+    _mm256_storeu_ps(out + 2 * kLanes, a2);
+    _mm256_storeu_ps(out + 3 * kLanes, a3);
+    // min_ps returns its second operand when one is NaN; padding (NaN) only ever follows real
+    // rows, so the later block goes first.
+    _mm256_storeu_ps(group_min + g * kLanes,
+                     _mm256_min_ps(a3, _mm256_min_ps(a2, _mm256_min_ps(a1, a0))));
+    if (kTrackBest) {
+      keepLaneBest(a0, b * kLanes, b0);
+      keepLaneBest(a1, (b + 1) * kLanes, b1);
+      keepLaneBest(a2, (b + 2) * kLanes, b2);
+      keepLaneBest(a3, (b + 3) * kLanes, b3);
+    }
+  }
+  if (kTrackBest) {
+    mergeLaneBest(b1, b0);
+    mergeLaneBest(b2, b0);
+    mergeLaneBest(b3, b0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(best), b0.row);
+  }
+}
+
+__attribute__((target("avx2"))) unsigned laneMaskAvx2(const float* values, float limit) {
+  return static_cast<unsigned>(_mm256_movemask_ps(
+      _mm256_cmp_ps(_mm256_loadu_ps(values), _mm256_set1_ps(limit), _CMP_LE_OQ)));
+}
+
+__attribute__((target("avx2"))) int nextGroupAvx2(const float* group_min, int group, int groups,
+                                                  float limit) {
+  const __m256 vlimit = _mm256_set1_ps(limit);
+  for (; group < groups; ++group) {
+    if (_mm256_movemask_ps(
+            _mm256_cmp_ps(_mm256_loadu_ps(group_min + group * kLanes), vlimit, _CMP_LE_OQ))) {
+      return group;
+    }
+  }
+  return groups;
+}
+
+// n is a multiple of 8.
+__attribute__((target("avx2,fma"))) float squaredDistanceAvx2(const float* a, const float* b,
+                                                              int n) {
+  __m256 sum = _mm256_setzero_ps();
+  for (int i = 0; i < n; i += kLanes) {
+    const __m256 t = _mm256_sub_ps(_mm256_loadu_ps(a + i), _mm256_loadu_ps(b + i));
+    sum = _mm256_fmadd_ps(t, t, sum);
+  }
+  const __m128 half = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
+  const __m128 quarter = _mm_add_ps(half, _mm_movehl_ps(half, half));
+  return _mm_cvtss_f32(_mm_add_ss(quarter, _mm_shuffle_ps(quarter, quarter, 1)));
+}
+#endif
+
+bool cpuHasAvx2Fma() {
+#ifdef IR_TERRAIN_AVX2_SEARCH
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+#else
+  return false;
+#endif
+}
+
+void boundGroups(bool simd, const float* lanes, const float* lane_norms, int groups, int m,
+                 const float* minus_2q, float q_norm, float* partial, float* group_min, int* best) {
+#ifdef IR_TERRAIN_AVX2_SEARCH
+  if (simd) {
+    if (best) {
+      boundGroupsAvx2<true>(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min,
+                            best);
+    } else {
+      boundGroupsAvx2<false>(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min,
+                             best);
+    }
+    return;
+  }
+#endif
+  (void)simd;
+  boundGroupsPlain(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min, best);
+}
+
+unsigned laneMask(bool simd, const float* values, float limit) {
+#ifdef IR_TERRAIN_AVX2_SEARCH
+  if (simd) return laneMaskAvx2(values, limit);
+#endif
+  (void)simd;
+  return laneMaskPlain(values, limit);
+}
+
+int nextGroup(bool simd, const float* group_min, int group, int groups, float limit) {
+#ifdef IR_TERRAIN_AVX2_SEARCH
+  if (simd) return nextGroupAvx2(group_min, group, groups, limit);
+#endif
+  (void)simd;
+  return nextGroupPlain(group_min, group, groups, limit);
+}
+
+float squaredDistance(bool simd, const float* a, const float* b, int n) {
+#ifdef IR_TERRAIN_AVX2_SEARCH
+  if (simd) return squaredDistanceAvx2(a, b, n);
+#endif
+  (void)simd;
+  return squaredDistancePlain(a, b, n);
+}
+
+// Groups whose bounds a search computes first, around the query, and then per step outwards.
+constexpr int kStartGroups = 4;
+constexpr int kStepGroups = 4;
+
+// Row `row` of `m` (CV_32F) in the principal axes: out = x A^T - mu A^T, with `axes_by_column`
+// = A^T (dims x dims, row d = coordinate d of every axis) and `mean_in_axes` = mu A^T. One fixed
+// order of operations for every row, so that equal rows come out bit-identical (a matrix
+// product may round a row differently by where it falls in its blocks) and a row's distance to
+// its own copy is exactly 0.
+void toAxes(const cv::Mat& m, int row, const std::vector<float>& axes_by_column,
+            const std::vector<float>& mean_in_axes, int dims, float* out) {
+  const float* x = m.ptr<float>(row);
+  for (int r = 0; r < dims; ++r) out[r] = -mean_in_axes[r];
+  for (int d = 0; d < dims; ++d) {
+    const float* column = axes_by_column.data() + static_cast<size_t>(d) * dims;
+    for (int r = 0; r < dims; ++r) out[r] += x[d] * column[r];
+  }
+}
+
+}  // namespace
+
+void ExactSearchParams::validate() const {
+  requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "ExactSearchParams",
+                   "bound_dims", bound_dims, "must be in [1, 16]");
+}
+
+ExactNearestNeighbors::ExactNearestNeighbors(const ExactSearchParams& params) : params_(params) {
+  params_.validate();
+}
+
+void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
+  if (descriptors.type() != CV_32F || descriptors.rows == 0) {
+    throw InvalidInput("ExactNearestNeighbors: descriptors must be a non-empty CV_32F matrix");
+  }
+  size_ = descriptors.rows;
+  dims_ = descriptors.cols;
+  padded_dims_ = (dims_ + kLanes - 1) / kLanes * kLanes;
+  bound_dims_ = std::min(params_.bound_dims, dims_);
+  simd_ = params_.use_simd && cpuHasAvx2Fma();
+  const int rows_per_group = kLanes * kGroupBlocks;
+  const int groups = (size_ + rows_per_group - 1) / rows_per_group;
+  blocks_ = groups * kGroupBlocks;
+
+  // Principal axes by decreasing variance: the bound's few coordinates then carry most of every
+  // distance. Any orthonormal axes keep the bound valid; these make it tight.
+  const cv::Mat rows = descriptors.isContinuous() ? descriptors : descriptors.clone();
+  const Eigen::MatrixXd x =
+      Eigen::Map<const RowMatrixF>(rows.ptr<float>(), size_, dims_).cast<double>();
+  const Eigen::RowVectorXd mean = x.colwise().mean();
+  const Eigen::MatrixXd centred = x.rowwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(centred.transpose() * centred /
+                                                              size_);
+  // axes_by_column_[d * dims + r] = coordinate d of axis r; eigenvalues come in increasing order.
+  axes_by_column_.resize(static_cast<size_t>(dims_) * dims_);
+  for (int d = 0; d < dims_; ++d) {
+    for (int r = 0; r < dims_; ++r) {
+      axes_by_column_[static_cast<size_t>(d) * dims_ + r] =
+          static_cast<float>(solver.eigenvectors()(d, dims_ - 1 - r));
+    }
+  }
+  mean_in_axes_.assign(dims_, 0.0f);
+  for (int r = 0; r < dims_; ++r) {
+    double sum = 0;
+    for (int d = 0; d < dims_; ++d) {
+      sum += axes_by_column_[static_cast<size_t>(d) * dims_ + r] * mean[d];
+    }
+    mean_in_axes_[r] = static_cast<float>(sum);
+  }
+  std::vector<float> rotated(static_cast<size_t>(size_) * padded_dims_, 0.0f);
+  for (int j = 0; j < size_; ++j) {
+    toAxes(rows, j, axes_by_column_, mean_in_axes_, dims_,
+           rotated.data() + static_cast<size_t>(j) * padded_dims_);
+  }
+
+  // Sorted by the first coordinate, so that a search can stop where that coordinate alone is
+  // farther from the query than the k-th best distance.
+  row_of_.resize(size_);
+  for (int j = 0; j < size_; ++j) row_of_[j] = j;
+  std::stable_sort(row_of_.begin(), row_of_.end(), [&](int a, int b) {
+    return rotated[static_cast<size_t>(a) * padded_dims_] <
+           rotated[static_cast<size_t>(b) * padded_dims_];
+  });
+  rotated_.resize(rotated.size());
+  lanes_.assign(static_cast<size_t>(blocks_) * bound_dims_ * kLanes, 0.0f);
+  lane_norms_.assign(static_cast<size_t>(blocks_) * kLanes, kSkip);
+  group_first_.assign(groups, 0.0f);
+  group_last_.assign(groups, 0.0f);
+  max_lane_norm_ = 0;
+  for (int j = 0; j < size_; ++j) {
+    float* dst = rotated_.data() + static_cast<size_t>(j) * padded_dims_;
+    const float* src = rotated.data() + static_cast<size_t>(row_of_[j]) * padded_dims_;
+    std::copy(src, src + padded_dims_, dst);
+    float norm = 0;
+    for (int d = 0; d < bound_dims_; ++d) {
+      lanes_[(static_cast<size_t>(j / kLanes) * bound_dims_ + d) * kLanes + j % kLanes] = dst[d];
+      norm += dst[d] * dst[d];
+    }
+    lane_norms_[j] = norm;
+    max_lane_norm_ = std::max(max_lane_norm_, norm);
+    if (j % rows_per_group == 0) group_first_[j / rows_per_group] = dst[0];
+    group_last_[j / rows_per_group] = dst[0];
+  }
+}
+
+void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial, float* group_min,
+                                      int* indices, float* squared) const {
+  float q_norm = 0;
+  for (int d = 0; d < bound_dims_; ++d) q_norm += query[d] * query[d];
+  const int groups = blocks_ / kGroupBlocks;
+  float minus_2q[kMaxBoundDims * kLanes];
+  for (int d = 0; d < bound_dims_; ++d) std::fill_n(minus_2q + d * kLanes, kLanes, -2 * query[d]);
+  // Bounds of the groups [first, last), and the lane minima of their rows if lane_best is set.
+  auto bound = [&](int first, int last, int* lane_best) {
+    const int block = first * kGroupBlocks;
+    boundGroups(simd_, lanes_.data() + static_cast<size_t>(block) * bound_dims_ * kLanes,
+                lane_norms_.data() + block * kLanes, last - first, bound_dims_, minus_2q, q_norm,
+                partial + block * kLanes, group_min + first * kLanes, lane_best);
+    if (!lane_best) return;
+    for (int l = 0; l < kLanes; ++l) {
+      if (lane_best[l] >= 0) lane_best[l] += block * kLanes;
+    }
+  };
+
+  int count = 0;
+  auto measure = [&](int row) {
+    const float d = squaredDistance(
+        simd_, query, rotated_.data() + static_cast<size_t>(row) * padded_dims_, padded_dims_);
+    partial[row] = kSkip;
+    if (count == k && !(d < squared[k - 1])) return;
+    int pos = count < k ? count++ : k - 1;
+    for (; pos > 0 && squared[pos - 1] > d; --pos) {
+      squared[pos] = squared[pos - 1];
+      indices[pos] = indices[pos - 1];
+    }
+    squared[pos] = d;
+    indices[pos] = row;
+  };
+  // The bound is computed as |q|^2 + |p|^2 - 2 q.p in floats: allow for its rounding, so that a
+  // row is never skipped on a bound that exceeds its true distance only by rounding.
+  const float slack = 1e-5f * (q_norm + max_lane_norm_);
+  auto limit = [&] {
+    return count == k ? squared[k - 1] + slack : std::numeric_limits<float>::infinity();
+  };
+  float current = limit();
+  // Measures the rows of groups [first, last) whose bound does not exceed the limit.
+  auto scan = [&](int first, int last) {
+    for (int group = first; group < last; ++group) {
+      group = nextGroup(simd_, group_min, group, last, current);
+      if (group >= last) break;
+      for (int block = group * kGroupBlocks; block < (group + 1) * kGroupBlocks; ++block) {
+        for (unsigned mask = laneMask(simd_, partial + block * kLanes, current); mask;
+             mask &= mask - 1) {
+          measure(block * kLanes + __builtin_ctz(mask));
+          current = limit();
+        }
+      }
+    }
+  };
+
+  // Start with the groups around the query's first coordinate; each lane's best bound there is
+  // a good first guess and makes the limit tight from the start.
+  const int centre =
+      static_cast<int>(std::upper_bound(group_first_.begin(), group_first_.end(), query[0]) -
+                       group_first_.begin() - 1);
+  int left = std::clamp(centre - kStartGroups / 2, 0, std::max(0, groups - kStartGroups));
+  int right = std::min(groups, left + kStartGroups);
+  int lane_best[kLanes];
+  bound(left, right, lane_best);
+  for (int row : lane_best) {
+    if (row >= 0) measure(row);
+  }
+  current = limit();
+  scan(left, right);
+  // Then outwards, nearer side first, until the first coordinate alone exceeds the limit.
+  const float inf = std::numeric_limits<float>::infinity();
+  while (left > 0 || right < groups) {
+    const float gap_left = left > 0 ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
+    const float gap_right = right < groups ? std::max(0.0f, group_first_[right] - query[0]) : inf;
+    const float gap = std::min(gap_left, gap_right);
+    if (gap * gap > current) break;
+    if (gap_left <= gap_right) {
+      const int first = std::max(0, left - kStepGroups);
+      bound(first, left, nullptr);
+      scan(first, left);
+      left = first;
+    } else {
+      const int last = std::min(groups, right + kStepGroups);
+      bound(right, last, nullptr);
+      scan(right, last);
+      right = last;
+    }
+  }
+  for (int j = 0; j < count; ++j) indices[j] = row_of_[indices[j]];
+  for (; count < k; ++count) {  // only for a query holding NaN: nothing compares
+    indices[count] = -1;
+    squared[count] = inf;
+  }
+}
+
+void ExactNearestNeighbors::knn(const cv::Mat& queries, int k, cv::Mat& indices,
+                                cv::Mat& distances) const {
+  if (empty()) throw InvalidInput("ExactNearestNeighbors: knn() before build()");
+  if (queries.type() != CV_32F || queries.cols != dims_) {
+    throw InvalidInput("ExactNearestNeighbors: queries must be CV_32F with " +
+                       std::to_string(dims_) + " columns, got " + std::to_string(queries.cols));
+  }
+  k = std::max(1, std::min(k, size_));
+  indices.create(queries.rows, k, CV_32S);
+  distances.create(queries.rows, k, CV_32F);
+  if (queries.rows == 0) return;
+  std::vector<float> rotated(padded_dims_, 0.0f);
+  std::vector<float> partial(static_cast<size_t>(blocks_) * kLanes);
+  std::vector<float> group_min(static_cast<size_t>(blocks_ / kGroupBlocks) * kLanes);
+  std::vector<float> squared(k);
+  for (int i = 0; i < queries.rows; ++i) {
+    toAxes(queries, i, axes_by_column_, mean_in_axes_, dims_, rotated.data());
+    searchOne(rotated.data(), k, partial.data(), group_min.data(), indices.ptr<int>(i),
+              squared.data());
+    float* out = distances.ptr<float>(i);
+    for (int j = 0; j < k; ++j) out[j] = std::sqrt(squared[j]);
+  }
+}
+
+}  // namespace ir_terrain::learning
