@@ -1,10 +1,18 @@
 // Benchmarks of the terrain stages on the default drive (640x512), beside OpenCV's ORB on the
-// same frame: classification of 1,500 features by the shipped models, segmentation from 1,500
-// features (splatting vs the direct formula), and a whole frame through the pipeline.
+// same frame: classification of 1,500 features by the shipped models and by NN variants trained
+// here on the default drive's training frames (the old FLANN search over the whole edited set
+// beside the exact search, with and without condensing), segmentation from 1,500 features
+// (splatting vs the direct formula), and a whole frame through the pipeline.
 // Registered statically; main() is in ir_terrain_bench.cpp (single thread).
+#include <algorithm>
+#include <map>
+#include <utility>
+
 #include <benchmark/benchmark.h>
 #include <opencv2/features2d.hpp>
 
+#include "ir_terrain/dataset/dataset.h"
+#include "ir_terrain/learning/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/segmentation/membership_segmenter.h"
@@ -35,7 +43,10 @@ std::shared_ptr<const learning::TerrainModel> shippedModel(const std::string& fi
 const cv::Mat& descriptors1500() {
   static const cv::Mat d = [] {
     USurfParams p = shippedModel("mlp-lm.yml")->features;
-    p.selection.cell_size_px = 10;  // enough cells for 1,500 features on one frame
+    // Enough cells and a low enough threshold for 1,500 features on one frame (the terrain
+    // settings give 753, and 1,269 with these cells alone).
+    p.selection.cell_size_px = 10;
+    p.detector.hessian_threshold /= 4;
     p.selection.max_features = 1500;
     USurf usurf(p);
     std::vector<cv::KeyPoint> kps;
@@ -84,6 +95,77 @@ void BM_Classify1500(benchmark::State& state, const std::string& file) {
 }
 BENCHMARK_CAPTURE(BM_Classify1500, nn, std::string("nn.yml.gz"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Classify1500, mlp_lm, std::string("mlp-lm.yml"))
+    ->Unit(benchmark::kMicrosecond);
+
+/// The edited training set of the default drive's training frames, as `ir_terrain train` makes
+/// it (rendered and extracted once, about half a minute).
+const learning::TrainingSet& defaultDriveTrainingSet() {
+  static const learning::TrainingSet set = [] {
+    using simulation::DefaultDrive;
+    simulation::DriveSimulation sim(DefaultDrive::params());
+    const DriveSplit split = makeDriveSplit(DefaultDrive::kFrames, DefaultDrive::kTrainFrames,
+                                            DefaultDrive::kTestFrames, DefaultDrive::kGuardFrames);
+    learning::ExtractionParams extraction;
+    extraction.features = shippedModel("mlp-lm.yml")->features;
+    USurf usurf(extraction.features);
+    learning::TrainingSet raw;
+    for (size_t i = 0; i < split.train.size(); ++i) {
+      cv::Mat image, labels;
+      StampedPose pose;
+      sim.renderFrame(split.train[i], image, labels, pose);
+      learning::extractLabelledFeatures(usurf, image, labels, extraction, static_cast<int>(i), raw);
+    }
+    return learning::editTrainingSet(raw, learning::EditingParams());
+  }();
+  return set;
+}
+
+/// An NN trained here (once per variant): `margin` < 0 keeps every edited feature, otherwise
+/// condensing's margin.
+std::shared_ptr<learning::TerrainClassifier> defaultDriveNn(learning::NeighborSearch search,
+                                                            double margin) {
+  static std::map<std::pair<learning::NeighborSearch, double>,
+                  std::shared_ptr<learning::TerrainClassifier>>
+      trained;
+  auto& classifier = trained[{search, margin}];
+  if (!classifier) {
+    learning::ClassifierTrainingParams params;
+    params.classifier = "nn";
+    params.nn.search = search;
+    params.condense = margin >= 0;
+    params.condensing.margin = std::max(0.0, margin);
+    classifier = learning::trainClassifier(defaultDriveTrainingSet(), params);
+  }
+  return classifier;
+}
+
+void BM_ClassifyNn1500(benchmark::State& state, learning::NeighborSearch search, double margin) {
+  const auto classifier = defaultDriveNn(search, margin);
+  const cv::Mat& d = descriptors1500();
+  cv::Mat memberships;
+  for (auto _ : state) {
+    classifier->classify(d, memberships);
+    benchmark::DoNotOptimize(memberships.data);
+  }
+  state.counters["features"] = d.rows;
+  state.counters["prototypes"] =
+      dynamic_cast<const learning::NearestNeighborClassifier&>(*classifier).descriptors().rows;
+}
+using learning::NeighborSearch;
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_all_edited, NeighborSearch::kFlann, -1.0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_all_edited, NeighborSearch::kExact, -1.0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_condensed_margin_0_1,
+                  NeighborSearch::kFlann, 0.1)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_15, NeighborSearch::kExact, 0.15)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_1, NeighborSearch::kExact, 0.1)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_05, NeighborSearch::kExact, 0.05)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_hart, NeighborSearch::kExact, 0.0)
     ->Unit(benchmark::kMicrosecond);
 
 void plantedFeatures(std::vector<cv::Point2f>& positions, cv::Mat& memberships) {

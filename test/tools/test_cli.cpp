@@ -2,10 +2,10 @@
 // and the value, and a tiny simulation writes the dataset folder that README documents.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <sys/wait.h>
 
 namespace {
 
@@ -48,11 +48,21 @@ TEST(SimulateCommand, RefusesBadOptionsByName) {
   expectRefused("nonsense", "unknown command 'nonsense'");
 }
 
+TEST(TrainCommand, RefusesBadNearestNeighbourOptionsByName) {
+  const std::string train = "train --dataset /nonexistent --classifier nn --out /tmp/x.yml";
+  expectRefused(train + " --nn-search kdtree",
+                "neighbour search 'kdtree': expected exact or flann");
+  expectRefused(train + " --condense-margin -1", "CondensingParams.margin = -1");
+  expectRefused(train + " --condense-margin x", "--condense-margin");
+}
+
 TEST(SimulateCommand, RefusesNonsenseIntrinsics) {
   const std::string yaml = testing::TempDir() + "/bad_camera.yaml";
   FILE* f = std::fopen(yaml.c_str(), "w");
-  std::fputs("image_width: 64\nimage_height: 48\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
-             "  data: [0, 0, 32, 0, 50, 24, 0, 0, 1]\n", f);
+  std::fputs(
+      "image_width: 64\nimage_height: 48\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+      "  data: [0, 0, 32, 0, 50, 24, 0, 0, 1]\n",
+      f);
   std::fclose(f);
   expectRefused("simulate " + kOut + " --camera " + yaml, "fx = 0");
 }

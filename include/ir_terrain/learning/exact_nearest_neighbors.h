@@ -1,16 +1,19 @@
 // Exact k-nearest-neighbour search (Euclidean) over descriptor rows: a brute force over one
-// contiguous float matrix, pruned by a lower bound so that most rows cost one fused
-// multiply-add instead of a full distance.
+// contiguous float matrix, pruned by two lower bounds so that most rows cost a few fused
+// multiply-adds, many none, and only a few dozen a full distance.
 //
 // build() moves the rows into their principal axes (centred and rotated: distances do not
-// change) and keeps the first `bound_dims` coordinates of every row in blocks of 8, one SIMD
-// lane per row. A query first gets the squared distance over those coordinates to every row, a
-// lower bound of the full squared distance; only the rows whose bound does not exceed the k-th
-// best full distance found so far are measured in all dimensions. On U-SURF-36 descriptors the
-// first 8 axes carry about 85 % of the variance, and a query measures a few dozen rows in full.
-// The answer is the brute force's (up to float rounding); the time grows with the rows, so this
-// is for a few thousand prototypes, not for tens of thousands of descriptors.
-// AVX2 and FMA are used when the CPU has them (checked at run time), plain C++ otherwise.
+// change), sorts them by their first coordinate, and keeps the first `bound_dims` coordinates
+// of every row in blocks of 8, one SIMD lane per row. The squared distance over those
+// coordinates is a lower bound of the full squared distance, and the first coordinate's alone
+// a weaker one. A query starts at its place in the sorted order, with the rows around it, and
+// works outwards, nearer side first, 128 rows at a time: it computes their bounds, measures in
+// all dimensions the rows whose bound does not exceed the k-th best distance found so far, and
+// stops on a side once the first coordinate alone is farther than that. On the default drive's
+// condensed U-SURF-36 prototypes a query computes the bounds of about 40 % of the rows and
+// measures about 25 in full. The answer is the brute force's, up to float rounding (the bounds
+// allow for theirs). AVX2 and FMA are used when the CPU has them (checked at run time), plain
+// C++ otherwise.
 #pragma once
 
 #include <vector>

@@ -11,7 +11,9 @@
 // for the default 1.5); one twice as far, 0.41.
 //
 // The neighbours come from an exact search (exact_nearest_neighbors.h, the default) or from
-// FLANN's randomised k-d trees (descriptor_index.h: approximate, for large prototype sets).
+// FLANN's randomised k-d trees (descriptor_index.h: approximate; what version 1 models used).
+// On the default drive the exact search is the faster of the two even over all 47,041 edited
+// features (doc/benchmarks.md).
 #pragma once
 
 #include <string>
