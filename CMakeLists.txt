@@ -249,28 +249,12 @@ if(CATKIN_ENABLE_TESTING)
     ARGS variant:=raw8 bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
          dataset:=${IR_TERRAIN_TEST_DATA}/short_drive
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
-  # The same test on the thermal and compressed bags (figures measured: README, "Test bags").
-  set(D ${IR_TERRAIN_TEST_DATA})
-  add_rostest(test/ros/terrain_nodelet.test
-    ARGS variant:=mono16 bag:=${D}/short_drive16.bag dataset:=${D}/short_drive16 gain_mode:=fixed
-    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
-  add_rostest(test/ros/terrain_nodelet.test
-    ARGS variant:=png16 bag:=${D}/short_drive16_png.bag dataset:=${D}/short_drive16 gain_mode:=fixed
-         image_transport:=compressed
-    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
-  add_rostest(test/ros/terrain_nodelet.test
-    ARGS variant:=jpeg8 bag:=${D}/short_drive_jpeg.bag dataset:=${D}/short_drive image_transport:=compressed
-    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
-  # A 1 s flat-field freeze (frames 20-49 repeat frame 19): held, never lost; the pose is
-  # predicted through it (measured: worst rotation error 3.1 deg, path 7.97 m vs 7.91 m).
-  add_rostest(test/ros/terrain_nodelet.test
-    ARGS variant:=ffc16 bag:=${D}/short_drive16_ffc.bag dataset:=${D}/short_drive16 gain_mode:=fixed
-         expected_frozen:=30 max_rotation_error_deg:=5.0
-    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
-  # Frames dropped at random (20 %): every frame left is answered, the track holds.
-  add_rostest(test/ros/terrain_nodelet.test
-    ARGS variant:=drops bag:=${D}/short_drive_drops.bag dataset:=${D}/short_drive
-    DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
+  # The same test on the thermal, compressed and faulty bags (one launch file each, so that
+  # the test names stay short; figures measured: README, "Tests").
+  foreach(variant mono16 png16 jpeg8 ffc16 drops)
+    add_rostest(test/ros/terrain_nodelet_${variant}.test ARGS data:=${IR_TERRAIN_TEST_DATA}
+      DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
+  endforeach()
   target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
   add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
   ir_terrain_add_rostest_gtest(ir_terrain_test_lazy_subscription test/ros/lazy_subscription.test
