@@ -352,6 +352,7 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
   const int kTSearchDirections = t_prior ? 0 : 160;
   const int kTSearchKeep = t_prior ? 2 : 5;
   constexpr size_t kTSearchPoints = 120;
+  constexpr size_t kRefineSubset = 120;
   const Eigen::Vector3d t0 = *t;
   struct Candidate {
     double cost;
@@ -395,7 +396,17 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
     std::vector<uchar> mask;
     for (int round = 0; round < 3; ++round) {
       const Correspondences in = inliersOf(K_inv, Rc, tc, all, thr, &mask);
-      refinePose(K_inv, in.size() >= 8 ? in : f_inliers, thr, 5, 30, &Rc, &tc);
+      const Correspondences& fit = in.size() >= 8 ? in : f_inliers;
+      // The first rounds only re-select the inliers: an evenly strided subset is enough for
+      // them; the last fits all of them.
+      if (round < 2 && fit.size() > 2 * kRefineSubset) {
+        Correspondences sparse;
+        const size_t step = fit.size() / kRefineSubset;
+        for (size_t i = 0; i < fit.size(); i += step) sparse.add(fit, i);
+        refinePose(K_inv, sparse, thr, 5, 10, &Rc, &tc);
+      } else {
+        refinePose(K_inv, fit, thr, 5, 30, &Rc, &tc);
+      }
     }
     const double cost = msacCost(K_inv, Rc, tc, all, thr);
     if (cost < best && Rc.allFinite() && tc.allFinite()) {
