@@ -449,6 +449,12 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     ++skipped_;
     updater_->update();
     return;
+  } catch (const std::exception& e) {
+    // Anything else (e.g. no memory for a huge frame) must not take the manager down either.
+    reportProblem(std::string("skipped: ") + e.what(), &header);
+    ++skipped_;
+    updater_->update();
+    return;
   }
   last_frame_wall_ = ros::WallTime::now();
   frozen_ += result_.frozen;
