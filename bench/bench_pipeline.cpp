@@ -8,44 +8,22 @@
 #include <opencv2/features2d.hpp>
 
 #include <algorithm>
-#include <ctime>
 
+#include "drive_stretch.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
-#include "ir_terrain/simulation/drive_simulation.h"
 
 namespace {
 
 using namespace ir_terrain;
 
-struct DriveStretch {
-  std::vector<cv::Mat> images;
-  std::vector<double> stamps;
-  CameraIntrinsics intrinsics;
-};
+using bench::DriveStretch;
+using bench::threadCpuMs;
 
 /// Frames 60-119 of the default drive, rendered once.
 const DriveStretch& driveStretch() {
-  static const DriveStretch stretch = [] {
-    DriveStretch s;
-    simulation::DriveSimulation sim(simulation::DefaultDrive::params());
-    s.intrinsics = sim.intrinsics();
-    for (int i = 60; i < 120; ++i) {
-      cv::Mat image, labels;
-      StampedPose pose;
-      sim.renderFrame(i, image, labels, pose);
-      s.images.push_back(image);
-      s.stamps.push_back(pose.stamp);
-    }
-    return s;
-  }();
+  static const DriveStretch stretch = bench::renderDriveStretch(60, 60);
   return stretch;
-}
-
-double threadCpuMs() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 /// ORB's CPU time per frame on the stretch (median of three rounds), in the benchmark's own

@@ -10,13 +10,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <string>
 #include <vector>
 
+#include "drive_stretch.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
-#include "ir_terrain/simulation/drive_simulation.h"
 
 namespace {
 
@@ -27,38 +26,12 @@ struct Point {
   std::string label;
 };
 
-struct Stretch {
-  std::vector<cv::Mat> images;
-  std::vector<double> stamps;
-  CameraIntrinsics intrinsics;
-};
-
-Stretch render(int width, int height, int frames) {
-  simulation::SimulationParams params = simulation::DefaultDrive::params();
-  params.intrinsics = CameraIntrinsics::fromFieldOfView(width, height, 50.0);
-  simulation::DriveSimulation sim(params);
-  Stretch s;
-  s.intrinsics = sim.intrinsics();
-  for (int i = 0; i < frames; ++i) {
-    cv::Mat image, labels;
-    StampedPose pose;
-    sim.renderFrame(60 + i, image, labels, pose);
-    s.images.push_back(image);
-    s.stamps.push_back(pose.stamp);
-  }
-  return s;
-}
-
-// CPU time of this thread: less disturbed than wall time by what else the machine runs.
-double threadCpuMs() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
+using bench::DriveStretch;
+using bench::threadCpuMs;
 
 /// Median CPU ms per tracked frame over the stretch (the first two frames start the tracking and
 /// are not counted), and the mean feature count.
-std::pair<double, double> timePipeline(const Stretch& s, const learning::TerrainModel& base,
+std::pair<double, double> timePipeline(const DriveStretch& s, const learning::TerrainModel& base,
                                        int cell_size_px) {
   auto model = std::make_shared<learning::TerrainModel>(base);
   if (cell_size_px > 0) model->features.selection.cell_size_px = cell_size_px;
@@ -138,7 +111,7 @@ int main(int argc, char** argv) {
   std::printf("| --- | --- | --- | --- | --- |\n");
   const std::vector<cv::Size> sizes = {{320, 256}, {640, 512}, {960, 768}, {1280, 1024}};
   for (const cv::Size& size : sizes) {
-    const Stretch s = render(size.width, size.height, frames);
+    const DriveStretch s = bench::renderDriveStretch(60, frames, size.width, size.height);
     const auto [ms, features] = timePipeline(s, model, 0);
     const double mp = size.area() / 1e6;
     std::printf("| %dx%d | %.3f | %.0f | %.2f | %.1f |\n", size.width, size.height, mp, features,
@@ -148,7 +121,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\n| cell size (640x512) | features | ms per frame | us per feature |\n");
   std::printf("| --- | --- | --- | --- |\n");
-  const Stretch s640 = render(640, 512, frames);
+  const DriveStretch s640 = bench::renderDriveStretch(60, frames);
   for (int cell : {32, 24, 16, 12, 9, 7}) {
     const auto [ms, features] = timePipeline(s640, model, cell);
     std::printf("| %d px | %.0f | %.2f | %.1f |\n", cell, features, ms, ms * 1000 / features);
