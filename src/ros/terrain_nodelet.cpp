@@ -188,9 +188,9 @@ bool TerrainNodelet::onReloadModel(std_srvs::Trigger::Request& /*request*/,
 void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /*level*/) {
   if (!config.model.empty() && config.model != model_path_) {
     std::string message;
-    if (!reloadModel(config.model, &message)) config.model = model_path_;  // shows it was refused
+    reloadModel(config.model, &message);
   }
-  config.model = model_path_;
+  config.model = model_path_;  // the model in use: a refused path reverts
   std::lock_guard<std::mutex> lock(mutex_);
   TerrainPipelineParams p = pipeline_->params();
   p.segmentation.radius_px = config.radius_px;
@@ -439,19 +439,11 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     } else {
       pipeline_->process(frame, result_);
     }
-  } catch (const Error& e) {
-    reportProblem(std::string("skipped: ") + e.what(), &header);
-    ++skipped_;
-    updater_->update();
-    return;
-  } catch (const cv::Exception& e) {
-    reportProblem(std::string("skipped: OpenCV: ") + e.what(), &header);
-    ++skipped_;
-    updater_->update();
-    return;
   } catch (const std::exception& e) {
-    // Anything else (e.g. no memory for a huge frame) must not take the manager down either.
-    reportProblem(std::string("skipped: ") + e.what(), &header);
+    // Our errors, OpenCV's, and anything else (e.g. no memory for a huge frame): the frame is
+    // skipped, the manager stays up.
+    const bool opencv = dynamic_cast<const cv::Exception*>(&e) != nullptr;
+    reportProblem(std::string(opencv ? "skipped: OpenCV: " : "skipped: ") + e.what(), &header);
     ++skipped_;
     updater_->update();
     return;
