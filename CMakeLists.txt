@@ -156,6 +156,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/segmentation/test_membership_segmenter.cpp
     test/core/learning/test_shipped_models.cpp
     test/core/pipeline/test_gain_control.cpp
+    test/core/pipeline/test_terrain_pipeline_inputs.cpp
     test/core/tracking/test_feature_matcher.cpp
     test/core/tracking/test_pose_filters.cpp
     test/core/tracking/test_relative_pose.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -68,10 +69,16 @@ Mlp::Mlp(std::vector<int> layer_sizes) : layer_sizes_(std::move(layer_sizes)) {
                              "] = " + std::to_string(layer_sizes_[i]) + ": must be >= 1");
     }
   }
+  std::int64_t total = 0;  // 64 bits: the check below must not overflow itself
   for (int l = 0; l < numWeightLayers(); ++l) {
-    offsets_.push_back(num_weights_);
-    num_weights_ += (layer_sizes_[l] + 1) * layer_sizes_[l + 1];
+    offsets_.push_back(static_cast<int>(total));
+    total += (static_cast<std::int64_t>(layer_sizes_[l]) + 1) * layer_sizes_[l + 1];
+    if (total > std::numeric_limits<int>::max()) {
+      throw InvalidParameter("Mlp.layer_sizes = " + shapeString(layer_sizes_) + ": needs " +
+                             "more weights than an int counts");
+    }
   }
+  num_weights_ = static_cast<int>(total);
   weights_ = Eigen::VectorXd::Zero(num_weights_);
   mean_ = Eigen::VectorXd::Zero(inputSize());
   scale_ = Eigen::VectorXd::Ones(inputSize());

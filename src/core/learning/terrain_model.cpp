@@ -1,6 +1,7 @@
 #include "ir_terrain/learning/terrain_model.h"
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 #include <opencv2/core/persistence.hpp>
@@ -217,6 +218,19 @@ std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, const std::string& t
     r.fail("mlp.layer_sizes", "ends with " + std::to_string(sizes.back()) +
                                   " outputs, expected one per class (" +
                                   std::to_string(kNumClasses) + ")");
+  }
+  // Count the weights the shape needs (in 64 bits: a corrupt shape can need more than an int
+  // holds) and compare with the file before building a network of that shape.
+  std::int64_t needed = 0;
+  std::string shape = std::to_string(sizes.front());
+  for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+    needed += (static_cast<std::int64_t>(sizes[l]) + 1) * sizes[l + 1];
+    shape += "-" + std::to_string(sizes[l + 1]);
+  }
+  const cv::Mat weights = r.matrix("mlp.weights", CV_64F);
+  if (weights.rows != 1 || static_cast<std::int64_t>(weights.total()) != needed) {
+    r.fail("mlp.weights", "has " + std::to_string(weights.total()) + " values, the " + shape +
+                              " network needs " + std::to_string(needed));
   }
   Mlp mlp(sizes);
   mlp.setWeights(r.vector("mlp.weights", mlp.numWeights()));

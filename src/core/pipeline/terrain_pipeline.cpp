@@ -62,7 +62,8 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
                           const CameraIntrinsics* intrinsics, FrameResult& out) {
   if (image.empty()) throw InvalidInput("terrain pipeline: empty frame");
   if (image.type() != CV_8UC1 && image.type() != CV_16UC1) {
-    throw InvalidInput("terrain pipeline: frames must be 8- or 16-bit single-channel");
+    throw InvalidInput("terrain pipeline: frame of type " + cv::typeToString(image.type()) +
+                       ": frames must be 8- or 16-bit single-channel (CV_8UC1 or CV_16UC1)");
   }
   const bool tracking = stamp && intrinsics && params_.tracking.enabled;
   if (intrinsics) intrinsics->validate();

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
@@ -84,18 +85,12 @@ TEST(Dataset, BadLabelsAreRefusedWithTheFileName) {
 
 TEST(Dataset, MalformedFilesAreRefused) {
   const std::string dir = writeSmallDataset("malformed");
-  {
-    std::ofstream(dir + "/train.txt") << "000000\n000099\n";
-  }
+  { std::ofstream(dir + "/train.txt") << "000000\n000099\n"; }
   EXPECT_THROW(Dataset::open(dir).split("train"), FileFormatError);
-  {
-    std::ofstream(dir + "/poses.txt") << "1.0 2.0 3.0\n";
-  }
+  { std::ofstream(dir + "/poses.txt") << "1.0 2.0 3.0\n"; }
   EXPECT_THROW(Dataset::open(dir), FileFormatError);
   fs::remove(dir + "/poses.txt");
-  {
-    std::ofstream(dir + "/camera.yaml") << "image_width: 32\nimage_height: 24\n";
-  }
+  { std::ofstream(dir + "/camera.yaml") << "image_width: 32\nimage_height: 24\n"; }
   try {
     Dataset::open(dir);
     FAIL() << "camera.yaml without camera_matrix accepted";
@@ -103,6 +98,113 @@ TEST(Dataset, MalformedFilesAreRefused) {
     EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos) << e.what();
   }
   EXPECT_THROW(Dataset::open(freshDir("nothing_here")), FileFormatError);
+}
+
+std::string readError(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const FileFormatError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+void writeBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+TEST(Dataset, LabelsOfAnotherTypeOrUnreadableAreRefused) {
+  const std::string dir = writeSmallDataset("labeltypes");
+  const Dataset d = Dataset::open(dir);
+  cv::imwrite(dir + "/labels/000000.png", cv::Mat(24, 32, CV_16UC1, cv::Scalar(1)));
+  cv::imwrite(dir + "/labels/000001.png", cv::Mat(24, 32, CV_8UC3, cv::Scalar(1, 1, 1)));
+  writeBytes(dir + "/labels/000002.png", "");
+  writeBytes(dir + "/labels/000003.png", "not a png at all");
+  cv::Mat one_unknown(24, 32, CV_8UC1, cv::Scalar(2));
+  one_unknown.at<std::uint8_t>(23, 31) = 4;
+  cv::imwrite(dir + "/labels/000004.png", one_unknown);
+  auto labels = [&](const std::string& name) { return readError([&] { d.labels(name); }); };
+  EXPECT_NE(labels("000000").find("000000.png: labels must be an 8-bit single-channel PNG"),
+            std::string::npos)
+      << labels("000000");
+  EXPECT_NE(labels("000001").find("000001.png: labels must be an 8-bit single-channel PNG"),
+            std::string::npos)
+      << labels("000001");
+  EXPECT_NE(labels("000002").find("000002.png: not a readable image"), std::string::npos)
+      << labels("000002");
+  EXPECT_NE(labels("000003").find("000003.png: not a readable image"), std::string::npos)
+      << labels("000003");
+  EXPECT_NE(labels("000004").find("000004.png: unknown label value 4 (expected 0-3)"),
+            std::string::npos)
+      << labels("000004");
+}
+
+TEST(Dataset, MissingLabelsFolderIsRefusedPerFrame) {
+  const std::string dir = writeSmallDataset("nolabels");
+  fs::remove_all(dir + "/labels");
+  const Dataset d = Dataset::open(dir);
+  EXPECT_EQ(d.image("000001").at<std::uint8_t>(0, 0), 10);
+  const std::string message = readError([&] { d.labels("000001"); });
+  EXPECT_NE(message.find("labels/000001.png: label image is missing"), std::string::npos)
+      << message;
+}
+
+TEST(Dataset, BrokenImagesAreRefusedWithTheFileName) {
+  const std::string dir = writeSmallDataset("badimages");
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(9)), png);
+  writeBytes(dir + "/images/000001.png", std::string(png.begin(), png.begin() + png.size() / 2));
+  writeBytes(dir + "/images/000002.png", "");
+  cv::imwrite(dir + "/images/000003.png", cv::Mat(24, 32, CV_8UC3, cv::Scalar(30, 60, 90)));
+  const Dataset d = Dataset::open(dir);
+  for (const std::string name : {"000001", "000002"}) {
+    const std::string image = readError([&] { d.image(name); });
+    EXPECT_NE(image.find("images/" + name + ".png: missing or not a readable image"),
+              std::string::npos)
+        << image;
+    // The labels need the image's size: refused naming the image, not the labels.
+    const std::string labels = readError([&] { d.labels(name); });
+    EXPECT_NE(labels.find("images/" + name + ".png"), std::string::npos) << labels;
+  }
+  // A colour frame is read as grayscale, as the folder format promises 8- or 16-bit gray.
+  const cv::Mat gray = d.image("000003");
+  EXPECT_EQ(gray.type(), CV_8UC1);
+  EXPECT_EQ(gray.size(), cv::Size(32, 24));
+  EXPECT_EQ(d.labels("000003").size(), gray.size());
+}
+
+TEST(Dataset, BadCameraAndPosesAreRefusedNamingTheProblem) {
+  const std::string dir = writeSmallDataset("badcamera");
+  const std::string camera = dir + "/camera.yaml";
+  auto openError = [&] { return readError([&] { Dataset::open(dir); }); };
+  writeBytes(camera,
+             "image_width: 32\nimage_height: 24\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+             "  data: [0, 0, 16, 0, 0, 12, 0, 0, 1]\n");
+  EXPECT_NE(openError().find("camera.yaml: camera intrinsics: fx = 0"), std::string::npos)
+      << openError();
+  writeBytes(camera,
+             "image_width: 32\nimage_height: 24\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+             "  data: [.Nan, 0, 16, 0, 30, 12, 0, 0, 1]\n");
+  EXPECT_NE(openError().find("nan: must be finite and > 0"), std::string::npos) << openError();
+  writeBytes(camera,
+             "image_width: 32\nimage_height: 24\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+             "  data: [30, 0, 16, 0, 30]\n");
+  EXPECT_NE(openError().find("'camera_matrix.data' has 5 values, expected 9"), std::string::npos)
+      << openError();
+  fs::remove(camera);
+
+  const std::string poses = dir + "/poses.txt";
+  writeBytes(poses, "100 0 0 0 0 0 0 1\n100.1 0 0 nan 0 0 0 1\n");
+  EXPECT_NE(openError().find("poses.txt:2: expected 'timestamp tx ty tz qx qy qz qw'"),
+            std::string::npos)
+      << openError();
+  writeBytes(poses, "100 0 0 0 0 0 0 2\n");
+  EXPECT_NE(openError().find("poses.txt:1: quaternion is not of unit length"), std::string::npos)
+      << openError();
+  std::string six_poses;
+  for (int i = 0; i < 6; ++i) six_poses += std::to_string(100 + i) + " 0 0 0 0 0 0 1\n";
+  writeBytes(poses, six_poses);
+  EXPECT_NE(openError().find("has more poses than the 5 frames"), std::string::npos) << openError();
 }
 
 TEST(DriveSplit, SpreadAlongTheDriveWithGuardBands) {

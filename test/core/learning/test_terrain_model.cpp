@@ -140,5 +140,124 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
   EXPECT_NE(loadError(path("missing.yml")).find("does not exist"), std::string::npos);
 }
 
+// The saved NN model with its training set replaced by two descriptors written as text (the
+// saved file holds them in base64), the first value of which is `first_value`.
+std::string nnWithTextDescriptors(const std::string& saved, const std::string& first_value) {
+  const size_t at = saved.find("descriptors:");
+  const size_t line = saved.rfind('\n', at) + 1;
+  const std::string in = saved.substr(line, at - line);
+  std::string text = saved.substr(0, line) + in + "descriptors: !!opencv-matrix\n" + in +
+                     "   rows: 2\n" + in + "   cols: 36\n" + in + "   dt: f\n" + in +
+                     "   data: [ " + first_value;
+  for (int i = 1; i < 72; ++i) text += ", 0.5";
+  text += " ]\n" + in + "labels: !!opencv-matrix\n" + in + "   rows: 2\n" + in + "   cols: 1\n" +
+          in + "   dt: i\n" + in + "   data: [ 1, 2 ]\n";
+  return text;
+}
+
+// `text` with the value of the first `field:` after `after` replaced.
+std::string withValue(std::string text, const std::string& field, const std::string& value,
+                      const std::string& after = "") {
+  const size_t at = text.find(field + ":", text.find(after));
+  const size_t start = at + field.size() + 1, end = text.find('\n', at);
+  return text.replace(start, end - start, " " + value);
+}
+
+TEST(TerrainModel, TruncatedAnywhereIsRefusedNamingTheFile) {
+  saveModel(path("whole_mlp.yml"), mlpModel());
+  saveModel(path("whole_nn.yml"), nnModel());
+  for (const std::string kind : {"mlp", "nn"}) {
+    const std::string whole = slurp(path("whole_" + kind + ".yml"));
+    // Cut inside the last line the file may still parse (a shorter last number); before it,
+    // something is always missing.
+    const size_t last_line = whole.rfind('\n', whole.size() - 2);
+    const std::string file = path("cut_" + kind + ".yml");
+    int cuts = 0;
+    for (size_t cut = 0; cut < last_line; cut += kind == "mlp" ? 173 : 457) {
+      writeText(file, whole.substr(0, cut));
+      const std::string error = loadError(file);
+      EXPECT_NE(error.find(file), std::string::npos) << kind << " cut at " << cut << ": " << error;
+      ++cuts;
+    }
+    EXPECT_GT(cuts, 100);
+  }
+  // A compressed file cut short.
+  saveModel(path("whole_nn.yml.gz"), nnModel());
+  const std::string gz = slurp(path("whole_nn.yml.gz"));
+  for (size_t cut : {gz.size() / 3, gz.size() / 2, gz.size() * 9 / 10}) {
+    writeText(path("cut_nn.yml.gz"), gz.substr(0, cut));
+    EXPECT_NE(loadError(path("cut_nn.yml.gz")).find("cut_nn.yml.gz"), std::string::npos)
+        << "cut at " << cut << " of " << gz.size() << ": " << loadError(path("cut_nn.yml.gz"));
+  }
+}
+
+TEST(TerrainModel, NonFiniteNumbersAreRefusedNamingTheField) {
+  saveModel(path("finite_mlp.yml"), mlpModel());
+  saveModel(path("finite_nn.yml"), nnModel());
+  const std::string mlp = slurp(path("finite_mlp.yml"));
+  const std::string nn = slurp(path("finite_nn.yml"));
+
+  writeText(path("text_nn.yml"), nnWithTextDescriptors(nn, "0.25"));
+  EXPECT_EQ(loadError(path("text_nn.yml")), "accepted");  // the edit itself is sound
+  writeText(path("nan_nn.yml"), nnWithTextDescriptors(nn, ".Nan"));
+  EXPECT_NE(loadError(path("nan_nn.yml")).find("'nn.descriptors' holds a NaN or infinite value"),
+            std::string::npos)
+      << loadError(path("nan_nn.yml"));
+  writeText(path("inf_nn.yml"), nnWithTextDescriptors(nn, "-.Inf"));
+  EXPECT_NE(loadError(path("inf_nn.yml")).find("'nn.descriptors' holds a NaN or infinite value"),
+            std::string::npos)
+      << loadError(path("inf_nn.yml"));
+  writeText(path("d0_nn.yml"), withValue(nn, "typical_distance", ".Inf"));
+  EXPECT_NE(loadError(path("d0_nn.yml")).find("'nn.typical_distance' is not finite"),
+            std::string::npos)
+      << loadError(path("d0_nn.yml"));
+
+  std::string nan_mean = mlp;
+  const size_t data = nan_mean.find("data: [", nan_mean.find("input_mean:"));
+  nan_mean.replace(data + 7, nan_mean.find(',', data) - data - 7, " .Nan");
+  writeText(path("nan_mean.yml"), nan_mean);
+  EXPECT_NE(loadError(path("nan_mean.yml")).find("'mlp.input_mean' holds a NaN"), std::string::npos)
+      << loadError(path("nan_mean.yml"));
+  writeText(path("nan_threshold.yml"), withValue(mlp, "hessian_threshold", ".Nan"));
+  EXPECT_NE(loadError(path("nan_threshold.yml")).find("'features.hessian_threshold' is not finite"),
+            std::string::npos)
+      << loadError(path("nan_threshold.yml"));
+}
+
+TEST(TerrainModel, ImpossibleShapesAreRefusedBeforeAllocating) {
+  saveModel(path("shape_mlp.yml"), mlpModel());
+  const std::string mlp = slurp(path("shape_mlp.yml"));
+  // 36-100000-100000-3 would need 10^10 weights (more than an int counts): refused by comparing
+  // with the weights the file holds, before any network is built.
+  writeText(path("huge.yml"), withValue(mlp, "layer_sizes", "[ 36, 100000, 100000, 3 ]"));
+  EXPECT_NE(loadError(path("huge.yml"))
+                .find("'mlp.weights' has 2363 values, the 36-100000-100000-3 network needs "
+                      "10004100003"),
+            std::string::npos)
+      << loadError(path("huge.yml"));
+  writeText(path("other_shape.yml"), withValue(mlp, "layer_sizes", "[ 36, 20, 40, 3 ]"));
+  EXPECT_NE(loadError(path("other_shape.yml"))
+                .find("'mlp.weights' has 2363 values, the 36-20-40-3 network needs 1703"),
+            std::string::npos)
+      << loadError(path("other_shape.yml"));
+  EXPECT_THROW(Mlp({36, 100000, 100000, 3}), InvalidParameter);
+}
+
+TEST(TerrainModel, WrongVersionIsRefusedForEveryKind) {
+  TerrainModel rprop = mlpModel();
+  rprop.classifier = std::make_shared<MlpClassifier>(
+      dynamic_cast<const MlpClassifier&>(*rprop.classifier).mlp(), "rprop", 3, 0.1);
+  for (const TerrainModel& model : {nnModel(), mlpModel(), rprop}) {
+    saveModel(path("version.yml"), model);
+    const std::string text = slurp(path("version.yml"));
+    for (const std::string version : {"0", "2", "-1", "1.5", "one"}) {
+      writeText(path("version.yml"), withValue(text, "version", version));
+      const std::string error = loadError(path("version.yml"));
+      EXPECT_NE(error.find("version.yml: field 'version'"), std::string::npos)
+          << model.type() << " version " << version << ": " << error;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ir_terrain::learning
