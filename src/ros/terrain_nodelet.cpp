@@ -375,12 +375,15 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header) {
     sensor_msgs::PointCloud2Modifier modifier(cloud);
     modifier.setPointCloud2FieldsByString(1, "xyz");
     modifier.resize(t.points_odom.size());
-    sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-    for (const Eigen::Vector3d& p : t.points_odom) {
-      *x = static_cast<float>(p.x());
-      *y = static_cast<float>(p.y());
-      *z = static_cast<float>(p.z());
-      ++x, ++y, ++z;
+    // The iterators take the address of the first point: undefined on a cloud without points.
+    if (!t.points_odom.empty()) {
+      sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+      for (const Eigen::Vector3d& p : t.points_odom) {
+        *x = static_cast<float>(p.x());
+        *y = static_cast<float>(p.y());
+        *z = static_cast<float>(p.z());
+        ++x, ++y, ++z;
+      }
     }
     points_pub_.publish(cloud);
   }
