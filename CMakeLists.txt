@@ -18,6 +18,7 @@ set(IR_TERRAIN_CATKIN_DEPS
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_message_files(FILES TerrainFeature.msg TerrainFeatures.msg TerrainStatus.msg)
 generate_messages(DEPENDENCIES std_msgs)
@@ -34,6 +35,7 @@ add_library(ir_terrain_core
   src/core/common/camera_intrinsics.cpp
   src/core/common/parameter_checks.cpp
   src/core/common/terrain_class.cpp
+  src/core/common/yaml_text_check.cpp
   src/core/dataset/dataset.cpp
   src/core/simulation/procedural_noise.cpp
   src/core/simulation/terrain_world.cpp
@@ -59,6 +61,7 @@ add_library(ir_terrain_core
   src/core/learning/levenberg_marquardt_trainer.cpp
   src/core/learning/mlp_classifier.cpp
   src/core/learning/classifier_training.cpp
+  src/core/learning/model_file_text.cpp
   src/core/learning/terrain_model.cpp
   src/core/learning/class_separation.cpp
   src/core/evaluation/confusion_matrix.cpp
@@ -77,7 +80,7 @@ add_library(ir_terrain_core
 )
 # OpenCV's imported targets carry their include directories.
 target_include_directories(ir_terrain_core PUBLIC include)
-target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 
 # --- ROS layer: message conversion, bag I/O -----------------------------------------------
 add_library(ir_terrain_ros

@@ -13,6 +13,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
+  <exec_depend>rviz</exec_depend>
 
   <depend>roscpp</depend>
   <depend>nodelet</depend>
@@ -31,6 +32,7 @@
   <depend>dynamic_reconfigure</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
+  <depend>zlib</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -7,6 +7,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "ir_terrain/common/errors.h"
+#include "yaml_text_check.h"
 
 namespace ir_terrain {
 
@@ -55,6 +56,9 @@ void writeMatrix(std::ostream& out, const std::string& name, int rows, int cols,
 
 std::vector<double> readMatrix(const cv::FileNode& root, const std::string& path,
                                const std::string& name, size_t expected) {
+  if (!root[name].isMap()) {
+    throw FileFormatError(path + ": field '" + name + "' is missing or not a matrix");
+  }
   const cv::FileNode data = root[name]["data"];
   if (data.empty() || !data.isSeq()) {
     throw FileFormatError(path + ": field '" + name + ".data' is missing or not a list");
@@ -62,7 +66,8 @@ std::vector<double> readMatrix(const cv::FileNode& root, const std::string& path
   std::vector<double> values;
   for (const auto& v : data) {
     if (!v.isReal() && !v.isInt()) {
-      throw FileFormatError(path + ": field '" + name + ".data' holds a value that is not a number");
+      throw FileFormatError(path + ": field '" + name +
+                            ".data' holds a value that is not a number");
     }
     values.push_back(static_cast<double>(v));
   }
@@ -72,6 +77,37 @@ std::vector<double> readMatrix(const cv::FileNode& root, const std::string& path
                           std::to_string(expected));
   }
   return values;
+}
+
+CameraIntrinsics readCameraInfo(const std::string& path, const cv::FileNode& root) {
+  if (!root.isMap()) throw FileFormatError(path + ": not a camera_info YAML (no fields)");
+  CameraIntrinsics k;
+  if (root["image_width"].empty() || root["image_height"].empty()) {
+    throw FileFormatError(path + ": field 'image_width' or 'image_height' is missing");
+  }
+  if (!root["image_width"].isInt() || !root["image_height"].isInt()) {
+    throw FileFormatError(path + ": field 'image_width' or 'image_height' is not a whole number");
+  }
+  k.width = static_cast<int>(root["image_width"]);
+  k.height = static_cast<int>(root["image_height"]);
+  if (!root["camera_name"].empty()) k.camera_name = static_cast<std::string>(root["camera_name"]);
+  const auto m = readMatrix(root, path, "camera_matrix", 9);
+  k.fx = m[0];
+  k.cx = m[2];
+  k.fy = m[4];
+  k.cy = m[5];
+  if (!root["distortion_model"].empty()) {
+    k.distortion_model = static_cast<std::string>(root["distortion_model"]);
+  }
+  if (!root["distortion_coefficients"].empty()) {
+    k.distortion = readMatrix(root, path, "distortion_coefficients", 0);
+  }
+  try {
+    k.validate();
+  } catch (const InvalidParameter& e) {
+    throw FileFormatError(path + ": " + e.what());
+  }
+  return k;
 }
 
 }  // namespace
@@ -98,38 +134,21 @@ CameraIntrinsics readCameraYaml(const std::string& path) {
   if (!in) throw FileFormatError(path + ": cannot be opened");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n---\n" + text;
+  // Line numbers in messages count the two lines added above.
+  checkYamlText(path, text);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw FileFormatError(path + ": not a valid camera_info YAML (" + e.msg + ")");
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error seen by fuzzing
+    throw FileFormatError(path + ": not a valid camera_info YAML (" + e.what() + ")");
   }
   if (!fs.isOpened()) throw FileFormatError(path + ": not a valid camera_info YAML");
-  const cv::FileNode root = fs.root();
-  CameraIntrinsics k;
-  if (root["image_width"].empty() || root["image_height"].empty()) {
-    throw FileFormatError(path + ": field 'image_width' or 'image_height' is missing");
-  }
-  k.width = static_cast<int>(root["image_width"]);
-  k.height = static_cast<int>(root["image_height"]);
-  if (!root["camera_name"].empty()) k.camera_name = static_cast<std::string>(root["camera_name"]);
-  const auto m = readMatrix(root, path, "camera_matrix", 9);
-  k.fx = m[0];
-  k.cx = m[2];
-  k.fy = m[4];
-  k.cy = m[5];
-  if (!root["distortion_model"].empty()) {
-    k.distortion_model = static_cast<std::string>(root["distortion_model"]);
-  }
-  if (!root["distortion_coefficients"].empty()) {
-    k.distortion = readMatrix(root, path, "distortion_coefficients", 0);
-  }
   try {
-    k.validate();
-  } catch (const InvalidParameter& e) {
-    throw FileFormatError(path + ": " + e.what());
+    return readCameraInfo(path, fs.root());
+  } catch (const cv::Exception& e) {
+    // Every field is checked before it is read; this names what OpenCV found that was not.
+    throw FileFormatError(path + ": not a valid camera_info YAML (" + e.msg + ")");
   }
-  return k;
 }
 
 }  // namespace ir_terrain

@@ -3,12 +3,14 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <sstream>
 
 #include <opencv2/core/persistence.hpp>
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/mlp_classifier.h"
 #include "ir_terrain/learning/nearest_neighbor_classifier.h"
+#include "model_file_text.h"
 
 namespace ir_terrain::learning {
 
@@ -60,6 +62,8 @@ class Reader {
     size_t start = 0;
     while (true) {
       const size_t dot = field.find('.', start);
+      // OpenCV throws when a node that is not a map is indexed by name.
+      if (!n.isMap()) fail(field.substr(0, start ? start - 1 : 0), "is not a map");
       n = n[field.substr(start, dot - start)];
       if (n.empty() || n.isNone()) fail(field, "is missing");
       if (dot == std::string::npos) return n;
@@ -99,9 +103,21 @@ class Reader {
     return v;
   }
   cv::Mat matrix(const std::string& field, int type) const {
+    // OpenCV allocates rows x cols before it counts the data: the counts are checked first, so
+    // that a corrupt size cannot make it allocate gigabytes (found by fuzzing: 16 GiB).
+    const cv::FileNode n = node(field);
+    if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || !n["data"].isSeq()) {
+      fail(field, "is not a matrix (rows, cols, dt and data)");
+    }
+    const std::int64_t rows = static_cast<int>(n["rows"]), cols = static_cast<int>(n["cols"]);
+    const std::int64_t values = static_cast<std::int64_t>(n["data"].size());
+    if (rows < 0 || cols < 0 || rows * cols != values) {
+      fail(field, "has rows x cols = " + std::to_string(rows) + " x " + std::to_string(cols) +
+                      " but " + std::to_string(values) + " values");
+    }
     cv::Mat m;
     try {
-      node(field) >> m;
+      n >> m;
     } catch (const cv::Exception& e) {
       fail(field, "is not a matrix (" + e.msg + ")");
     }
@@ -111,6 +127,15 @@ class Reader {
       if (!cv::checkRange(m)) fail(field, "holds a NaN or infinite value");
     }
     return m;
+  }
+  void within(const std::string& field, double value, double lo, double hi) const {
+    if (!(value >= lo && value <= hi)) outside(field, value, lo, hi);
+  }
+  void within(const std::string& field, const cv::Mat& values, double lo, double hi) const {
+    double min = 0, max = 0;
+    cv::minMaxLoc(values, &min, &max);
+    if (min < lo) outside(field, min, lo, hi);
+    if (max > hi) outside(field, max, lo, hi);
   }
   Eigen::VectorXd vector(const std::string& field, int expected_size) const {
     const cv::Mat m = matrix(field, CV_64F);
@@ -124,6 +149,12 @@ class Reader {
   }
 
  private:
+  [[noreturn]] void outside(const std::string& field, double value, double lo, double hi) const {
+    std::ostringstream text;
+    text << "holds " << value << ", outside the plausible range [" << lo << ", " << hi << "]";
+    fail(field, text.str());
+  }
+
   std::string path_;
   cv::FileNode root_;
 };
@@ -178,15 +209,24 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int desc
   p.sigma_factor = r.number("nn.sigma_factor");
   p.index.trees = r.integer("nn.trees", 1, 16);
   p.index.checks = r.integer("nn.checks", 1, 100000);
-  if (!(p.sigma_factor > 0)) r.fail("nn.sigma_factor", "must be > 0");
+  // Plausible ranges, which also keep the strength's Gaussian finite (a width that underflows
+  // gives NaN memberships).
+  r.within("nn.sigma_factor", p.sigma_factor, 1e-3, 1e3);
   const double d0 = r.number("nn.typical_distance");
-  if (!(d0 > 0)) r.fail("nn.typical_distance", "must be > 0");
+  r.within("nn.typical_distance", d0, 1e-12, 100.0);
   const cv::Mat descriptors = r.matrix("nn.descriptors", CV_32F);
   if (descriptors.cols != descriptor_size) {
     r.fail("nn.descriptors", "has " + std::to_string(descriptors.cols) +
                                  " columns but features.descriptor_size is " +
                                  std::to_string(descriptor_size));
   }
+  if (descriptors.rows < 2) {
+    r.fail("nn.descriptors", "holds " + std::to_string(descriptors.rows) +
+                                 " descriptor(s): the classifier needs at least 2");
+  }
+  // U-SURF descriptors are unit vectors. Found by fuzzing: FLANN's search fails an assertion
+  // on training descriptors near FLT_MAX, whose distances overflow.
+  r.within("nn.descriptors", descriptors, -1.0001, 1.0001);
   const cv::Mat labels = r.matrix("nn.labels", CV_32S);
   if (labels.total() != static_cast<size_t>(descriptors.rows)) {
     r.fail("nn.labels", "has " + std::to_string(labels.total()) + " entries for " +
@@ -196,8 +236,13 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int desc
   for (int l : label_vector) {
     if (l < 1 || l > kNumClasses) r.fail("nn.labels", "holds label " + std::to_string(l));
   }
-  auto nn = std::make_shared<NearestNeighborClassifier>(p);
-  nn->restore(descriptors, label_vector, d0);
+  std::shared_ptr<NearestNeighborClassifier> nn;
+  try {
+    nn = std::make_shared<NearestNeighborClassifier>(p);
+    nn->restore(descriptors, label_vector, d0);
+  } catch (const Error& e) {
+    r.fail("nn", std::string("cannot be restored: ") + e.what());
+  }
   return nn;
 }
 
@@ -232,15 +277,54 @@ std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, const std::string& t
     r.fail("mlp.weights", "has " + std::to_string(weights.total()) + " values, the " + shape +
                               " network needs " + std::to_string(needed));
   }
+  // Plausible ranges (trained weights stay within +-100, the standardisation's scale is floored
+  // at 1e-8), which also keep the float forward pass finite: weights beyond the float range
+  // give NaN memberships.
+  r.within("mlp.weights", weights, -1e6, 1e6);
   Mlp mlp(sizes);
   mlp.setWeights(r.vector("mlp.weights", mlp.numWeights()));
   const Eigen::VectorXd mean = r.vector("mlp.input_mean", sizes.front());
   const Eigen::VectorXd scale = r.vector("mlp.input_scale", sizes.front());
-  if ((scale.array() <= 0).any()) r.fail("mlp.input_scale", "holds a value <= 0");
+  r.within("mlp.input_mean", r.matrix("mlp.input_mean", CV_64F), -1e6, 1e6);
+  r.within("mlp.input_scale", r.matrix("mlp.input_scale", CV_64F), 1e-9, 1e6);
   mlp.setStandardization(mean, scale);
   const int epochs = r.integer("mlp.epochs", 0, 1 << 30);
   const double best = r.number("mlp.best_validation_mse");
   return std::make_shared<MlpClassifier>(std::move(mlp), trainer, epochs, best);
+}
+
+TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
+  const Reader r(path, root);
+  if (!root.isMap() || root["format"].empty() || r.text("format") != "ir_terrain_model") {
+    throw FileFormatError(path +
+                          ": not an ir_terrain model (field 'format' is not "
+                          "'ir_terrain_model')");
+  }
+  const int version = r.integer("version", 0, 1 << 30);
+  if (version != kModelFormatVersion) {
+    r.fail("version", "= " + std::to_string(version) + ": this build reads version " +
+                          std::to_string(kModelFormatVersion));
+  }
+  const std::string type = r.text("type");
+  if (type != "nn" && type != "mlp-rprop" && type != "mlp-lm") {
+    r.fail("type", "= '" + type + "': expected nn, mlp-rprop or mlp-lm");
+  }
+  const cv::FileNode names = r.node("class_names");
+  std::vector<std::string> class_names;
+  for (const auto& n : names) class_names.push_back(static_cast<std::string>(n));
+  if (class_names !=
+      std::vector<std::string>(terrainClassNames().begin(), terrainClassNames().end())) {
+    r.fail("class_names", "must be [grass, trees, road]");
+  }
+  TerrainModel model;
+  model.name = r.text("name");
+  model.features = readFeatures(r);
+  model.training = readTraining(r);
+  const int descriptor_size =
+      4 * model.features.descriptor.subregions * model.features.descriptor.subregions;
+  model.classifier = type == "nn" ? readNearestNeighbor(r, descriptor_size)
+                                  : readMlp(r, type.substr(4), descriptor_size);
+  return model;
 }
 
 }  // namespace
@@ -294,45 +378,21 @@ void saveModel(const std::string& path, const TerrainModel& model) {
 TerrainModel loadModel(const std::string& path) {
   if (!std::filesystem::exists(path)) throw FileFormatError(path + ": model file does not exist");
   if (std::filesystem::file_size(path) == 0) throw FileFormatError(path + ": model file is empty");
+  const std::string text = readModelFileText(path);
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw FileFormatError(path +
-                          ": cannot be parsed as a model file (truncated or not YAML): " + e.msg);
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error seen by fuzzing
+    throw FileFormatError(
+        path + ": cannot be parsed as a model file (truncated or not YAML): " + e.what());
   }
   if (!fs.isOpened()) throw FileFormatError(path + ": cannot be opened as a model file");
-  const Reader r(path, fs.root());
-  if (fs.root()["format"].empty() || r.text("format") != "ir_terrain_model") {
-    throw FileFormatError(path +
-                          ": not an ir_terrain model (field 'format' is not "
-                          "'ir_terrain_model')");
+  try {
+    return readModel(path, fs.root());
+  } catch (const cv::Exception& e) {
+    // Every field is checked before it is read; this names what OpenCV found that was not.
+    throw FileFormatError(path + ": cannot be read as a model file (" + e.msg + ")");
   }
-  const int version = r.integer("version", 0, 1 << 30);
-  if (version != kModelFormatVersion) {
-    r.fail("version", "= " + std::to_string(version) + ": this build reads version " +
-                          std::to_string(kModelFormatVersion));
-  }
-  const std::string type = r.text("type");
-  if (type != "nn" && type != "mlp-rprop" && type != "mlp-lm") {
-    r.fail("type", "= '" + type + "': expected nn, mlp-rprop or mlp-lm");
-  }
-  const cv::FileNode names = r.node("class_names");
-  std::vector<std::string> class_names;
-  for (const auto& n : names) class_names.push_back(static_cast<std::string>(n));
-  if (class_names !=
-      std::vector<std::string>(terrainClassNames().begin(), terrainClassNames().end())) {
-    r.fail("class_names", "must be [grass, trees, road]");
-  }
-  TerrainModel model;
-  model.name = r.text("name");
-  model.features = readFeatures(r);
-  model.training = readTraining(r);
-  const int descriptor_size =
-      4 * model.features.descriptor.subregions * model.features.descriptor.subregions;
-  model.classifier = type == "nn" ? readNearestNeighbor(r, descriptor_size)
-                                  : readMlp(r, type.substr(4), descriptor_size);
-  return model;
 }
 
 }  // namespace ir_terrain::learning

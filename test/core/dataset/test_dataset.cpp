@@ -207,6 +207,33 @@ TEST(Dataset, BadCameraAndPosesAreRefusedNamingTheProblem) {
   EXPECT_NE(openError().find("has more poses than the 5 frames"), std::string::npos) << openError();
 }
 
+// Found by fuzz_dataset_reader: a camera.yaml whose camera_matrix is not a map (here made a
+// string by NUL bytes, as in the fuzzer's input) or whose top level is not a map made OpenCV
+// throw cv::Exception out of Dataset::open, and a key "://a" made its parser throw
+// std::length_error (input minimised by hand).
+TEST(Dataset, CameraYamlOfAnotherShapeIsRefused) {
+  const std::string dir = writeSmallDataset("camerashape");
+  const std::string camera = dir + "/camera.yaml";
+  auto openError = [&] { return readError([&] { Dataset::open(dir); }); };
+  writeBytes(camera, std::string("image_width: 16\nimage_height: 12\ncamera_matrix:\n  ") +
+                         std::string(8, '\0') + "rows: 3\n  cols: 3\n  data: [1, 0, 7.5]\n");
+  EXPECT_NE(openError().find("camera.yaml:6: holds a NUL byte"), std::string::npos) << openError();
+  writeBytes(camera, "image_width: 16\nimage_height: 12\ncamera_matrix: 5\n");
+  EXPECT_NE(openError().find("field 'camera_matrix' is missing or not a matrix"), std::string::npos)
+      << openError();
+  writeBytes(camera, "- 16\n- 12\n");
+  EXPECT_NE(openError().find("camera.yaml: not a camera_info YAML"), std::string::npos)
+      << openError();
+  writeBytes(camera, "image_width: 16\nimage_height: 12\ncamera_matrix:\n  rows: 3\n  ://a: [1]\n");
+  EXPECT_NE(openError().find("camera.yaml:7: expected 'key: value' or '- value'"),
+            std::string::npos)
+      << openError();
+  writeBytes(camera, "image_width: 1e300\nimage_height: 12\n");
+  EXPECT_NE(openError().find("'image_width' or 'image_height' is not a whole number"),
+            std::string::npos)
+      << openError();
+}
+
 TEST(DriveSplit, SpreadAlongTheDriveWithGuardBands) {
   const DriveSplit s = makeDriveSplit(240, 70, 10, 4);
   ASSERT_EQ(s.train.size(), 70u);

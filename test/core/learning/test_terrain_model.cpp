@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/mlp_classifier.h"
@@ -142,17 +147,19 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
 
 // The saved NN model with its training set replaced by two descriptors written as text (the
 // saved file holds them in base64), the first value of which is `first_value`.
-std::string nnWithTextDescriptors(const std::string& saved, const std::string& first_value) {
+std::string nnWithTextDescriptors(const std::string& saved, const std::string& first_value,
+                                  int rows = 2) {
   const size_t at = saved.find("descriptors:");
   const size_t line = saved.rfind('\n', at) + 1;
   const std::string in = saved.substr(line, at - line);
   std::string text = saved.substr(0, line) + in + "descriptors: !!opencv-matrix\n" + in +
-                     "   rows: 2\n" + in + "   cols: 36\n" + in + "   dt: f\n" + in +
-                     "   data: [ " + first_value;
-  for (int i = 1; i < 72; ++i) text += ", 0.5";
-  text += " ]\n" + in + "labels: !!opencv-matrix\n" + in + "   rows: 2\n" + in + "   cols: 1\n" +
-          in + "   dt: i\n" + in + "   data: [ 1, 2 ]\n";
-  return text;
+                     "   rows: " + std::to_string(rows) + "\n" + in + "   cols: 36\n" + in +
+                     "   dt: f\n" + in + "   data: [ " + first_value;
+  for (int i = 1; i < 36 * rows; ++i) text += ", 0.5";
+  text += " ]\n" + in + "labels: !!opencv-matrix\n" + in + "   rows: " + std::to_string(rows) +
+          "\n" + in + "   cols: 1\n" + in + "   dt: i\n" + in + "   data: [ 1";
+  for (int i = 1; i < rows; ++i) text += ", 2";
+  return text + " ]\n";
 }
 
 // `text` with the value of the first `field:` after `after` replaced.
@@ -184,7 +191,7 @@ TEST(TerrainModel, TruncatedAnywhereIsRefusedNamingTheFile) {
   // A compressed file cut short.
   saveModel(path("whole_nn.yml.gz"), nnModel());
   const std::string gz = slurp(path("whole_nn.yml.gz"));
-  for (size_t cut : {gz.size() / 3, gz.size() / 2, gz.size() * 9 / 10}) {
+  for (size_t cut : {gz.size() / 3, gz.size() / 2, gz.size() - 9}) {
     writeText(path("cut_nn.yml.gz"), gz.substr(0, cut));
     EXPECT_NE(loadError(path("cut_nn.yml.gz")).find("cut_nn.yml.gz"), std::string::npos)
         << "cut at " << cut << " of " << gz.size() << ": " << loadError(path("cut_nn.yml.gz"));
@@ -235,6 +242,20 @@ TEST(TerrainModel, ImpossibleShapesAreRefusedBeforeAllocating) {
                       "10004100003"),
             std::string::npos)
       << loadError(path("huge.yml"));
+  // Found by fuzz_model_loader: a corrupt column count (a byte 0xae before "83") made OpenCV
+  // allocate 16 GiB for the matrix before it counted the values.
+  writeText(path("huge_cols.yml"), withValue(mlp, "cols",
+                                             "\xae"
+                                             "83",
+                                             "weights:"));
+  EXPECT_NE(loadError(path("huge_cols.yml")).find("'mlp.weights' is not a matrix"),
+            std::string::npos)
+      << loadError(path("huge_cols.yml"));
+  writeText(path("more_cols.yml"), withValue(mlp, "cols", "2000000000", "weights:"));
+  EXPECT_NE(loadError(path("more_cols.yml"))
+                .find("'mlp.weights' has rows x cols = 1 x 2000000000 but 2363 values"),
+            std::string::npos)
+      << loadError(path("more_cols.yml"));
   writeText(path("other_shape.yml"), withValue(mlp, "layer_sizes", "[ 36, 20, 40, 3 ]"));
   EXPECT_NE(loadError(path("other_shape.yml"))
                 .find("'mlp.weights' has 2363 values, the 36-20-40-3 network needs 1703"),
@@ -257,6 +278,147 @@ TEST(TerrainModel, WrongVersionIsRefusedForEveryKind) {
           << model.type() << " version " << version << ": " << error;
     }
   }
+}
+
+// Found by fuzz_model_loader: files whose top level, or a block, is not a map made OpenCV throw
+// cv::Exception out of loadModel (the first one is the fuzzer's input, byte for byte).
+TEST(TerrainModel, FilesOfAnotherShapeAreRefused) {
+  writeText(path("fuzzed.yml"), std::string("%YAML:1.\0\0\x7f\xfc"
+                                            "bYVP2oTWj/gqXI+\n   -a=at:",
+                                            37));
+  EXPECT_NE(loadError(path("fuzzed.yml")).find("fuzzed.yml:"), std::string::npos)
+      << loadError(path("fuzzed.yml"));
+  writeText(path("sequence.yml"), "%YAML:1.0\n---\n- 1\n- 2\n");
+  EXPECT_NE(loadError(path("sequence.yml")).find("sequence.yml: not an ir_terrain model"),
+            std::string::npos)
+      << loadError(path("sequence.yml"));
+  saveModel(path("blocks.yml"), mlpModel());
+  const std::string mlp = slurp(path("blocks.yml"));
+  writeText(path("mlp_scalar.yml"), mlp.substr(0, mlp.find("mlp:")) + "mlp: 5\n");
+  EXPECT_NE(loadError(path("mlp_scalar.yml")).find("field 'mlp' is not a map"), std::string::npos)
+      << loadError(path("mlp_scalar.yml"));
+}
+
+// Found by fuzz_model_loader: an NN model whose training descriptors are finite but near
+// FLT_MAX (9.9585e+36 in the fuzzer's input) loaded, and FLANN then failed an assertion in
+// classify(); MLP weights beyond the float range (found by reading, after that) gave NaN
+// memberships. Values outside plausible ranges are refused, naming the field.
+TEST(TerrainModel, ImplausibleValuesAreRefusedNamingTheField) {
+  saveModel(path("range_nn.yml"), nnModel());
+  saveModel(path("range_mlp.yml"), mlpModel());
+  const std::string nn = slurp(path("range_nn.yml"));
+  const std::string mlp = slurp(path("range_mlp.yml"));
+  auto refusal = [&](const std::string& name, const std::string& text) {
+    writeText(path(name), text);
+    return loadError(path(name));
+  };
+  EXPECT_NE(refusal("huge_descriptor.yml", nnWithTextDescriptors(nn, "9.9585e+36"))
+                .find("'nn.descriptors' holds 9.9585e+36, outside the plausible range"),
+            std::string::npos)
+      << refusal("huge_descriptor.yml", nnWithTextDescriptors(nn, "9.9585e+36"));
+  EXPECT_NE(refusal("one_descriptor.yml", nnWithTextDescriptors(nn, "0.5", 1))
+                .find("'nn.descriptors' holds 1 descriptor(s): the classifier needs at least 2"),
+            std::string::npos)
+      << refusal("one_descriptor.yml", nnWithTextDescriptors(nn, "0.5", 1));
+  EXPECT_NE(refusal("tiny_d0.yml", withValue(nn, "typical_distance", "1e-300"))
+                .find("'nn.typical_distance' holds 1e-300, outside"),
+            std::string::npos);
+  EXPECT_NE(refusal("tiny_sigma.yml", withValue(nn, "sigma_factor", "1e-300"))
+                .find("'nn.sigma_factor' holds 1e-300, outside"),
+            std::string::npos);
+
+  std::string huge_weight = mlp;
+  const size_t data = huge_weight.find("data: [", huge_weight.find("weights:"));
+  huge_weight.replace(data + 7, huge_weight.find(',', data) - data - 7, " 1e300");
+  EXPECT_NE(refusal("huge_weight.yml", huge_weight)
+                .find("'mlp.weights' holds 1e+300, outside the plausible range [-1e+06, 1e+06]"),
+            std::string::npos)
+      << refusal("huge_weight.yml", huge_weight);
+  std::string tiny_scale = mlp;
+  const size_t scale = tiny_scale.find("data: [", tiny_scale.find("input_scale:"));
+  tiny_scale.replace(scale + 7, tiny_scale.find(',', scale) - scale - 7, " 1e-300");
+  EXPECT_NE(refusal("tiny_scale.yml", tiny_scale).find("'mlp.input_scale' holds 1e-300"),
+            std::string::npos)
+      << refusal("tiny_scale.yml", tiny_scale);
+  // The edits themselves are sound: in range, the same files load.
+  EXPECT_EQ(refusal("fine_nn.yml", nnWithTextDescriptors(nn, "-0.9")), "accepted");
+  EXPECT_EQ(refusal("fine_d0.yml", withValue(nn, "typical_distance", "0.05")), "accepted");
+}
+
+// loadError(), but a load that does not finish within a minute fails the test binary instead of
+// hanging it.
+std::string loadErrorWithin60s(const std::string& file) {
+  auto done = std::make_shared<std::promise<std::string>>();
+  std::future<std::string> error = done->get_future();
+  std::thread([file, done] { done->set_value(loadError(file)); }).detach();
+  if (error.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
+    std::fprintf(stderr, "loadModel(%s) did not return within 60 s\n", file.c_str());
+    std::_Exit(1);
+  }
+  return error.get();
+}
+
+// Found by fuzz_model_loader: OpenCV 4.6's parser loops forever on this !!binary block (the
+// fuzzer's input, minimised by libFuzzer) and on the others below, so the loader checks the
+// text before parsing it (yaml_text_check.h).
+TEST(TerrainModel, TextIsCheckedBeforeOpenCVParsesIt) {
+  writeText(path("base64_loop.yml"), std::string("%YAML:1.0\n---ormatpt: !!binary |\n"
+                                                 "    $ MWkgAgICAgICACAgAAAAA#####   rows: 3\n"
+                                                 "\xb2\xb2\xb2\xb2\xb2"
+                                                 "0.480, N9/0.P4"));
+  EXPECT_NE(loadErrorWithin60s(path("base64_loop.yml"))
+                .find("base64_loop.yml:2: the second line must be ---"),
+            std::string::npos)
+      << loadErrorWithin60s(path("base64_loop.yml"));
+
+  // Two more hangs found by fuzzing, minimised by hand: base64 whose header (the first 24
+  // characters) names no element type, after "|" on the key line or on the next.
+  for (const std::string block : {"!!binary |CVJP8bPMD/IoGE/w0rfPny8aD99ryk/rg0MP+j8dz9Rofw",
+                                  "!!binary |\n   AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA"}) {
+    writeText(path("header.yml"), "%YAML:1.0\n---\nformat: " + block + "\n");
+    EXPECT_NE(loadErrorWithin60s(path("header.yml")).find("header.yml:3: "), std::string::npos)
+        << block << ": " << loadErrorWithin60s(path("header.yml"));
+  }
+
+  saveModel(path("text_nn.yml"), nnModel());
+  const std::string nn = slurp(path("text_nn.yml"));
+  // Text after "---" on its line: a hang found by fuzzing (minimised by deleting bytes).
+  writeText(path("after_dashes.yml"), "%YAML:1.0\n---c:x\ny \n-");
+  EXPECT_NE(loadErrorWithin60s(path("after_dashes.yml"))
+                .find("after_dashes.yml:2: the second line must be ---"),
+            std::string::npos)
+      << loadErrorWithin60s(path("after_dashes.yml"));
+  std::string bad_base64 = nn;
+  bad_base64.insert(bad_base64.find('\n', bad_base64.find("data: !!binary")) + 12, "*");
+  writeText(path("bad_base64.yml"), bad_base64);
+  EXPECT_NE(loadError(path("bad_base64.yml")).find("base64 data holds a character"),
+            std::string::npos)
+      << loadError(path("bad_base64.yml"));
+  std::string nul = nn;
+  nul.insert(nul.find("name:"), std::string(1, '\0'));
+  writeText(path("nul.yml"), nul);
+  EXPECT_NE(loadError(path("nul.yml")).find("nul.yml:6: holds a NUL byte"), std::string::npos)
+      << loadError(path("nul.yml"));
+
+  writeText(path("model.xml"),
+            "<?xml version=\"1.0\"?>\n<opencv_storage>\n<format>ir_terrain_model</format>\n"
+            "</opencv_storage>\n");
+  writeText(path("model.json"), "{\n  \"format\": \"ir_terrain_model\"\n}\n");
+  for (const std::string name : {"model.xml", "model.json"}) {
+    EXPECT_NE(loadError(path(name)).find(name + ": not a model file (model files are YAML text"),
+              std::string::npos)
+        << loadError(path(name));
+  }
+
+  // A compressed file without its last bytes (the gzip trailer): every byte of the model may be
+  // there, but the file is not whole.
+  saveModel(path("whole.yml.gz"), mlpModel());
+  const std::string gz = slurp(path("whole.yml.gz"));
+  writeText(path("no_trailer.yml.gz"), gz.substr(0, gz.size() - 4));
+  EXPECT_NE(loadError(path("no_trailer.yml.gz")).find("compressed data is truncated or corrupt"),
+            std::string::npos)
+      << loadError(path("no_trailer.yml.gz"));
+  EXPECT_EQ(loadError(path("whole.yml.gz")), "accepted");
 }
 
 }  // namespace
