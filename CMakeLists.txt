@@ -12,6 +12,28 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# Sanitizer build (scripts/test --sanitize): AddressSanitizer and UndefinedBehaviorSanitizer in
+# every target; undefined behaviour aborts, so that the test that meets it fails.
+option(IR_TERRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(IR_TERRAIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# libFuzzer targets (scripts/test --fuzz): clang only. Every target gets the fuzzer's coverage
+# instrumentation and the sanitizers, so that the fuzzer sees into the core library.
+option(IR_TERRAIN_FUZZ "Build the libFuzzer targets of test/fuzz (needs clang)" OFF)
+if(IR_TERRAIN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IR_TERRAIN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not "
+      "${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
   nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure)
@@ -131,12 +153,27 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # --- Benchmarks (Google Benchmark): ir_terrain_bench, see doc/benchmarks.md ------------------
+# Not in the sanitizer build: benchmarks measure the Release build.
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND NOT IR_TERRAIN_SANITIZE)
   add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
     bench/bench_terrain.cpp)
   target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_core benchmark::benchmark)
   target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# --- Fuzz targets (libFuzzer), see README.md (Tests) ---------------------------------------
+if(IR_TERRAIN_FUZZ)
+  set(IR_TERRAIN_FUZZERS model_loader dataset_reader image_to_labels)
+  add_custom_target(ir_terrain_fuzzers)
+  foreach(fuzzer ${IR_TERRAIN_FUZZERS})
+    add_executable(ir_terrain_fuzz_${fuzzer} test/fuzz/fuzz_${fuzzer}.cpp)
+    target_link_libraries(ir_terrain_fuzz_${fuzzer} PRIVATE ir_terrain_core)
+    target_link_options(ir_terrain_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(ir_terrain_fuzz_${fuzzer} PRIVATE
+      IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(ir_terrain_fuzzers ir_terrain_fuzz_${fuzzer})
+  endforeach()
 endif()
 
 # --- Tests ---------------------------------------------------------------------------------
@@ -209,7 +246,14 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_lazy_subscription.cpp
     DEPENDENCIES ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_lazy_subscription ${PROJECT_NAME}_generate_messages_cpp)
-  ir_terrain_add_rostest_gtest(ir_terrain_test_replay_launch test/ros/replay_launch.test
+  # The replay test checks the nodelet keeps up with a 30 Hz bag; the sanitizer build cannot, so
+  # it replays the bag slower with a budget to match (see the .test file).
+  if(IR_TERRAIN_SANITIZE)
+    set(IR_TERRAIN_REPLAY_TEST test/sanitize/replay_launch_slow.test)
+  else()
+    set(IR_TERRAIN_REPLAY_TEST test/ros/replay_launch.test)
+  endif()
+  ir_terrain_add_rostest_gtest(ir_terrain_test_replay_launch ${IR_TERRAIN_REPLAY_TEST}
     test/ros/test_replay_launch.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
