@@ -12,6 +12,28 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# Sanitizer build (scripts/test --sanitize): AddressSanitizer and UndefinedBehaviorSanitizer in
+# every target; undefined behaviour aborts, so that the test that meets it fails.
+option(IR_TERRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(IR_TERRAIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# libFuzzer targets (scripts/test --fuzz): clang only. Every target gets the fuzzer's coverage
+# instrumentation and the sanitizers, so that the fuzzer sees into the core library.
+option(IR_TERRAIN_FUZZ "Build the libFuzzer targets of test/fuzz (needs clang)" OFF)
+if(IR_TERRAIN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IR_TERRAIN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not "
+      "${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(IR_TERRAIN_CATKIN_DEPS
   roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
   nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
@@ -19,6 +41,7 @@ set(IR_TERRAIN_CATKIN_DEPS
 find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_message_files(FILES TerrainFeature.msg TerrainFeatures.msg TerrainStatus.msg)
 generate_messages(DEPENDENCIES std_msgs)
@@ -35,6 +58,7 @@ add_library(ir_terrain_core
   src/core/common/camera_intrinsics.cpp
   src/core/common/parameter_checks.cpp
   src/core/common/terrain_class.cpp
+  src/core/common/yaml_text_check.cpp
   src/core/dataset/dataset.cpp
   src/core/simulation/procedural_noise.cpp
   src/core/simulation/terrain_world.cpp
@@ -62,6 +86,7 @@ add_library(ir_terrain_core
   src/core/learning/levenberg_marquardt_trainer.cpp
   src/core/learning/mlp_classifier.cpp
   src/core/learning/classifier_training.cpp
+  src/core/learning/model_file_text.cpp
   src/core/learning/terrain_model.cpp
   src/core/learning/class_separation.cpp
   src/core/evaluation/confusion_matrix.cpp
@@ -80,7 +105,7 @@ add_library(ir_terrain_core
 )
 # OpenCV's imported targets carry their include directories.
 target_include_directories(ir_terrain_core PUBLIC include)
-target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 
 # --- ROS layer: message conversion, bag I/O -----------------------------------------------
 add_library(ir_terrain_ros
@@ -143,8 +168,9 @@ target_compile_definitions(ir_terrain_scaling PRIVATE IR_TERRAIN_SOURCE_DIR="${P
 add_executable(ir_terrain_latency_probe bench/latency_probe.cpp)
 target_include_directories(ir_terrain_latency_probe SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(ir_terrain_latency_probe PRIVATE ir_terrain_ros)
+# Not in the sanitizer build: benchmarks measure the Release build.
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND NOT IR_TERRAIN_SANITIZE)
   add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
     bench/bench_terrain.cpp bench/bench_pipeline.cpp)
   target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_core benchmark::benchmark)
@@ -154,6 +180,20 @@ endif()
 # Study behind the descriptor's parameters (doc/benchmarks.md); built on request only.
 add_executable(ir_terrain_descriptor_study EXCLUDE_FROM_ALL bench/descriptor_study.cpp)
 target_link_libraries(ir_terrain_descriptor_study PRIVATE ir_terrain_core)
+
+# --- Fuzz targets (libFuzzer), see README.md (Tests) ---------------------------------------
+if(IR_TERRAIN_FUZZ)
+  set(IR_TERRAIN_FUZZERS model_loader dataset_reader image_to_labels)
+  add_custom_target(ir_terrain_fuzzers)
+  foreach(fuzzer ${IR_TERRAIN_FUZZERS})
+    add_executable(ir_terrain_fuzz_${fuzzer} test/fuzz/fuzz_${fuzzer}.cpp)
+    target_link_libraries(ir_terrain_fuzz_${fuzzer} PRIVATE ir_terrain_core)
+    target_link_options(ir_terrain_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(ir_terrain_fuzz_${fuzzer} PRIVATE
+      IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(ir_terrain_fuzzers ir_terrain_fuzz_${fuzzer})
+  endforeach()
+endif()
 
 # --- Tests ---------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -262,7 +302,14 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_lazy_subscription.cpp
     DEPENDENCIES ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_lazy_subscription ${PROJECT_NAME}_generate_messages_cpp)
-  ir_terrain_add_rostest_gtest(ir_terrain_test_replay_launch test/ros/replay_launch.test
+  # The replay test checks the nodelet keeps up with a 30 Hz bag; the sanitizer build cannot, so
+  # it replays the bag slower with a budget to match (see the .test file).
+  if(IR_TERRAIN_SANITIZE)
+    set(IR_TERRAIN_REPLAY_TEST test/sanitize/replay_launch_slow.test)
+  else()
+    set(IR_TERRAIN_REPLAY_TEST test/ros/replay_launch.test)
+  endif()
+  ir_terrain_add_rostest_gtest(ir_terrain_test_replay_launch ${IR_TERRAIN_REPLAY_TEST}
     test/ros/test_replay_launch.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
