@@ -33,8 +33,8 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   std::mutex mutex;
   long inputs = 0, answered = 0, non_finite = 0, jumps_seen = 0, inputs_at_pause = 0;
   ros::Time last_input;
-  std::vector<ros::Time> played;  // input stamps in the order the bag played them
-  std::set<ros::Time> answered_stamps;
+  std::vector<ros::Time> played;                // input stamps in the order the bag played them
+  std::vector<ros::Time> answered_order;        // status stamps in the order they were answered
   std::map<std::string, std::string> pipeline;  // last diagnostics of the pipeline
   auto image_sub = nh.subscribe<sensor_msgs::Image>(
       "/ir/image_raw", 2000, [&](const sensor_msgs::ImageConstPtr& m) {
@@ -48,7 +48,7 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
       "/status", 2000, [&](const ir_terrain::TerrainStatusConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         ++answered;
-        answered_stamps.insert(m->header.stamp);
+        answered_order.push_back(m->header.stamp);
       });
   auto odometry_sub =
       nh.subscribe<nav_msgs::Odometry>("/odometry", 2000, [&](const nav_msgs::OdometryConstPtr& m) {
@@ -127,40 +127,48 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
              skipped = count("frames skipped (bad input)"),
              jumps = count("time jumps back (tracking restarted)");
   // Frames lost next to a jump back (before the first or after the last answered frame of a
-  // pass of the bag) leave no stamp gap for the nodelet to count; the test sees them here.
-  long lost_at_pass_edges = 0;
-  for (size_t begin = 0; begin < played.size();) {
-    size_t end = begin + 1;
-    while (end < played.size() && played[end - 1] < played[end]) ++end;
-    size_t first = end, last = end;
-    for (size_t i = begin; i < end; ++i) {
-      if (!answered_stamps.count(played[i])) continue;
-      if (first == end) first = i;
-      last = i;
+  // pass of the bag) leave no stamp gap for the nodelet to count; the test sees them here. The
+  // looping bag plays the same stamps in every pass, so answers are matched to the played
+  // frames pass by pass (a pass ends where the stamps go back, in both sequences).
+  auto passes = [](const std::vector<ros::Time>& stamps) {
+    std::vector<std::set<ros::Time>> out;
+    for (size_t i = 0; i < stamps.size(); ++i) {
+      if (i == 0 || !(stamps[i - 1] < stamps[i])) out.emplace_back();
+      out.back().insert(stamps[i]);
     }
-    lost_at_pass_edges += first == end ? end - begin : (first - begin) + (end - 1 - last);
-    begin = end;
+    return out;
+  };
+  const std::vector<std::set<ros::Time>> played_passes = passes(played);
+  const std::vector<std::set<ros::Time>> answered_passes = passes(answered_order);
+  long lost_at_pass_edges = 0;
+  for (size_t k = 0; k < played_passes.size(); ++k) {
+    const std::set<ros::Time> none;
+    const std::set<ros::Time>& answers = k < answered_passes.size() ? answered_passes[k] : none;
+    for (const ros::Time& stamp : played_passes[k]) {
+      lost_at_pass_edges +=
+          answers.empty() || stamp < *answers.begin() || *answers.rbegin() < stamp;
+    }
   }
+  const long unaccounted = inputs - (answered + gaps + stale + skipped + lost_at_pass_edges);
   std::printf(
       "soak: %ld frames played in %.0f s, %ld answered; diagnostics: %ld missing (stamp gaps), "
-      "%ld stale, %ld skipped, %ld time jumps (%ld seen); %ld lost next to jumps back; "
+      "%ld stale, %ld skipped, %ld time jumps (%ld seen); %ld lost next to jumps back; %ld "
+      "unaccounted; "
       "resident memory %.1f MB after warm-up, %.1f MB at the end, %.1f MB at most; diagnostics "
       "say %ld processed\n",
       inputs, seconds, answered, gaps, stale, skipped, jumps, jumps_seen, lost_at_pass_edges,
-      rss_after_warmup, rss_at_end, rss_max, count("frames processed"));
+      unaccounted, rss_after_warmup, rss_at_end, rss_max, count("frames processed"));
   RecordProperty("answered", std::to_string(answered));
   RecordProperty("rss_growth_mb", std::to_string(rss_at_end - rss_after_warmup));
   ASSERT_TRUE(paused) << "rosbag play did not pause";
   EXPECT_LE(inputs - inputs_at_pause, 5) << "frames still played after the pause";
   ASSERT_GE(inputs, frames) << "the bag did not play " << frames << " frames in time";
   ASSERT_GE(gaps, 0) << "no pipeline diagnostics";
+  ASSERT_EQ(answered_passes.size(), played_passes.size()) << "passes of the bag answered";
   // Every frame answered, or counted: as a stamp gap, stale or skipped (or lost next to a
   // jump back, where no stamp shows the gap).
-  // Measured on a loaded machine: 8 to 16 of 10,000 frames (about one per jump back) are
-  // neither answered nor counted; not explained yet (see the notes of issue 8). Allow 0.2 %.
-  const long unaccounted = inputs - (answered + gaps + stale + skipped + lost_at_pass_edges);
   RecordProperty("unaccounted", std::to_string(unaccounted));
-  EXPECT_LE(unaccounted, inputs / 500) << "frames neither answered nor counted as dropped";
+  EXPECT_EQ(unaccounted, 0) << "frames neither answered nor counted as dropped";
   EXPECT_LE(answered, inputs);
   EXPECT_GE(answered, inputs / 2) << "most frames should be answered at 60 Hz";
   EXPECT_EQ(jumps, jumps_seen) << "time jumps back counted";
