@@ -319,17 +319,30 @@ if(CATKIN_ENABLE_TESTING)
     ARGS good_image:=${IR_TERRAIN_TEST_DATA}/short_drive/images/000000.png
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_bad_input ir_terrain_ros)
+  # The tests that expect (nearly) every frame answered in real time: the sanitizer build, many
+  # times slower (doc/benchmarks.md), plays their bags at a twentieth of the rate with the waits
+  # to match, and soaks 600 frames of the short drive (ten jumps back) at 3 Hz without the
+  # resident-memory bound (AddressSanitizer's quarantine holds freed memory; LeakSanitizer
+  # checks for leaks at exit instead).
+  if(IR_TERRAIN_SANITIZE)
+    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag frames:=600 rate:=0.1
+      max_rss_growth_mb:=0 time_limit:=420)
+    set(IR_TERRAIN_SLOW_ARGS rate:=0.05 timeout_s:=200 time_limit:=260)
+    set(IR_TERRAIN_RESTART_ARGS rate:=0.05 window_s:=20 time_limit:=240)
+  else()
+    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag)
+  endif()
   ir_terrain_add_rostest_gtest(ir_terrain_test_soak test/ros/soak.test test/ros/test_soak.cpp
-    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
+    ARGS ${IR_TERRAIN_SOAK_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_soak ${PROJECT_NAME}_generate_messages_cpp)
   ir_terrain_add_rostest_gtest(ir_terrain_test_manager_restart test/ros/manager_restart.test
     test/ros/test_manager_restart.cpp
-    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_RESTART_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   ir_terrain_add_rostest_gtest(ir_terrain_test_replay_loop test/ros/replay_loop.test
     test/ros/test_replay_loop.cpp
-    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_SLOW_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_replay_loop ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(tests ir_terrain_test_data)

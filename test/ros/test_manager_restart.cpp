@@ -16,6 +16,7 @@ using ir_terrain::test::pidOfNode;
 TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   ros::NodeHandle nh, pnh("~");
   const std::string manager = pnh.param<std::string>("manager_name", "restart_manager");
+  const double window_s = pnh.param("window_s", 3.0);  // answers counted after the recovery
   std::mutex mutex;
   long labels = 0, inputs = 0;
   auto labels_sub =
@@ -61,10 +62,10 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   }
   ASSERT_TRUE(waitForLabels(before + 1, 40.0)) << "no labels after the manager came back";
   const double recovery = (ros::WallTime::now() - killed).toSec();
-  // And it keeps answering: over the next 3 s, (nearly) every frame.
+  // And it keeps answering: over the next window_s, (nearly) every frame.
   long l0 = 0, i0 = 0, l1 = 0, i1 = 0;
   count(&l0, &i0);
-  ros::WallDuration(3.0).sleep();
+  ros::WallDuration(window_s).sleep();
   count(&l1, &i1);
   std::printf(
       "manager restart: labels again %.1f s after the kill; then %ld of %ld frames answered\n",

@@ -19,6 +19,7 @@ namespace {
 TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   ros::NodeHandle nh, pnh("~");
   const int frames_per_pass = pnh.param("frames_per_pass", 60);
+  const double timeout_s = pnh.param("timeout_s", 70.0);
   std::mutex mutex;
   std::vector<std::pair<ros::Time, std::string>> statuses;  // stamp, tracking state
   int tf_old_data = 0;
@@ -61,7 +62,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   // Wait for the first restart and a whole pass after it, with tf looked up as rviz would.
   int lookups = 0, failed_lookups = 0;
   size_t restart = 0;
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(70.0);
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s);
   while (ros::WallTime::now() < deadline) {
     {
       std::lock_guard<std::mutex> lock(mutex);

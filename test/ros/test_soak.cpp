@@ -23,10 +23,12 @@ namespace {
 using ir_terrain::test::pidOfNode;
 using ir_terrain::test::residentMb;
 
-TEST(Soak, TenThousandFramesAtSixtyHertz) {
+TEST(Soak, EveryFrameAnsweredOrCounted) {
   ros::NodeHandle nh, pnh("~");
   const long frames = pnh.param("frames", 10000);
-  const double max_growth_mb = pnh.param("max_rss_growth_mb", 40.0);
+  const double input_rate_hz = pnh.param("input_rate_hz", 60.0);
+  const double max_growth_mb = pnh.param("max_rss_growth_mb", 40.0);  // <= 0: not checked
+  const long warm_up = std::min(1000L, frames / 10);  // answers before memory is sampled
   const int pid = pidOfNode(pnh.param<std::string>("manager_name", "soak_manager"));
   ASSERT_GT(pid, 0) << "no nodelet manager process";
 
@@ -76,7 +78,7 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   std::vector<double> rss_samples;
   double rss_max = 0;
   const ros::WallTime start = ros::WallTime::now();
-  const ros::WallTime deadline = start + ros::WallDuration(frames / 60.0 * 1.5 + 60);
+  const ros::WallTime deadline = start + ros::WallDuration(frames / input_rate_hz * 1.5 + 60);
   ros::WallTime last_report = start;
   while (ros::WallTime::now() < deadline) {
     long seen;
@@ -86,7 +88,7 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
       if (inputs >= frames) break;
     }
     const double rss = residentMb(pid);
-    if (seen >= 1000) {
+    if (seen >= warm_up) {
       rss_samples.push_back(rss);
       rss_max = std::max(rss_max, rss);
     }
@@ -127,7 +129,11 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
              skipped = count("frames skipped (bad input)"),
              jumps = count("time jumps back (tracking restarted)");
   // Frames lost next to a jump back (before the first or after the last answered frame of a
-  // pass of the bag) leave no stamp gap for the nodelet to count; the test sees them here. The
+  // pass of the bag) leave no stamp gap for the nodelet to count; the test sees them here. One
+  // per jump is lost before the nodelet: the first image of a pass often reaches
+  // image_transport's camera synchronizer (message_filters' ExactTime) before the last
+  // camera_info of the pass before; pairing that one clears every unpaired message stamped
+  // earlier, the new first image too (measured: stamp 0.000 of every pass but the first). The
   // looping bag plays the same stamps in every pass, so answers are matched to the played
   // frames pass by pass (a pass ends where the stamps go back, in both sequences).
   auto passes = [](const std::vector<ros::Time>& stamps) {
@@ -161,7 +167,9 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   RecordProperty("answered", std::to_string(answered));
   RecordProperty("rss_growth_mb", std::to_string(rss_at_end - rss_after_warmup));
   ASSERT_TRUE(paused) << "rosbag play did not pause";
-  EXPECT_LE(inputs - inputs_at_pause, 5) << "frames still played after the pause";
+  // (the pause is a service call: a quarter of a second's frames may still come)
+  EXPECT_LE(inputs - inputs_at_pause, std::lround(input_rate_hz / 4) + 1)
+      << "frames still played after the pause";
   ASSERT_GE(inputs, frames) << "the bag did not play " << frames << " frames in time";
   ASSERT_GE(gaps, 0) << "no pipeline diagnostics";
   ASSERT_EQ(answered_passes.size(), played_passes.size()) << "passes of the bag answered";
@@ -170,12 +178,14 @@ TEST(Soak, TenThousandFramesAtSixtyHertz) {
   RecordProperty("unaccounted", std::to_string(unaccounted));
   EXPECT_EQ(unaccounted, 0) << "frames neither answered nor counted as dropped";
   EXPECT_LE(answered, inputs);
-  EXPECT_GE(answered, inputs / 2) << "most frames should be answered at 60 Hz";
+  EXPECT_GE(answered, inputs / 2) << "most frames should be answered at " << input_rate_hz << " Hz";
   EXPECT_EQ(jumps, jumps_seen) << "time jumps back counted";
   EXPECT_EQ(skipped, 0);
   EXPECT_EQ(non_finite, 0) << "non-finite poses";
-  ASSERT_GT(rss_after_warmup, 0);
-  EXPECT_LT(rss_at_end - rss_after_warmup, max_growth_mb) << "resident memory grew";
+  if (max_growth_mb > 0) {
+    ASSERT_GT(rss_after_warmup, 0);
+    EXPECT_LT(rss_at_end - rss_after_warmup, max_growth_mb) << "resident memory grew";
+  }
 }
 
 }  // namespace

@@ -62,27 +62,40 @@ void FeatureMatcher::match(const std::vector<cv::Point2f>& predicted,
   const int dims = current_descriptors.cols;
 
   // Bucket the predicted positions; cells of the search radius, so a query visits 3 x 3 cells.
+  // The grid spans the current features (inside the image) plus the radius: a prediction
+  // outside it matches nothing, and a far-off one (a point projected by a bad pose, at 1e9 px)
+  // must not size the grid.
   float min_x = std::numeric_limits<float>::max(), min_y = min_x, max_x = -min_x, max_y = -min_x;
-  for (const auto& p : predicted) {
-    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
-    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+  for (const auto& k : current) {
+    min_x = std::min(min_x, k.pt.x), max_x = std::max(max_x, k.pt.x);
+    min_y = std::min(min_y, k.pt.y), max_y = std::max(max_y, k.pt.y);
   }
-  const int cols = std::max(1, static_cast<int>((max_x - min_x) / radius) + 1);
-  const int rows = std::max(1, static_cast<int>((max_y - min_y) / radius) + 1);
+  min_x -= radius, min_y -= radius, max_x += radius, max_y += radius;
+  if (!(max_x - min_x < 1e6f && max_y - min_y < 1e6f)) {
+    throw InvalidInput(
+        "FeatureMatcher: current features span more than 1e6 px (or are not finite)");
+  }
+  const int cols = static_cast<int>((max_x - min_x) / radius) + 1;
+  const int rows = static_cast<int>((max_y - min_y) / radius) + 1;
+  auto inGrid = [&](const cv::Point2f& p) {
+    return p.x >= min_x && p.x <= max_x && p.y >= min_y && p.y <= max_y;  // false for NaN
+  };
   auto cellOf = [&](float x, float y, int* cx, int* cy) {
-    *cx = static_cast<int>(std::floor((x - min_x) / radius));
-    *cy = static_cast<int>(std::floor((y - min_y) / radius));
+    *cx = std::min(cols - 1, static_cast<int>((x - min_x) / radius));
+    *cy = std::min(rows - 1, static_cast<int>((y - min_y) / radius));
   };
   cell_start_.assign(static_cast<size_t>(cols) * rows + 1, 0);
   for (const auto& p : predicted) {
+    if (!inGrid(p)) continue;
     int cx, cy;
     cellOf(p.x, p.y, &cx, &cy);
     ++cell_start_[static_cast<size_t>(cy) * cols + cx + 1];
   }
   for (size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  cell_items_.resize(predicted.size());
+  cell_items_.resize(cell_start_.back());
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (size_t j = 0; j < predicted.size(); ++j) {
+    if (!inGrid(predicted[j])) continue;
     int cx, cy;
     cellOf(predicted[j].x, predicted[j].y, &cx, &cy);
     cell_items_[fill[static_cast<size_t>(cy) * cols + cx]++] = static_cast<int>(j);

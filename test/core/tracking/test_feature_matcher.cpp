@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
@@ -89,6 +91,27 @@ TEST(FeatureMatcher, RespectsLaplacianSignAndRefusesBadInput) {
   EXPECT_EQ(match_of[0], 0);
   EXPECT_THROW(matcher.match({{10, 10}, {5, 5}}, d, {1}, current, d, match_of), InvalidInput);
   EXPECT_THROW(FeatureMatcher(MatchingParams{-1, 0.3, true}), InvalidParameter);
+}
+
+// Found by the sanitizer build (soak.test): a point projected by a bad pose lands ~1e9 px away,
+// and the bucket grid, sized by the predictions' extent, asked for 31 GB. Predictions far off or
+// not finite now match nothing and leave the grid the size of the frame.
+TEST(FeatureMatcher, FarOffAndNonFinitePredictionsMatchNothing) {
+  std::vector<cv::KeyPoint> current = {cv::KeyPoint(10, 10, 9, -1, 1, 0, 1),
+                                       cv::KeyPoint(600, 500, 9, -1, 1, 0, 1)};
+  cv::Mat d = cv::Mat::zeros(2, 36, CV_32F);
+  d.at<float>(0, 0) = 1;
+  d.at<float>(1, 1) = 1;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<cv::Point2f> predicted = {
+      {3e9f, -2e9f}, {nan, 10}, {10, std::numeric_limits<float>::infinity()}, {601, 499}};
+  cv::Mat previous = cv::Mat::zeros(4, 36, CV_32F);
+  for (int j = 0; j < 3; ++j) previous.at<float>(j, 0) = 1;  // each would match current 0
+  previous.at<float>(3, 1) = 1;
+  FeatureMatcher matcher;
+  std::vector<int> match_of;
+  matcher.match(predicted, previous, {1, 1, 1, 1}, current, d, match_of);
+  EXPECT_EQ(match_of, (std::vector<int>{-1, 3}));
 }
 
 }  // namespace
