@@ -19,9 +19,10 @@
 //     call and restored: the result is the same on every run). No F -> "degenerate"; fewer than
 //     min_inliers F-inliers -> "too few inliers"; median displacement of the F-inliers below
 //     min_median_parallax_px -> "no motion".
-//  3. E = K^T F K, decomposed by cv::recoverPose on the F-inliers (cheirality check). When it finds
-//     no point in front (it only counts points nearer than 50 baselines), both rotations of
-//     cv::decomposeEssentialMat are kept as starting points.
+//  3. E = K^T F K, decomposed by cv::decomposeEssentialMat; of the four (R, +-t) the one putting
+//     the most F-inliers in front of both cameras and nearer than 50 baselines (cv::recoverPose's
+//     check, on least-squares depths) is kept. When none is in front, both rotations are kept as
+//     starting points.
 //  4. Calibrated refinement. F has 7 degrees of freedom, a calibrated pose 5; with mostly forward
 //     motion, ~0.13 m of baseline, a mostly planar scene and far points, the F-decomposition is
 //     poor (measured on the planted drive scene: t off by 9 deg in the median, > 90 deg at worst)

@@ -418,15 +418,16 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
 }
 
 /// Number of matches whose two-view depths (least squares of Z2 y2 = Z1 R y1 + t) are positive
-/// in both cameras.
-int inFront(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Correspondences& m) {
+/// in both cameras and below max_depth (|t| = 1: in baselines).
+int inFront(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Correspondences& m,
+            double max_depth = std::numeric_limits<double>::infinity()) {
   int count = 0;
   for (size_t i = 0; i < m.size(); ++i) {
     Eigen::Matrix<double, 3, 2> A;
     A.col(0) = R * m.y1[i];
     A.col(1) = -m.y2[i];
     const Eigen::Vector2d z = (A.transpose() * A).ldlt().solve(-A.transpose() * t);
-    count += z(0) > 0 && z(1) > 0;
+    count += z(0) > 0 && z(1) > 0 && z(0) < max_depth && z(1) < max_depth;
   }
   return count;
 }
@@ -561,13 +562,26 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
     }
   }
 
-  // 2. Essential matrix and its decomposition with the cheirality check.
   const cv::Matx33d Kcv = intrinsics.K();
+  const Eigen::Matrix3d K = toEigen(Kcv);
+  const Eigen::Matrix3d K_inv = K.inverse();
+  Correspondences all, f_in;
+  for (int i = 0; i < n; ++i) {
+    all.x1.emplace_back(pts1[i].x, pts1[i].y, 1.0);
+    all.x2.emplace_back(pts2[i].x, pts2[i].y, 1.0);
+    all.y1.push_back(K_inv * all.x1.back());
+    all.y2.push_back(K_inv * all.x2.back());
+  }
+  for (int i : inlier_index) f_in.add(all, i);
+
+  // 2. Essential matrix and its decomposition with the cheirality check: of the four (R, +-t),
+  // the one with the most F-inliers in front of both cameras and nearer than 50 baselines, as
+  // cv::recoverPose counts them (its SVD triangulation of every point under each of the four
+  // took a third of the relative pose's time). With a short baseline and a poorly conditioned F
+  // none may be in front: then both rotations seed the calibrated search below (which settles
+  // t and the cheirality itself).
   const cv::Matx33d E0 = Kcv.t() * out.F * Kcv;
   out.E = E0;
-  // recoverPose counts only points closer than 50 baselines; with a short baseline and a poorly
-  // conditioned F it may find none in front: then both rotations of the decomposition seed the
-  // calibrated search below (which settles t and the cheirality itself).
   std::vector<Eigen::Matrix3d> R_init;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   auto toEigenR = [](const cv::Mat& m) {
@@ -584,18 +598,26 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
     return Eigen::Vector3d(d.at<double>(0), d.at<double>(1), d.at<double>(2));
   };
   try {
-    cv::Mat Rcv, tcv;
-    const int in_front =
-        cv::recoverPose(cv::Mat(E0), in1, in2, cv::Mat(Kcv), Rcv, tcv, cv::noArray());
-    if (in_front > 0 && cv::checkRange(Rcv) && cv::checkRange(tcv)) {
-      R_init.push_back(toEigenR(Rcv));
-      t = toEigenT(tcv);
-    } else {
-      cv::Mat R1, R2, tcv2;
-      cv::decomposeEssentialMat(cv::Mat(E0), R1, R2, tcv2);
-      if (cv::checkRange(R1) && cv::checkRange(R2) && cv::checkRange(tcv2)) {
-        R_init = {toEigenR(R1), toEigenR(R2)};
-        t = toEigenT(tcv2);
+    cv::Mat R1, R2, tcv;
+    cv::decomposeEssentialMat(cv::Mat(E0), R1, R2, tcv);
+    if (cv::checkRange(R1) && cv::checkRange(R2) && cv::checkRange(tcv)) {
+      const Eigen::Matrix3d Ra = toEigenR(R1), Rb = toEigenR(R2);
+      const Eigen::Vector3d ta = toEigenT(tcv);
+      constexpr double kRecoverPoseMaxDepth = 50.0;
+      int best = 0;
+      for (const Eigen::Matrix3d* Rc : {&Ra, &Rb}) {
+        for (const Eigen::Vector3d& tc : {ta, Eigen::Vector3d(-ta)}) {
+          const int count = inFront(*Rc, tc, f_in, kRecoverPoseMaxDepth);
+          if (count > best) {
+            best = count;
+            R_init = {*Rc};
+            t = tc;
+          }
+        }
+      }
+      if (best == 0) {
+        R_init = {Ra, Rb};
+        t = ta;
       }
     }
   } catch (const cv::Exception&) {
@@ -610,17 +632,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
 
   // 3. Calibrated refinement (5 DoF, robust Sampson cost, global search over the direction of t)
   // and the final inlier set under that model.
-  const Eigen::Matrix3d K = toEigen(Kcv);
-  const Eigen::Matrix3d K_inv = K.inverse();
   const double thr = params_.ransac_threshold_px;
-  Correspondences all, f_in;
-  for (int i = 0; i < n; ++i) {
-    all.x1.emplace_back(pts1[i].x, pts1[i].y, 1.0);
-    all.x2.emplace_back(pts2[i].x, pts2[i].y, 1.0);
-    all.y1.push_back(K_inv * all.x1.back());
-    all.y2.push_back(K_inv * all.x2.back());
-  }
-  for (int i : inlier_index) f_in.add(all, i);
   Eigen::Vector3d t_prior = Eigen::Vector3d::Zero();
   if (prior && prior->translation().norm() > 1e-9 && prior->matrix().allFinite()) {
     t_prior = prior->translation().normalized();
