@@ -213,18 +213,6 @@ struct Correspondences {
   size_t size() const { return x1.size(); }
 };
 
-/// Cauchy cost of the Sampson distances (px) with scale c.
-double robustCost(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c,
-                  const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  const Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
-  double cost = 0.0;
-  for (size_t i = 0; i < m.size(); ++i) {
-    const double r = sampson(F, m.x1[i], m.x2[i]) / c;
-    cost += std::log1p(r * r);
-  }
-  return cost;
-}
-
 /// Sampson distance r (px) of a match under (R, t) and its gradient over the 5 parameters of
 /// perturb(): R <- exp(w) R, t <- t + a b1 + b b2. With z = R y1, u = t x z = E y1 and
 /// v = E^T y2 = -R^T (t x y2): e = y2^T u, den^2 = (u0/fx)^2 + (u1/fy)^2 + (v0/fx)^2 + (v1/fy)^2
@@ -262,29 +250,48 @@ double sampsonWithGradient(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
   return r;
 }
 
+/// Cauchy cost (scale c) of the Sampson distances (px) of the matches under (R, t), with the
+/// Gauss-Newton normal equations A d = -g of its iteratively reweighted least squares.
+double linearise(const Correspondences& m, double c, double fx, double fy, const Eigen::Matrix3d& R,
+                 const Eigen::Vector3d& t, Eigen::Matrix<double, 5, 5>* A,
+                 Eigen::Matrix<double, 5, 1>* g) {
+  const Eigen::Vector3d helper =
+      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d b1 = t.cross(helper).normalized();
+  const Eigen::Vector3d b2 = t.cross(b1);
+  A->setZero();
+  g->setZero();
+  double cost = 0.0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    Eigen::Matrix<double, 5, 1> J;
+    const double r = sampsonWithGradient(R, t, b1, b2, fx, fy, m.y1[i], m.y2[i], &J);
+    const double q = (r / c) * (r / c);
+    cost += std::log1p(q);
+    const double w = 1.0 / (1.0 + q);
+    A->selfadjointView<Eigen::Lower>().rankUpdate(J, w);
+    *g += w * r * J;
+  }
+  *A = A->selfadjointView<Eigen::Lower>();
+  return cost;
+}
+
 /// Iteratively reweighted Gauss-Newton on the Sampson distances (px) of the matches, Cauchy
 /// weights of scale c (a few outliers in the set cannot drag the pose), over `dof` parameters:
-/// 3 = rotation only (t fixed), 5 = rotation and direction of t. Analytic Jacobian.
+/// 3 = rotation only (t fixed), 5 = rotation and direction of t. Analytic Jacobian. A step is
+/// kept when it lowers the cost (else halved, up to 5 times); the normal equations at the new
+/// pose give that cost, so an accepted full step costs one pass over the matches. Stops after a
+/// step below kMinStep (rad; the iteration converges linearly, so what is left is of that order,
+/// far below the pose's noise).
 void refinePose(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c, int dof,
                 int max_iterations, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  constexpr double kMinStep = 1e-6;
   if (static_cast<int>(m.size()) < dof) return;
   const double fx = 1.0 / K_inv(0, 0);
   const double fy = 1.0 / K_inv(1, 1);
-  double cost = robustCost(K_inv, m, c, *R, *t);
+  Eigen::Matrix<double, 5, 5> A, An;
+  Eigen::Matrix<double, 5, 1> g, gn;
+  double cost = linearise(m, c, fx, fy, *R, *t, &A, &g);
   for (int iter = 0; iter < max_iterations; ++iter) {
-    const Eigen::Vector3d helper =
-        std::abs(t->x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d b1 = t->cross(helper).normalized();
-    const Eigen::Vector3d b2 = t->cross(b1);
-    Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
-    for (size_t i = 0; i < m.size(); ++i) {
-      Eigen::Matrix<double, 5, 1> J;
-      const double r = sampsonWithGradient(*R, *t, b1, b2, fx, fy, m.y1[i], m.y2[i], &J);
-      const double w = 1.0 / (1.0 + (r / c) * (r / c));
-      A += w * J * J.transpose();
-      g += w * r * J;
-    }
     Eigen::MatrixXd Ad = A.topLeftCorner(dof, dof);
     Ad.diagonal() *= 1.0 + 1e-9;
     Ad.diagonal().array() += 1e-18;
@@ -296,12 +303,14 @@ void refinePose(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c
       Eigen::Matrix3d Rn;
       Eigen::Vector3d tn;
       perturb(*R, *t, step, &Rn, &tn);
-      const double cn = robustCost(K_inv, m, c, Rn, tn);
+      const double cn = linearise(m, c, fx, fy, Rn, tn, &An, &gn);
       if (cn < cost) {
-        improved = cost - cn > 1e-12 * (1 + cost) && step.norm() > 1e-12;
+        improved = cost - cn > 1e-12 * (1 + cost) && step.norm() > kMinStep;
         *R = Rn;
         *t = tn;
         cost = cn;
+        A = An;
+        g = gn;
         if (!improved) return;
       }
     }
