@@ -398,13 +398,33 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
   const size_t keep = std::min<size_t>(kTSearchKeep, candidates.size());
   std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
                     [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  // Candidates seeded from different rotations with the same direction (the prediction) mostly
+  // end up at the same pose with the same inliers; refining such a duplicate again would give
+  // the same result (measured: 1e-11 rad apart after one round), so it is skipped.
+  constexpr double kSameAngle = 1e-4;  // rad; the median rotation error is 3e-4
+  struct Start {
+    std::vector<uchar> mask;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d t;
+  };
+  std::vector<Start> starts;
   double best = std::numeric_limits<double>::infinity();
   for (size_t c = 0; c < keep; ++c) {
     Eigen::Matrix3d Rc = candidates[c].R;
     Eigen::Vector3d tc = candidates[c].t;
     std::vector<uchar> mask;
+    bool duplicate = false;
     for (int round = 0; round < 3; ++round) {
       const Correspondences in = inliersOf(K_inv, Rc, tc, all, thr, &mask);
+      if (round == 0) {
+        const auto same = [&](const Start& s) {
+          return s.mask == mask && Eigen::AngleAxisd(s.R.transpose() * Rc).angle() < kSameAngle &&
+                 std::abs(s.t.dot(tc)) > std::cos(kSameAngle);
+        };
+        duplicate = std::any_of(starts.begin(), starts.end(), same);
+        if (duplicate) break;
+        starts.push_back({mask, Rc, tc});
+      }
       const Correspondences& fit = in.size() >= 8 ? in : f_inliers;
       // The first rounds only re-select the inliers: an evenly strided subset is enough for
       // them; the last fits all of them.
@@ -417,6 +437,7 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
         refinePose(K_inv, fit, thr, 5, 30, &Rc, &tc);
       }
     }
+    if (duplicate) continue;
     const double cost = msacCost(K_inv, Rc, tc, all, thr);
     if (cost < best && Rc.allFinite() && tc.allFinite()) {
       best = cost;
