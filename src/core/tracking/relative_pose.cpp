@@ -214,40 +214,41 @@ struct Correspondences {
 };
 
 /// Sampson distance r (px) of a match under (R, t) and its gradient over the 5 parameters of
-/// perturb(): R <- exp(w) R, t <- t + a b1 + b b2. With z = R y1, u = t x z = E y1 and
-/// v = E^T y2 = -R^T (t x y2): e = y2^T u, den^2 = (u0/fx)^2 + (u1/fy)^2 + (v0/fx)^2 + (v1/fy)^2
-/// (zero skew) and r = e / den.
+/// perturb(): R <- exp(w) R, t <- t + a b1 + b b2. With z = R y1, s = t x y2, u = t x z = E y1
+/// and v = E^T y2 = -R^T s: e = y2^T u = -z^T s, den^2 = (u0/fx)^2 + (u1/fy)^2 + (v0/fx)^2 +
+/// (v1/fy)^2 (zero skew) and r = e / den. With alpha = (u0/fx^2, u1/fy^2, 0),
+/// p = v0/fx^2 R_0 + v1/fy^2 R_1 (R_k the columns of R) and k = e / den^2, the gradient is
+/// G / den with G_w = s x (z - k p) - k ((t.z) alpha - (alpha.z) t) and, over t,
+/// z x (y2 - k alpha) + k y2 x p projected on b1 and b2 (only rows 0 and 1 of du and dv enter
+/// den, which keeps this to vector products).
 double sampsonWithGradient(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                            const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double fx,
                            double fy, const Eigen::Vector3d& y1, const Eigen::Vector3d& y2,
                            Eigen::Matrix<double, 5, 1>* J) {
   const Eigen::Vector3d z = R * y1;
-  const Eigen::Vector3d u = t.cross(z);
   const Eigen::Vector3d s = t.cross(y2);
-  const Eigen::Vector3d v = -R.transpose() * s;
-  const double den2 = u(0) * u(0) / (fx * fx) + u(1) * u(1) / (fy * fy) + v(0) * v(0) / (fx * fx) +
-                      v(1) * v(1) / (fy * fy);
+  const double ifx2 = 1.0 / (fx * fx);
+  const double ify2 = 1.0 / (fy * fy);
+  const double u0 = t.y() * z.z() - t.z() * z.y();
+  const double u1 = t.z() * z.x() - t.x() * z.z();
+  const double v0 = -R.col(0).dot(s);
+  const double v1 = -R.col(1).dot(s);
+  const double den2 = (u0 * u0 + v0 * v0) * ifx2 + (u1 * u1 + v1 * v1) * ify2;
   const double den = std::sqrt(den2);
   if (!(den > 0)) {
     J->setZero();
     return 0.0;
   }
-  const double e = y2.dot(u);
-  const double r = e / den;
-  Eigen::Matrix<double, 3, 5> du, dv;
-  du.leftCols<3>() = -skew(t) * skew(z);
-  dv.leftCols<3>() = -R.transpose() * skew(s);
-  du.col(3) = b1.cross(z);
-  du.col(4) = b2.cross(z);
-  dv.col(3) = -R.transpose() * b1.cross(y2);
-  dv.col(4) = -R.transpose() * b2.cross(y2);
-  const Eigen::Matrix<double, 1, 5> de = y2.transpose() * du;
-  const Eigen::Matrix<double, 1, 5> dden =
-      (u(0) / (fx * fx) * du.row(0) + u(1) / (fy * fy) * du.row(1) + v(0) / (fx * fx) * dv.row(0) +
-       v(1) / (fy * fy) * dv.row(1)) /
-      den;
-  *J = ((de - r * dden) / den).transpose();
-  return r;
+  const double e = -z.dot(s);
+  const double k = e / den2;
+  const Eigen::Vector3d alpha(u0 * ifx2, u1 * ify2, 0.0);
+  const Eigen::Vector3d p = (v0 * ifx2) * R.col(0) + (v1 * ify2) * R.col(1);
+  const Eigen::Vector3d G_w = s.cross(z - k * p) - k * (t.dot(z) * alpha - alpha.dot(z) * t);
+  const Eigen::Vector3d G_t = z.cross(y2 - k * alpha) + k * y2.cross(p);
+  J->head<3>() = G_w / den;
+  (*J)(3) = b1.dot(G_t) / den;
+  (*J)(4) = b2.dot(G_t) / den;
+  return e / den;
 }
 
 /// Cauchy cost (scale c) of the Sampson distances (px) of the matches under (R, t), with the
