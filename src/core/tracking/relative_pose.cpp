@@ -50,28 +50,24 @@ bool isGround(int label) {
          label == static_cast<int>(TerrainClass::kRoad);
 }
 
-/// Pixel of the ray y (camera frame), false when behind the camera.
-bool projectRay(const Eigen::Matrix3d& K, const Eigen::Vector3d& y, Eigen::Vector2d* uv) {
-  if (!(y.z() > 1e-12)) return false;
-  const Eigen::Vector3d p = K * (y / y.z());
-  *uv = p.head<2>();
-  return true;
-}
-
-/// Squared transfer error (px^2) of a ground point through H = R + t m^T (normalised coords).
-double transferError2(const Eigen::Matrix3d& K, const Eigen::Matrix3d& H, const Eigen::Vector3d& y1,
-                      const Eigen::Vector2d& x2) {
-  Eigen::Vector2d uv;
-  if (!projectRay(K, H * y1, &uv)) return std::numeric_limits<double>::infinity();
-  return (uv - x2).squaredNorm();
-}
-
 struct GroundObservation {
-  Eigen::Vector3d X1;  ///< triangulated, camera 1, baselines
-  Eigen::Vector3d y1;  ///< K^-1 x1 (z = 1)
-  Eigen::Vector3d y2;  ///< K^-1 x2 (z = 1)
-  Eigen::Vector2d x2;  ///< pixel in image 2
+  Eigen::Vector3d X1;   ///< triangulated, camera 1, baselines
+  Eigen::Vector3d y1;   ///< K^-1 x1 (z = 1)
+  Eigen::Vector3d y2;   ///< K^-1 x2 (z = 1)
+  Eigen::Vector3d Ry1;  ///< R y1
 };
+
+/// Squared transfer error (px^2) of a ground point through H = R + t m^T (normalised coords),
+/// H y1 = R y1 + t (m^T y1); infinite behind camera 2. Zero skew: the pixel error is
+/// (fx, fy) times the error in normalised coordinates.
+double transferError2(double fx, double fy, const Eigen::Vector3d& t, const Eigen::Vector3d& m,
+                      const GroundObservation& o) {
+  const Eigen::Vector3d p = o.Ry1 + t * m.dot(o.y1);
+  if (!(p.z() > 1e-12)) return std::numeric_limits<double>::infinity();
+  const double ex = fx * (p.x() / p.z() - o.y2.x());
+  const double ey = fy * (p.y() / p.z() - o.y2.y());
+  return ex * ex + ey * ey;
+}
 
 struct PlaneFit {
   bool ok = false;
@@ -81,14 +77,15 @@ struct PlaneFit {
   int support = 0;
 };
 
-/// Ground plane n^T X1 = d (d > 0) from the ground observations, see the header.
+/// Ground plane n^T X1 = d (d > 0) from the ground observations (Ry1 = R y1), see the header.
 PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::Matrix3d& K,
-                        const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double threshold_px,
-                        int iterations) {
+                        const Eigen::Vector3d& t, double threshold_px, int iterations) {
   PlaneFit fit;
   const int n = static_cast<int>(obs.size());
   if (n < 3) return fit;
   const double thr2 = threshold_px * threshold_px;
+  const double fx = K(0, 0);
+  const double fy = K(1, 1);
 
   // RANSAC with MSAC cost over planes through three triangulated points.
   cv::RNG rng(0x5CA1Eu);
@@ -111,12 +108,14 @@ PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::
       d = -d;
     }
     if (!(d > 1e-9)) continue;
-    const Eigen::Matrix3d H = R + t * (normal / d).transpose();
+    const Eigen::Vector3d m = normal / d;
+    // A plane whose partial cost already reaches the best one's cannot win.
     double cost = 0.0;
-    for (const GroundObservation& o : obs) cost += std::min(transferError2(K, H, o.y1, o.x2), thr2);
+    for (int q = 0; q < n && cost < best_cost; ++q)
+      cost += std::min(transferError2(fx, fy, t, m, obs[q]), thr2);
     if (cost < best_cost) {
       best_cost = cost;
-      best_m = normal / d;
+      best_m = m;
     }
   }
   if (!(best_m.norm() > 0)) return fit;
@@ -127,15 +126,14 @@ PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   int support = 0;
   for (int round = 0; round < 3; ++round) {
-    const Eigen::Matrix3d H = R + t * m.transpose();
     Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     std::vector<const GroundObservation*> in;
     for (const GroundObservation& o : obs) {
-      if (transferError2(K, H, o.y1, o.x2) > thr2) continue;
+      if (transferError2(fx, fy, t, m, o) > thr2) continue;
       in.push_back(&o);
       const Eigen::Vector3d b = o.y2.cross(t);
-      const Eigen::Vector3d a = o.y2.cross(R * o.y1);
+      const Eigen::Vector3d a = o.y2.cross(o.Ry1);
       N += b.squaredNorm() * o.y1 * o.y1.transpose();
       rhs -= b.dot(a) * o.y1;
     }
@@ -147,7 +145,7 @@ PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::
     double ss = 0.0;
     for (const GroundObservation* o : in) {
       const Eigen::Vector3d b = o->y2.cross(t);
-      const Eigen::Vector3d a = o->y2.cross(R * o->y1);
+      const Eigen::Vector3d a = o->y2.cross(o->Ry1);
       const double bn = b.norm();
       if (bn <= 0) continue;
       const double r = b.dot(a) / bn + bn * o->y1.dot(m);
@@ -790,7 +788,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
       o.X1 = p;
       o.y1 = K_inv * Eigen::Vector3d(in1[j].x, in1[j].y, 1.0);
       o.y2 = K_inv * Eigen::Vector3d(in2[j].x, in2[j].y, 1.0);
-      o.x2 = Eigen::Vector2d(in2[j].x, in2[j].y);
+      o.Ry1 = R * o.y1;
       ground.push_back(o);
     }
   }
@@ -799,7 +797,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
   // 5. Scale from the camera height above the ground plane.
   if (static_cast<int>(ground.size()) < kMinScalePoints) return out;
   const PlaneFit plane =
-      fitGroundPlane(ground, K, R, t, 2.0 * params_.ransac_threshold_px, kPlaneRansacIterations);
+      fitGroundPlane(ground, K, t, 2.0 * params_.ransac_threshold_px, kPlaneRansacIterations);
   if (!plane.ok) return out;
   out.ground_normal = plane.normal;
   out.ground_distance = plane.distance;
