@@ -40,8 +40,9 @@
 //     level of the epipolar model (median Sampson distance / 0.674, times 1.177 to compare a 2-D
 //     with a 1-D error) below kMinParallaxToNoise -> "degenerate" (measured: ~1.5 for a pure
 //     rotation with 0.3 px noise, ~4 for the 0.13 m drive scene). R is still reported then.
-//  6. Triangulation of the inliers (cv::triangulatePoints with P1 = K[I|0], P2 = K[R|t]). A point
-//     is kept when it lies in front of both cameras and closer than kMaxDepthBaselines baselines.
+//  6. Linear (DLT) triangulation of the inliers, the solution of cv::triangulatePoints, with
+//     P1 = K[I|0], P2 = K[R|t]. A point is kept when it lies in front of both cameras and closer
+//     than kMaxDepthBaselines baselines.
 //     Depth accuracy falls as 1 / parallax: with 0.13 m and 0.3 px noise the median relative
 //     depth error is ~4% below 8 m but ~20% over 3-40 m.
 //  7. Scale (below). valid = true from here on, even when the scale is NaN.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include <Eigen/Dense>
@@ -461,6 +462,32 @@ int inFront(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Correspond
   return count;
 }
 
+/// Linear (DLT) triangulation as cv::triangulatePoints computes it: the unit homogeneous X
+/// minimising |A X|, A the rows x P^3 - P^1 and y P^3 - P^2 of both views, i.e. the eigenvector
+/// of A^T A of the smallest eigenvalue. Found by inverse iteration (OpenCV's 4x4 SVD per point
+/// took a fifth of the relative pose's time); by Eigen's SVD when that does not settle (a point
+/// so far that two eigenvalues are nearly zero).
+Eigen::Vector4d triangulateLinear(const Eigen::Matrix<double, 3, 4>& P1,
+                                  const Eigen::Matrix<double, 3, 4>& P2, const cv::Point2f& a,
+                                  const cv::Point2f& b) {
+  Eigen::Matrix4d A;
+  A.row(0) = a.x * P1.row(2) - P1.row(0);
+  A.row(1) = a.y * P1.row(2) - P1.row(1);
+  A.row(2) = b.x * P2.row(2) - P2.row(0);
+  A.row(3) = b.y * P2.row(2) - P2.row(1);
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(A.transpose() * A);
+  Eigen::Vector4d x = Eigen::Vector4d::UnitW();
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector4d next = ldlt.solve(x).normalized();
+    if (!next.allFinite()) break;
+    const bool settled = (next - x).norm() < 1e-12;
+    x = next;
+    if (settled) return x;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+  return svd.matrixV().col(3);
+}
+
 int methodOf(const std::string& estimator) {
   if (estimator == "ransac") return cv::FM_RANSAC;
   if (estimator == "usac_magsac") return cv::USAC_MAGSAC;
@@ -752,32 +779,15 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
   out.t_unit = t;
 
   // 4. Triangulation of the inliers.
-  cv::Matx34d P1, P2;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      P1(r, c) = Kcv(r, c);
-      double kr = 0.0;
-      for (int k = 0; k < 3; ++k) kr += Kcv(r, k) * R(k, c);
-      P2(r, c) = kr;
-    }
-    P1(r, 3) = 0.0;
-    P2(r, 3) = Kcv(r, 0) * t(0) + Kcv(r, 1) * t(1) + Kcv(r, 2) * t(2);
-  }
-  cv::Mat x1(2, out.inliers, CV_64F), x2(2, out.inliers, CV_64F);
-  for (int j = 0; j < out.inliers; ++j) {
-    x1.at<double>(0, j) = in1[j].x;
-    x1.at<double>(1, j) = in1[j].y;
-    x2.at<double>(0, j) = in2[j].x;
-    x2.at<double>(1, j) = in2[j].y;
-  }
-  cv::Mat X;
-  cv::triangulatePoints(P1, P2, x1, x2, X);
-  X.convertTo(X, CV_64F);
+  Eigen::Matrix<double, 3, 4> P1, P2;
+  P1 << K, Eigen::Vector3d::Zero();
+  P2 << K * R, K * t;
   std::vector<GroundObservation> ground;
   for (int j = 0; j < out.inliers; ++j) {
-    const double w = X.at<double>(3, j);
+    const Eigen::Vector4d X = triangulateLinear(P1, P2, in1[j], in2[j]);
+    const double w = X(3);
     if (!(std::abs(w) > 1e-15)) continue;
-    const Eigen::Vector3d p(X.at<double>(0, j) / w, X.at<double>(1, j) / w, X.at<double>(2, j) / w);
+    const Eigen::Vector3d p = X.head<3>() / w;
     if (!p.allFinite() || !(p.z() > 0) || !((R * p + t).z() > 0) || p.norm() > kMaxDepthBaselines)
       continue;
     const int match = inlier_index[j];
