@@ -31,7 +31,8 @@
 //     with its best rotation (Gauss-Newton from the decomposed R), ranked by the MSAC cost of the
 //     Sampson distances of all matches; the 5 best are refined over 5 degrees of freedom
 //     (Gauss-Newton on the Sampson distances, Cauchy weights of scale ransac_threshold_px,
-//     analytic Jacobian) with inlier re-selection; the lowest MSAC cost wins. The reported
+//     analytic Jacobian) with inlier re-selection (a candidate that starts at the pose and
+//     inliers of an earlier one is skipped); the lowest MSAC cost wins. The reported
 //     inlier_mask and inliers are those of this model (|Sampson distance| < ransac_threshold_px),
 //     fewer than min_inliers -> "too few inliers". Then the cheirality check picks among (R, +-t)
 //     and the twisted pair the one putting most inliers in front of both cameras.
