@@ -34,6 +34,7 @@
   <depend>std_srvs</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
+  <depend>zlib</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
