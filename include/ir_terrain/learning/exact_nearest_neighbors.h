@@ -1,19 +1,24 @@
-// Exact k-nearest-neighbour search (Euclidean) over descriptor rows: a brute force over one
-// contiguous float matrix, pruned by two lower bounds so that most rows cost a few fused
-// multiply-adds, many none, and only a few dozen a full distance.
+// Exact k-nearest-neighbour search (Euclidean) over descriptor rows: a brute force over
+// contiguous float arrays, pruned by lower bounds so that most rows cost a few fused
+// multiply-adds, many none, and only a handful a full distance.
 //
 // build() moves the rows into their principal axes (centred and rotated: distances do not
-// change), sorts them by their first coordinate, and keeps the first `bound_dims` coordinates
-// of every row in blocks of 8, one SIMD lane per row. The squared distance over those
-// coordinates is a lower bound of the full squared distance, and the first coordinate's alone
-// a weaker one. A query starts at its place in the sorted order, with the rows around it, and
-// works outwards, nearer side first, 128 rows at a time: it computes their bounds, measures in
-// all dimensions the rows whose bound does not exceed the k-th best distance found so far, and
-// stops on a side once the first coordinate alone is farther than that. On the default drive's
-// condensed U-SURF-36 prototypes a query computes the bounds of about 40 % of the rows and
-// measures about 25 in full. The answer is the brute force's, up to float rounding (the bounds
-// allow for theirs). AVX2 and FMA are used when the CPU has them (checked at run time), plain
-// C++ otherwise.
+// change) and splits them into up to 8 cells, by the second coordinate and then the third, each
+// cell sorted by the first coordinate. Every row's coordinates are kept in blocks of 8, one SIMD
+// lane per row: the first `bound_dims` in one array, the rest in another. A partial squared
+// distance over some of the coordinates is a lower bound of the full one; so is the squared gap
+// between the query and a cell's range of second and third coordinates, plus that of the first
+// coordinate to a group of 32 rows. A query visits the cells nearest first; in each it starts at
+// its place in the sorted order and works outwards, nearer side first, 128 rows at a time: it
+// computes the first `bound_dims` coordinates' bound of those rows, continues it 8 coordinates
+// at a time for the groups of 32 where some row is still not farther than the k-th best distance
+// found so far (stopping when none is), measures in full only the rows that pass all the
+// coordinates, and leaves a cell's side, or the cell, once the gaps alone are farther. On the
+// default drive's 6,953 condensed U-SURF-36 prototypes a query computes the first bound for
+// about 45 % of the rows (57 % with the first coordinate's order alone), continues it for about
+// 28 groups and measures about 10 rows in full (125 without the continued bound). The answer
+// is the brute force's, up to float rounding (the bounds allow for theirs). AVX2 and FMA are
+// used when the CPU has them (checked at run time), plain C++ otherwise.
 #pragma once
 
 #include <vector>
@@ -45,6 +50,13 @@ class ExactNearestNeighbors {
   const ExactSearchParams& params() const { return params_; }
 
  private:
+  /// A cell: groups [first_group, end_group) and the range of its rows' second and third
+  /// coordinates (zero when there are fewer columns).
+  struct Cell {
+    int first_group = 0, end_group = 0;
+    float lo[2] = {0, 0}, hi[2] = {0, 0};
+  };
+
   /// One query, already centred and rotated (padded_dims_ values): the k nearest rows.
   void searchOne(const float* query, int k, float* partial, float* group_min, int* indices,
                  float* squared) const;
@@ -54,20 +66,26 @@ class ExactNearestNeighbors {
   int dims_ = 0;         ///< descriptor columns
   int padded_dims_ = 0;  ///< dims_ rounded up to a multiple of 8 (zeros after dims_)
   int bound_dims_ = 0;   ///< min(params_.bound_dims, dims_)
-  int blocks_ = 0;       ///< ceil(size_ / 8), rounded up to whole groups of 4 blocks
+  int stages_ = 0;       ///< of 8 coordinates after the first bound_dims_ (zeros after dims_)
+  int blocks_ = 0;       ///< of 8 row slots, whole groups of 4 blocks; each cell is padded
   /// dims_ x dims_: [d * dims_ + r] = coordinate d of the r-th principal axis.
   std::vector<float> axes_by_column_;
   std::vector<float> mean_in_axes_;  ///< the rows' mean in those axes
-  /// size_ x padded_dims_: the rows in the principal axes, sorted by their first coordinate.
+  /// blocks_ * 8 slots x padded_dims_: the rows in the principal axes, cell by cell, each cell
+  /// sorted by the first coordinate (zeros in padding slots).
   std::vector<float> rotated_;
-  std::vector<int> row_of_;  ///< row of descriptors for each row of rotated_
-  /// First coordinate of the first and of the last row of each group of 32 rows.
+  std::vector<int> row_of_;  ///< row of descriptors for each slot (-1: padding)
+  std::vector<Cell> cells_;
+  /// First coordinate of the first and of the last row of each group of 32 slots.
   std::vector<float> group_first_, group_last_;
-  /// blocks_ x bound_dims_ x 8: coordinate d of rows 8b..8b+7 at [(b * bound_dims_ + d) * 8].
+  /// blocks_ x bound_dims_ x 8: coordinate d of slots 8b..8b+7 at [(b * bound_dims_ + d) * 8].
   std::vector<float> lanes_;
-  std::vector<float> lane_norms_;  ///< blocks_ x 8: squared norm of the bound's coordinates
-  float max_lane_norm_ = 0;        ///< scales the rounding slack of the bound
-  bool simd_ = false;              ///< AVX2 and FMA in use
+  std::vector<float> lane_norms_;  ///< blocks_ x 8: their squared norms (NaN: padding)
+  /// blocks_ x (8 stages_) x 8: the other coordinates, [(b * 8 stages_ + e) * 8 + lane] for
+  /// coordinate bound_dims_ + e; rest_norms_: blocks_ x stages_ x 8, squared norm per stage.
+  std::vector<float> rest_, rest_norms_;
+  float max_norm_ = 0;  ///< largest squared norm of a row: scales the rounding slack
+  bool simd_ = false;   ///< AVX2 and FMA in use
 };
 
 }  // namespace ir_terrain::learning

@@ -21,7 +21,16 @@ namespace {
 
 constexpr int kLanes = 8;
 constexpr int kGroupBlocks = 4;  ///< blocks per group: the scan for candidates skips whole groups
+constexpr int kGroupRows = kLanes * kGroupBlocks;
 constexpr int kMaxBoundDims = 16;
+constexpr int kStageDims = 8;  ///< coordinates added to the bound per stage after the first
+constexpr int kMaxStages = 32;
+// Cells: up to 4 by the second coordinate and 2 by the third, each at least this many rows (a
+// cell's search has a fixed cost; on the default drive's prototypes 8 cells of ~870 rows were
+// fastest of the splits tried).
+constexpr int kCellsBySecond = 4;
+constexpr int kCellsByThird = 2;
+constexpr int kMinCellRows = 512;
 // Marks a row that needs no measuring: padding lanes, and rows already measured. Every ordered
 // comparison with NaN is false, so such a row is never the lane minimum nor a candidate.
 const float kSkip = std::numeric_limits<float>::quiet_NaN();
@@ -81,6 +90,37 @@ float squaredDistancePlain(const float* a, const float* b, int n) {
     sum += t * t;
   }
   return sum;
+}
+
+// What a query adds to the bound per stage: -2 q_d for its 8 coordinates and their squared norm.
+struct StageTerms {
+  float minus_2q[kMaxStages * kStageDims];
+  float norm[kMaxStages];
+};
+
+// Continues the bounds of the 32 rows of one group, `start` (over the first coordinates), by
+// the stages of `rest` (the group's part of rest_) while some row is still <= limit. Returns
+// the rows <= limit after the last stage (bit 8 block + lane), 0 once none is.
+unsigned extendGroupPlain(const float* rest, const float* rest_norms, int stages,
+                          const StageTerms& q, const float* start, float limit) {
+  float acc[kGroupRows];
+  std::copy(start, start + kGroupRows, acc);
+  unsigned mask = 0;
+  for (int r = 0; r < kGroupRows; ++r) mask |= static_cast<unsigned>(acc[r] <= limit) << r;
+  for (int s = 0; s < stages && mask; ++s) {
+    mask = 0;
+    for (int r = 0; r < kGroupRows; ++r) {
+      const int block = r / kLanes, lane = r % kLanes;
+      const float* p = rest + (static_cast<size_t>(block) * stages + s) * kStageDims * kLanes;
+      float a = acc[r] + rest_norms[(block * stages + s) * kLanes + lane] + q.norm[s];
+      for (int e = 0; e < kStageDims; ++e) {
+        a += q.minus_2q[s * kStageDims + e] * p[e * kLanes + lane];
+      }
+      acc[r] = a;
+      mask |= static_cast<unsigned>(a <= limit) << r;
+    }
+  }
+  return mask;
 }
 
 #ifdef IR_TERRAIN_AVX2_SEARCH
@@ -161,9 +201,41 @@ __attribute__((target("avx2,fma"))) void boundGroupsAvx2(const float* lanes,
   }
 }
 
-__attribute__((target("avx2"))) unsigned laneMaskAvx2(const float* values, float limit) {
-  return static_cast<unsigned>(_mm256_movemask_ps(
-      _mm256_cmp_ps(_mm256_loadu_ps(values), _mm256_set1_ps(limit), _CMP_LE_OQ)));
+__attribute__((target("avx2"))) inline unsigned groupMask(const __m256* acc, __m256 limit) {
+  unsigned mask = 0;
+  for (int b = 0; b < kGroupBlocks; ++b) {
+    mask |= static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(acc[b], limit, _CMP_LE_OQ)))
+            << (b * kLanes);
+  }
+  return mask;
+}
+
+// The same, the four blocks side by side (independent chains, as in boundGroupsAvx2).
+__attribute__((target("avx2,fma"))) unsigned extendGroupAvx2(const float* rest,
+                                                             const float* rest_norms, int stages,
+                                                             const StageTerms& q,
+                                                             const float* start, float limit) {
+  const __m256 vlimit = _mm256_set1_ps(limit);
+  const size_t block_size = static_cast<size_t>(stages) * kStageDims * kLanes;
+  __m256 acc[kGroupBlocks];
+  for (int b = 0; b < kGroupBlocks; ++b) acc[b] = _mm256_loadu_ps(start + b * kLanes);
+  unsigned mask = groupMask(acc, vlimit);
+  for (int s = 0; s < stages && mask; ++s) {
+    const __m256 q_norm = _mm256_set1_ps(q.norm[s]);
+    for (int b = 0; b < kGroupBlocks; ++b) {
+      const __m256 n = _mm256_loadu_ps(rest_norms + (b * stages + s) * kLanes);
+      acc[b] = _mm256_add_ps(acc[b], _mm256_add_ps(n, q_norm));
+    }
+    const float* p = rest + s * kStageDims * kLanes;
+    for (int e = 0; e < kStageDims; ++e) {
+      const __m256 w = _mm256_set1_ps(q.minus_2q[s * kStageDims + e]);
+      for (int b = 0; b < kGroupBlocks; ++b) {
+        acc[b] = _mm256_fmadd_ps(w, _mm256_loadu_ps(p + b * block_size + e * kLanes), acc[b]);
+      }
+    }
+    mask = groupMask(acc, vlimit);
+  }
+  return mask;
 }
 
 __attribute__((target("avx2"))) int nextGroupAvx2(const float* group_min, int group, int groups,
@@ -219,12 +291,13 @@ void boundGroups(bool simd, const float* lanes, const float* lane_norms, int gro
   boundGroupsPlain(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min, best);
 }
 
-unsigned laneMask(bool simd, const float* values, float limit) {
+unsigned extendGroup(bool simd, const float* rest, const float* rest_norms, int stages,
+                     const StageTerms& q, const float* start, float limit) {
 #ifdef IR_TERRAIN_AVX2_SEARCH
-  if (simd) return laneMaskAvx2(values, limit);
+  if (simd) return extendGroupAvx2(rest, rest_norms, stages, q, start, limit);
 #endif
   (void)simd;
-  return laneMaskPlain(values, limit);
+  return extendGroupPlain(rest, rest_norms, stages, q, start, limit);
 }
 
 int nextGroup(bool simd, const float* group_min, int group, int groups, float limit) {
@@ -277,14 +350,16 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
     throw InvalidInput("ExactNearestNeighbors: descriptors must be a non-empty CV_32F matrix");
   }
+  if (descriptors.cols > kMaxStages * kStageDims) {
+    throw InvalidInput("ExactNearestNeighbors: at most " + std::to_string(kMaxStages * kStageDims) +
+                       " columns");
+  }
   size_ = descriptors.rows;
   dims_ = descriptors.cols;
   padded_dims_ = (dims_ + kLanes - 1) / kLanes * kLanes;
   bound_dims_ = std::min(params_.bound_dims, dims_);
+  stages_ = (dims_ - bound_dims_ + kStageDims - 1) / kStageDims;
   simd_ = params_.use_simd && cpuHasAvx2Fma();
-  const int rows_per_group = kLanes * kGroupBlocks;
-  const int groups = (size_ + rows_per_group - 1) / rows_per_group;
-  blocks_ = groups * kGroupBlocks;
 
   // Principal axes by decreasing variance: the bound's few coordinates then carry most of every
   // distance. Any orthonormal axes keep the bound valid; these make it tight.
@@ -316,34 +391,81 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
     toAxes(rows, j, axes_by_column_, mean_in_axes_, dims_,
            rotated.data() + static_cast<size_t>(j) * padded_dims_);
   }
+  auto coordinate = [&](int row, int d) {
+    return d < dims_ ? rotated[static_cast<size_t>(row) * padded_dims_ + d] : 0.0f;
+  };
+  auto sortBy = [&](std::vector<int>::iterator first, std::vector<int>::iterator last, int d) {
+    std::stable_sort(first, last,
+                     [&](int a, int b) { return coordinate(a, d) < coordinate(b, d); });
+  };
 
-  // Sorted by the first coordinate, so that a search can stop where that coordinate alone is
-  // farther from the query than the k-th best distance.
-  row_of_.resize(size_);
-  for (int j = 0; j < size_; ++j) row_of_[j] = j;
-  std::stable_sort(row_of_.begin(), row_of_.end(), [&](int a, int b) {
-    return rotated[static_cast<size_t>(a) * padded_dims_] <
-           rotated[static_cast<size_t>(b) * padded_dims_];
-  });
-  rotated_.resize(rotated.size());
+  // Cells of equal counts by the second coordinate, then by the third; each sorted by the first,
+  // so that a search can leave a cell's side where that coordinate alone is too far, and padded
+  // to whole groups.
+  std::vector<int> order(size_);
+  for (int j = 0; j < size_; ++j) order[j] = j;
+  const int by_second = dims_ > 1 ? std::clamp(size_ / (2 * kMinCellRows), 1, kCellsBySecond) : 1;
+  sortBy(order.begin(), order.end(), 1);
+  row_of_.clear();
+  cells_.clear();
+  for (int i = 0; i < by_second; ++i) {
+    const auto strip = order.begin() + static_cast<long>(size_) * i / by_second;
+    const auto strip_end = order.begin() + static_cast<long>(size_) * (i + 1) / by_second;
+    const int strip_rows = static_cast<int>(strip_end - strip);
+    const int by_third = dims_ > 2 ? std::clamp(strip_rows / kMinCellRows, 1, kCellsByThird) : 1;
+    const float second_lo = coordinate(*strip, 1), second_hi = coordinate(*(strip_end - 1), 1);
+    sortBy(strip, strip_end, 2);
+    for (int c = 0; c < by_third; ++c) {
+      const auto first = strip + static_cast<long>(strip_rows) * c / by_third;
+      const auto last = strip + static_cast<long>(strip_rows) * (c + 1) / by_third;
+      Cell cell;
+      cell.lo[0] = second_lo;
+      cell.hi[0] = second_hi;
+      cell.lo[1] = coordinate(*first, 2);
+      cell.hi[1] = coordinate(*(last - 1), 2);
+      sortBy(first, last, 0);
+      cell.first_group = static_cast<int>(row_of_.size()) / kGroupRows;
+      row_of_.insert(row_of_.end(), first, last);
+      row_of_.resize((row_of_.size() + kGroupRows - 1) / kGroupRows * kGroupRows, -1);
+      cell.end_group = static_cast<int>(row_of_.size()) / kGroupRows;
+      cells_.push_back(cell);
+    }
+  }
+
+  const int slots = static_cast<int>(row_of_.size());
+  const int groups = slots / kGroupRows;
+  blocks_ = groups * kGroupBlocks;
+  const int rest_dims = stages_ * kStageDims;
+  rotated_.assign(static_cast<size_t>(slots) * padded_dims_, 0.0f);
   lanes_.assign(static_cast<size_t>(blocks_) * bound_dims_ * kLanes, 0.0f);
   lane_norms_.assign(static_cast<size_t>(blocks_) * kLanes, kSkip);
+  rest_.assign(static_cast<size_t>(blocks_) * rest_dims * kLanes, 0.0f);
+  rest_norms_.assign(static_cast<size_t>(blocks_) * stages_ * kLanes, 0.0f);
   group_first_.assign(groups, 0.0f);
   group_last_.assign(groups, 0.0f);
-  max_lane_norm_ = 0;
-  for (int j = 0; j < size_; ++j) {
+  max_norm_ = 0;
+  for (int j = 0; j < slots; ++j) {
+    if (row_of_[j] < 0) continue;  // padding comes last in its group
     float* dst = rotated_.data() + static_cast<size_t>(j) * padded_dims_;
     const float* src = rotated.data() + static_cast<size_t>(row_of_[j]) * padded_dims_;
     std::copy(src, src + padded_dims_, dst);
+    const size_t block = j / kLanes;
+    const int lane = j % kLanes;
     float norm = 0;
     for (int d = 0; d < bound_dims_; ++d) {
-      lanes_[(static_cast<size_t>(j / kLanes) * bound_dims_ + d) * kLanes + j % kLanes] = dst[d];
+      lanes_[(block * bound_dims_ + d) * kLanes + lane] = dst[d];
       norm += dst[d] * dst[d];
     }
     lane_norms_[j] = norm;
-    max_lane_norm_ = std::max(max_lane_norm_, norm);
-    if (j % rows_per_group == 0) group_first_[j / rows_per_group] = dst[0];
-    group_last_[j / rows_per_group] = dst[0];
+    for (int e = 0; e < rest_dims && bound_dims_ + e < dims_; ++e) {
+      const float v = dst[bound_dims_ + e];
+      rest_[(block * rest_dims + e) * kLanes + lane] = v;
+      rest_norms_[(block * stages_ + e / kStageDims) * kLanes + lane] += v * v;
+      norm += v * v;
+    }
+    max_norm_ = std::max(max_norm_, norm);
+    if (j % kGroupRows == 0) group_first_[j / kGroupRows] = dst[0];
+    group_last_[j / kGroupRows] = dst[0];
   }
 }
 
@@ -351,9 +473,20 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
                                       int* indices, float* squared) const {
   float q_norm = 0;
   for (int d = 0; d < bound_dims_; ++d) q_norm += query[d] * query[d];
-  const int groups = blocks_ / kGroupBlocks;
   float minus_2q[kMaxBoundDims * kLanes];
   for (int d = 0; d < bound_dims_; ++d) std::fill_n(minus_2q + d * kLanes, kLanes, -2 * query[d]);
+  StageTerms rest_terms;
+  float full_norm = q_norm;
+  for (int s = 0; s < stages_; ++s) {
+    rest_terms.norm[s] = 0;
+    for (int e = s * kStageDims; e < (s + 1) * kStageDims; ++e) {
+      const int d = bound_dims_ + e;
+      const float v = d < dims_ ? query[d] : 0.0f;
+      rest_terms.minus_2q[e] = -2 * v;
+      rest_terms.norm[s] += v * v;
+    }
+    full_norm += rest_terms.norm[s];
+  }
   // Bounds of the groups [first, last), and the lane minima of their rows if lane_best is set.
   auto bound = [&](int first, int last, int* lane_best) {
     const int block = first * kGroupBlocks;
@@ -380,59 +513,83 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     squared[pos] = d;
     indices[pos] = row;
   };
-  // The bound is computed as |q|^2 + |p|^2 - 2 q.p in floats: allow for its rounding, so that a
-  // row is never skipped on a bound that exceeds its true distance only by rounding.
-  const float slack = 1e-5f * (q_norm + max_lane_norm_);
-  auto limit = [&] {
-    return count == k ? squared[k - 1] + slack : std::numeric_limits<float>::infinity();
-  };
+  // The bounds are computed as |q|^2 + |p|^2 - 2 q.p in floats: allow for their rounding, so
+  // that a row is never skipped on a bound that exceeds its true distance only by rounding.
+  const float slack = 1e-5f * (full_norm + max_norm_);
+  const float inf = std::numeric_limits<float>::infinity();
+  auto limit = [&] { return count == k ? squared[k - 1] + slack : inf; };
   float current = limit();
-  // Measures the rows of groups [first, last) whose bound does not exceed the limit.
+  // Measures the rows of groups [first, last) whose bound over all the coordinates does not
+  // exceed the limit. A measured row's partial is kSkip, so it is never measured again.
   auto scan = [&](int first, int last) {
     for (int group = first; group < last; ++group) {
       group = nextGroup(simd_, group_min, group, last, current);
       if (group >= last) break;
-      for (int block = group * kGroupBlocks; block < (group + 1) * kGroupBlocks; ++block) {
-        for (unsigned mask = laneMask(simd_, partial + block * kLanes, current); mask;
-             mask &= mask - 1) {
-          measure(block * kLanes + __builtin_ctz(mask));
-          current = limit();
-        }
+      const int block = group * kGroupBlocks;
+      for (unsigned mask = extendGroup(
+               simd_, rest_.data() + static_cast<size_t>(block) * stages_ * kStageDims * kLanes,
+               rest_norms_.data() + static_cast<size_t>(block) * stages_ * kLanes, stages_,
+               rest_terms, partial + block * kLanes, current);
+           mask; mask &= mask - 1) {
+        measure(block * kLanes + __builtin_ctz(mask));
+        current = limit();
       }
     }
   };
 
-  // Start with the groups around the query's first coordinate; each lane's best bound there is
-  // a good first guess and makes the limit tight from the start.
-  const int centre =
-      static_cast<int>(std::upper_bound(group_first_.begin(), group_first_.end(), query[0]) -
-                       group_first_.begin() - 1);
-  int left = std::clamp(centre - kStartGroups / 2, 0, std::max(0, groups - kStartGroups));
-  int right = std::min(groups, left + kStartGroups);
-  int lane_best[kLanes];
-  bound(left, right, lane_best);
-  for (int row : lane_best) {
-    if (row >= 0) measure(row);
+  // The cells nearest first (squared gap in the second and third coordinates).
+  const int cells = static_cast<int>(cells_.size());
+  int order[kCellsBySecond * kCellsByThird];
+  float cell_gap[kCellsBySecond * kCellsByThird];
+  for (int c = 0; c < cells; ++c) {
+    cell_gap[c] = 0;
+    for (int a = 0; a < 2 && a + 1 < dims_; ++a) {
+      const float v = query[a + 1];
+      const float gap = std::max({0.0f, cells_[c].lo[a] - v, v - cells_[c].hi[a]});
+      cell_gap[c] += gap * gap;
+    }
+    int i = c;
+    for (; i > 0 && cell_gap[order[i - 1]] > cell_gap[c]; --i) order[i] = order[i - 1];
+    order[i] = c;
   }
-  current = limit();
-  scan(left, right);
-  // Then outwards, nearer side first, until the first coordinate alone exceeds the limit.
-  const float inf = std::numeric_limits<float>::infinity();
-  while (left > 0 || right < groups) {
-    const float gap_left = left > 0 ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
-    const float gap_right = right < groups ? std::max(0.0f, group_first_[right] - query[0]) : inf;
-    const float gap = std::min(gap_left, gap_right);
-    if (gap * gap > current) break;
-    if (gap_left <= gap_right) {
-      const int first = std::max(0, left - kStepGroups);
-      bound(first, left, nullptr);
-      scan(first, left);
-      left = first;
-    } else {
-      const int last = std::min(groups, right + kStepGroups);
-      bound(right, last, nullptr);
-      scan(right, last);
-      right = last;
+  for (int i = 0; i < cells && !(cell_gap[order[i]] > current); ++i) {
+    const Cell& cell = cells_[order[i]];
+    const float outside = cell_gap[order[i]];
+    const int begin = cell.first_group, end = cell.end_group;
+    // Start with the groups around the query's first coordinate; in the first cell, each lane's
+    // best bound there is a good first guess and makes the limit tight from the start.
+    const int centre = static_cast<int>(
+        std::upper_bound(group_first_.begin() + begin, group_first_.begin() + end, query[0]) -
+        group_first_.begin() - 1);
+    const int start = i == 0 ? kStartGroups : 1;
+    int left = std::clamp(centre - start / 2, begin, std::max(begin, end - start));
+    int right = std::min(end, left + start);
+    int lane_best[kLanes];
+    bound(left, right, i == 0 ? lane_best : nullptr);
+    if (i == 0) {
+      for (int row : lane_best) {
+        if (row >= 0) measure(row);
+      }
+      current = limit();
+    }
+    scan(left, right);
+    // Then outwards, nearer side first, until the gaps alone exceed the limit.
+    while (left > begin || right < end) {
+      const float gap_left = left > begin ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
+      const float gap_right = right < end ? std::max(0.0f, group_first_[right] - query[0]) : inf;
+      const float gap = std::min(gap_left, gap_right);
+      if (gap * gap + outside > current) break;
+      if (gap_left <= gap_right) {
+        const int first = std::max(begin, left - kStepGroups);
+        bound(first, left, nullptr);
+        scan(first, left);
+        left = first;
+      } else {
+        const int last = std::min(end, right + kStepGroups);
+        bound(right, last, nullptr);
+        scan(right, last);
+        right = last;
+      }
     }
   }
   for (int j = 0; j < count; ++j) indices[j] = row_of_[indices[j]];

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/exact_nearest_neighbors.h"
@@ -73,6 +74,108 @@ TEST(ExactNearestNeighbors, AgreesWithBruteForce) {
         }
       }
     }
+  }
+}
+
+// Enough rows for all 8 cells (4 by the second coordinate, 2 by the third), and queries both
+// among the rows and far outside them (every cell's gap > 0).
+TEST(ExactNearestNeighbors, AgreesWithBruteForceOverAllCells) {
+  const cv::Mat data = clusteredRows(9000, 36, 40);
+  cv::Mat queries = clusteredRows(300, 36, 41);
+  queries.rowRange(250, 300) *= 4.0;
+  for (const bool simd : {true, false}) {
+    ExactSearchParams params;
+    params.use_simd = simd;
+    ExactNearestNeighbors search(params);
+    search.build(data);
+    for (const int k : {1, 5}) {
+      cv::Mat indices, distances, expected_indices, expected_distances;
+      search.knn(queries, k, indices, distances);
+      bruteForce(data, queries, k, expected_indices, expected_distances);
+      EXPECT_EQ(cv::norm(indices, expected_indices, cv::NORM_INF), 0.0) << "simd " << simd;
+      EXPECT_LE(cv::norm(distances, expected_distances, cv::NORM_INF), 1e-5) << "simd " << simd;
+    }
+  }
+}
+
+// One or two columns: no cells by the missing coordinates.
+TEST(ExactNearestNeighbors, AgreesWithBruteForceOnOneAndTwoColumns) {
+  for (const int cols : {1, 2}) {
+    const cv::Mat data = clusteredRows(3000, cols, 50 + cols);
+    const cv::Mat queries = clusteredRows(100, cols, 60 + cols);
+    ExactNearestNeighbors search;
+    search.build(data);
+    cv::Mat indices, distances, expected_indices, expected_distances;
+    search.knn(queries, 3, indices, distances);
+    bruteForce(data, queries, 3, expected_indices, expected_distances);
+    EXPECT_LE(cv::norm(distances, expected_distances, cv::NORM_INF), 1e-5) << cols;
+  }
+}
+
+// A planted row just next to each query, in whichever cell: it is the nearest.
+TEST(ExactNearestNeighbors, FindsAPlantedNearestRow) {
+  cv::Mat data = clusteredRows(6000, 36, 70);
+  const cv::Mat queries = clusteredRows(60, 36, 71);
+  for (int i = 0; i < queries.rows; ++i) {
+    cv::Mat planted = queries.row(i) + 1e-3f;
+    planted.copyTo(data.row(i * 97));
+  }
+  ExactNearestNeighbors search;
+  search.build(data);
+  cv::Mat indices, distances;
+  search.knn(queries, 1, indices, distances);
+  for (int i = 0; i < queries.rows; ++i) {
+    EXPECT_EQ(indices.at<int>(i, 0), i * 97) << i;
+    EXPECT_NEAR(distances.at<float>(i, 0), 6e-3f, 1e-5f) << i;
+  }
+}
+
+// Points of an integer lattice: many rows at exactly the same distance. Whichever of the tied
+// rows comes back, it is at the brute force's distance, and the k answers are distinct rows.
+TEST(ExactNearestNeighbors, TiesGiveTheNearestDistance) {
+  std::mt19937 rng(80);
+  std::uniform_int_distribution<int> cell(-3, 3);
+  cv::Mat data(4000, 12, CV_32F), queries(100, 12, CV_32F);
+  for (int i = 0; i < data.rows; ++i) {
+    for (int d = 0; d < data.cols; ++d) data.at<float>(i, d) = static_cast<float>(cell(rng));
+  }
+  for (int i = 0; i < queries.rows; ++i) {
+    for (int d = 0; d < queries.cols; ++d) queries.at<float>(i, d) = cell(rng) + 0.5f;
+  }
+  ExactNearestNeighbors search;
+  search.build(data);
+  cv::Mat indices, distances, expected_indices, expected_distances;
+  search.knn(queries, 4, indices, distances);
+  bruteForce(data, queries, 4, expected_indices, expected_distances);
+  for (int i = 0; i < queries.rows; ++i) {
+    std::set<int> rows;
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_NEAR(distances.at<float>(i, j), expected_distances.at<float>(i, j), 1e-5) << i;
+      const int row = indices.at<int>(i, j);
+      EXPECT_NEAR(cv::norm(data.row(row), queries.row(i)), distances.at<float>(i, j), 1e-5) << i;
+      rows.insert(row);
+    }
+    EXPECT_EQ(rows.size(), 4u) << i;
+  }
+}
+
+// Every row three times, so that copies also straddle the cells' borders: the three copies are
+// the three nearest, at distance 0.
+TEST(ExactNearestNeighbors, FindsAllCopiesAcrossCells) {
+  const cv::Mat distinct = clusteredRows(3000, 36, 90);
+  cv::Mat data;
+  cv::vconcat(std::vector<cv::Mat>{distinct, distinct, distinct}, data);
+  ExactNearestNeighbors search;
+  search.build(data);
+  cv::Mat indices, distances;
+  search.knn(distinct, 3, indices, distances);
+  for (int i = 0; i < distinct.rows; ++i) {
+    std::set<int> rows;
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_FLOAT_EQ(distances.at<float>(i, j), 0.0f) << i;
+      rows.insert(indices.at<int>(i, j));
+    }
+    EXPECT_EQ(rows, (std::set<int>{i, i + 3000, i + 6000})) << i;
   }
 }
 
