@@ -28,7 +28,9 @@
 namespace ir_terrain::learning {
 
 struct ExactSearchParams {
-  int bound_dims = 10;  ///< coordinates of the lower bound, in [1, 16] (capped at the columns)
+  /// coordinates of the first lower bound, in [1, 16] (capped at the columns); 12 leaves the
+  /// other 24 of a 36-dim descriptor to 3 whole stages of 8
+  int bound_dims = 12;
   /// AVX2 and FMA when the CPU has them; false forces the plain C++ code (same answers).
   bool use_simd = true;
   void validate() const;  ///< throws InvalidParameter naming the field and value

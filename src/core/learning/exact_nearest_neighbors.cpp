@@ -10,6 +10,8 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
+#include "../common/cpu_clones.h"
+
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
 #define IR_TERRAIN_AVX2_SEARCH 1
@@ -324,7 +326,9 @@ constexpr int kStepGroups = 4;
 // = A^T (dims x dims, row d = coordinate d of every axis) and `mean_in_axes` = mu A^T. One fixed
 // order of operations for every row, so that equal rows come out bit-identical (a matrix
 // product may round a row differently by where it falls in its blocks) and a row's distance to
-// its own copy is exactly 0.
+// its own copy is exactly 0 (rows and queries go through the same clone). Vectorised for AVX2
+// (cpu_clones.h): 1,296 multiply-adds per query, about a tenth of its time in SSE2.
+IR_TERRAIN_CPU_CLONES
 void toAxes(const cv::Mat& m, int row, const std::vector<float>& axes_by_column,
             const std::vector<float>& mean_in_axes, int dims, float* out) {
   const float* x = m.ptr<float>(row);
