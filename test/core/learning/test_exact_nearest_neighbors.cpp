@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -176,6 +178,31 @@ TEST(ExactNearestNeighbors, FindsAllCopiesAcrossCells) {
       rows.insert(indices.at<int>(i, j));
     }
     EXPECT_EQ(rows, (std::set<int>{i, i + 3000, i + 6000})) << i;
+  }
+}
+
+// A query holding NaN finds nothing (index -1, infinite distance); the others are not
+// disturbed by it, whatever order the search visits them in.
+TEST(ExactNearestNeighbors, QueriesHoldingNanFindNothing) {
+  const cv::Mat data = clusteredRows(2000, 36, 100);
+  cv::Mat queries = clusteredRows(40, 36, 101);
+  for (int i = 0; i < queries.rows; i += 7) {
+    queries.at<float>(i, i % 36) = std::numeric_limits<float>::quiet_NaN();
+  }
+  ExactNearestNeighbors search;
+  search.build(data);
+  cv::Mat indices, distances, expected_indices, expected_distances;
+  search.knn(queries, 2, indices, distances);
+  bruteForce(data, queries, 2, expected_indices, expected_distances);
+  for (int i = 0; i < queries.rows; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      if (i % 7 == 0) {
+        EXPECT_EQ(indices.at<int>(i, j), -1) << i;
+        EXPECT_TRUE(std::isinf(distances.at<float>(i, j))) << i;
+      } else {
+        EXPECT_EQ(indices.at<int>(i, j), expected_indices.at<int>(i, j)) << i;
+      }
+    }
   }
 }
 
