@@ -15,10 +15,11 @@
 // found so far (stopping when none is), measures in full only the rows that pass all the
 // coordinates, and leaves a cell's side, or the cell, once the gaps alone are farther. On the
 // default drive's 6,953 condensed U-SURF-36 prototypes a query computes the first bound for
-// about 45 % of the rows (57 % with the first coordinate's order alone), continues it for about
-// 28 groups and measures about 10 rows in full (125 without the continued bound). The answer
-// is the brute force's, up to float rounding (the bounds allow for theirs). AVX2 and FMA are
-// used when the CPU has them (checked at run time), plain C++ otherwise.
+// 45-49 % of the rows (57-60 % in the first coordinate's order alone), continues it for about
+// 28 groups and measures about 9.5 rows in full, 8 of them first guesses (the first bound alone
+// passed about 125). The answer is the brute force's, up to float rounding (the bounds allow
+// for theirs). AVX2 and FMA are used when the CPU has them (checked at run time), plain C++
+// otherwise. The cells are built at load time (about 25 ms for those prototypes).
 #pragma once
 
 #include <vector>
@@ -28,9 +29,7 @@
 namespace ir_terrain::learning {
 
 struct ExactSearchParams {
-  /// coordinates of the first lower bound, in [1, 16] (capped at the columns); 12 leaves the
-  /// other 24 of a 36-dim descriptor to 3 whole stages of 8
-  int bound_dims = 12;
+  int bound_dims = 10;  ///< coordinates of the first lower bound, in [1, 16] (capped at columns)
   /// AVX2 and FMA when the CPU has them; false forces the plain C++ code (same answers).
   bool use_simd = true;
   void validate() const;  ///< throws InvalidParameter naming the field and value
