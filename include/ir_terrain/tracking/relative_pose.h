@@ -19,9 +19,10 @@
 //     call and restored: the result is the same on every run). No F -> "degenerate"; fewer than
 //     min_inliers F-inliers -> "too few inliers"; median displacement of the F-inliers below
 //     min_median_parallax_px -> "no motion".
-//  3. E = K^T F K, decomposed by cv::recoverPose on the F-inliers (cheirality check). When it finds
-//     no point in front (it only counts points nearer than 50 baselines), both rotations of
-//     cv::decomposeEssentialMat are kept as starting points.
+//  3. E = K^T F K, decomposed by cv::decomposeEssentialMat; of the four (R, +-t) the one putting
+//     the most F-inliers in front of both cameras and nearer than 50 baselines (cv::recoverPose's
+//     check, on least-squares depths) is kept. When none is in front, both rotations are kept as
+//     starting points.
 //  4. Calibrated refinement. F has 7 degrees of freedom, a calibrated pose 5; with mostly forward
 //     motion, ~0.13 m of baseline, a mostly planar scene and far points, the F-decomposition is
 //     poor (measured on the planted drive scene: t off by 9 deg in the median, > 90 deg at worst)
@@ -30,7 +31,8 @@
 //     with its best rotation (Gauss-Newton from the decomposed R), ranked by the MSAC cost of the
 //     Sampson distances of all matches; the 5 best are refined over 5 degrees of freedom
 //     (Gauss-Newton on the Sampson distances, Cauchy weights of scale ransac_threshold_px,
-//     analytic Jacobian) with inlier re-selection; the lowest MSAC cost wins. The reported
+//     analytic Jacobian) with inlier re-selection (a candidate that starts at the pose and
+//     inliers of an earlier one is skipped); the lowest MSAC cost wins. The reported
 //     inlier_mask and inliers are those of this model (|Sampson distance| < ransac_threshold_px),
 //     fewer than min_inliers -> "too few inliers". Then the cheirality check picks among (R, +-t)
 //     and the twisted pair the one putting most inliers in front of both cameras.
@@ -39,8 +41,9 @@
 //     level of the epipolar model (median Sampson distance / 0.674, times 1.177 to compare a 2-D
 //     with a 1-D error) below kMinParallaxToNoise -> "degenerate" (measured: ~1.5 for a pure
 //     rotation with 0.3 px noise, ~4 for the 0.13 m drive scene). R is still reported then.
-//  6. Triangulation of the inliers (cv::triangulatePoints with P1 = K[I|0], P2 = K[R|t]). A point
-//     is kept when it lies in front of both cameras and closer than kMaxDepthBaselines baselines.
+//  6. Linear (DLT) triangulation of the inliers, the solution of cv::triangulatePoints, with
+//     P1 = K[I|0], P2 = K[R|t]. A point is kept when it lies in front of both cameras and closer
+//     than kMaxDepthBaselines baselines.
 //     Depth accuracy falls as 1 / parallax: with 0.13 m and 0.3 px noise the median relative
 //     depth error is ~4% below 8 m but ~20% over 3-40 m.
 //  7. Scale (below). valid = true from here on, even when the scale is NaN.

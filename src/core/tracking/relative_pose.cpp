@@ -50,28 +50,24 @@ bool isGround(int label) {
          label == static_cast<int>(TerrainClass::kRoad);
 }
 
-/// Pixel of the ray y (camera frame), false when behind the camera.
-bool projectRay(const Eigen::Matrix3d& K, const Eigen::Vector3d& y, Eigen::Vector2d* uv) {
-  if (!(y.z() > 1e-12)) return false;
-  const Eigen::Vector3d p = K * (y / y.z());
-  *uv = p.head<2>();
-  return true;
-}
-
-/// Squared transfer error (px^2) of a ground point through H = R + t m^T (normalised coords).
-double transferError2(const Eigen::Matrix3d& K, const Eigen::Matrix3d& H, const Eigen::Vector3d& y1,
-                      const Eigen::Vector2d& x2) {
-  Eigen::Vector2d uv;
-  if (!projectRay(K, H * y1, &uv)) return std::numeric_limits<double>::infinity();
-  return (uv - x2).squaredNorm();
-}
-
 struct GroundObservation {
-  Eigen::Vector3d X1;  ///< triangulated, camera 1, baselines
-  Eigen::Vector3d y1;  ///< K^-1 x1 (z = 1)
-  Eigen::Vector3d y2;  ///< K^-1 x2 (z = 1)
-  Eigen::Vector2d x2;  ///< pixel in image 2
+  Eigen::Vector3d X1;   ///< triangulated, camera 1, baselines
+  Eigen::Vector3d y1;   ///< K^-1 x1 (z = 1)
+  Eigen::Vector3d y2;   ///< K^-1 x2 (z = 1)
+  Eigen::Vector3d Ry1;  ///< R y1
 };
+
+/// Squared transfer error (px^2) of a ground point through H = R + t m^T (normalised coords),
+/// H y1 = R y1 + t (m^T y1); infinite behind camera 2. Zero skew: the pixel error is
+/// (fx, fy) times the error in normalised coordinates.
+double transferError2(double fx, double fy, const Eigen::Vector3d& t, const Eigen::Vector3d& m,
+                      const GroundObservation& o) {
+  const Eigen::Vector3d p = o.Ry1 + t * m.dot(o.y1);
+  if (!(p.z() > 1e-12)) return std::numeric_limits<double>::infinity();
+  const double ex = fx * (p.x() / p.z() - o.y2.x());
+  const double ey = fy * (p.y() / p.z() - o.y2.y());
+  return ex * ex + ey * ey;
+}
 
 struct PlaneFit {
   bool ok = false;
@@ -81,14 +77,15 @@ struct PlaneFit {
   int support = 0;
 };
 
-/// Ground plane n^T X1 = d (d > 0) from the ground observations, see the header.
+/// Ground plane n^T X1 = d (d > 0) from the ground observations (Ry1 = R y1), see the header.
 PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::Matrix3d& K,
-                        const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double threshold_px,
-                        int iterations) {
+                        const Eigen::Vector3d& t, double threshold_px, int iterations) {
   PlaneFit fit;
   const int n = static_cast<int>(obs.size());
   if (n < 3) return fit;
   const double thr2 = threshold_px * threshold_px;
+  const double fx = K(0, 0);
+  const double fy = K(1, 1);
 
   // RANSAC with MSAC cost over planes through three triangulated points.
   cv::RNG rng(0x5CA1Eu);
@@ -111,12 +108,14 @@ PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::
       d = -d;
     }
     if (!(d > 1e-9)) continue;
-    const Eigen::Matrix3d H = R + t * (normal / d).transpose();
+    const Eigen::Vector3d m = normal / d;
+    // A plane whose partial cost already reaches the best one's cannot win.
     double cost = 0.0;
-    for (const GroundObservation& o : obs) cost += std::min(transferError2(K, H, o.y1, o.x2), thr2);
+    for (int q = 0; q < n && cost < best_cost; ++q)
+      cost += std::min(transferError2(fx, fy, t, m, obs[q]), thr2);
     if (cost < best_cost) {
       best_cost = cost;
-      best_m = normal / d;
+      best_m = m;
     }
   }
   if (!(best_m.norm() > 0)) return fit;
@@ -127,15 +126,14 @@ PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   int support = 0;
   for (int round = 0; round < 3; ++round) {
-    const Eigen::Matrix3d H = R + t * m.transpose();
     Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     std::vector<const GroundObservation*> in;
     for (const GroundObservation& o : obs) {
-      if (transferError2(K, H, o.y1, o.x2) > thr2) continue;
+      if (transferError2(fx, fy, t, m, o) > thr2) continue;
       in.push_back(&o);
       const Eigen::Vector3d b = o.y2.cross(t);
-      const Eigen::Vector3d a = o.y2.cross(R * o.y1);
+      const Eigen::Vector3d a = o.y2.cross(o.Ry1);
       N += b.squaredNorm() * o.y1 * o.y1.transpose();
       rhs -= b.dot(a) * o.y1;
     }
@@ -147,7 +145,7 @@ PlaneFit fitGroundPlane(const std::vector<GroundObservation>& obs, const Eigen::
     double ss = 0.0;
     for (const GroundObservation* o : in) {
       const Eigen::Vector3d b = o->y2.cross(t);
-      const Eigen::Vector3d a = o->y2.cross(R * o->y1);
+      const Eigen::Vector3d a = o->y2.cross(o->Ry1);
       const double bn = b.norm();
       if (bn <= 0) continue;
       const double r = b.dot(a) / bn + bn * o->y1.dot(m);
@@ -213,78 +211,86 @@ struct Correspondences {
   size_t size() const { return x1.size(); }
 };
 
-/// Cauchy cost of the Sampson distances (px) with scale c.
-double robustCost(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c,
-                  const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  const Eigen::Matrix3d F = fundamentalOf(K_inv, R, t);
-  double cost = 0.0;
-  for (size_t i = 0; i < m.size(); ++i) {
-    const double r = sampson(F, m.x1[i], m.x2[i]) / c;
-    cost += std::log1p(r * r);
-  }
-  return cost;
-}
-
 /// Sampson distance r (px) of a match under (R, t) and its gradient over the 5 parameters of
-/// perturb(): R <- exp(w) R, t <- t + a b1 + b b2. With z = R y1, u = t x z = E y1 and
-/// v = E^T y2 = -R^T (t x y2): e = y2^T u, den^2 = (u0/fx)^2 + (u1/fy)^2 + (v0/fx)^2 + (v1/fy)^2
-/// (zero skew) and r = e / den.
+/// perturb(): R <- exp(w) R, t <- t + a b1 + b b2. With z = R y1, s = t x y2, u = t x z = E y1
+/// and v = E^T y2 = -R^T s: e = y2^T u = -z^T s, den^2 = (u0/fx)^2 + (u1/fy)^2 + (v0/fx)^2 +
+/// (v1/fy)^2 (zero skew) and r = e / den. With alpha = (u0/fx^2, u1/fy^2, 0),
+/// p = v0/fx^2 R_0 + v1/fy^2 R_1 (R_k the columns of R) and k = e / den^2, the gradient is
+/// G / den with G_w = s x (z - k p) - k ((t.z) alpha - (alpha.z) t) and, over t,
+/// z x (y2 - k alpha) + k y2 x p projected on b1 and b2 (only rows 0 and 1 of du and dv enter
+/// den, which keeps this to vector products).
 double sampsonWithGradient(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                            const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double fx,
                            double fy, const Eigen::Vector3d& y1, const Eigen::Vector3d& y2,
                            Eigen::Matrix<double, 5, 1>* J) {
   const Eigen::Vector3d z = R * y1;
-  const Eigen::Vector3d u = t.cross(z);
   const Eigen::Vector3d s = t.cross(y2);
-  const Eigen::Vector3d v = -R.transpose() * s;
-  const double den2 = u(0) * u(0) / (fx * fx) + u(1) * u(1) / (fy * fy) + v(0) * v(0) / (fx * fx) +
-                      v(1) * v(1) / (fy * fy);
+  const double ifx2 = 1.0 / (fx * fx);
+  const double ify2 = 1.0 / (fy * fy);
+  const double u0 = t.y() * z.z() - t.z() * z.y();
+  const double u1 = t.z() * z.x() - t.x() * z.z();
+  const double v0 = -R.col(0).dot(s);
+  const double v1 = -R.col(1).dot(s);
+  const double den2 = (u0 * u0 + v0 * v0) * ifx2 + (u1 * u1 + v1 * v1) * ify2;
   const double den = std::sqrt(den2);
   if (!(den > 0)) {
     J->setZero();
     return 0.0;
   }
-  const double e = y2.dot(u);
-  const double r = e / den;
-  Eigen::Matrix<double, 3, 5> du, dv;
-  du.leftCols<3>() = -skew(t) * skew(z);
-  dv.leftCols<3>() = -R.transpose() * skew(s);
-  du.col(3) = b1.cross(z);
-  du.col(4) = b2.cross(z);
-  dv.col(3) = -R.transpose() * b1.cross(y2);
-  dv.col(4) = -R.transpose() * b2.cross(y2);
-  const Eigen::Matrix<double, 1, 5> de = y2.transpose() * du;
-  const Eigen::Matrix<double, 1, 5> dden =
-      (u(0) / (fx * fx) * du.row(0) + u(1) / (fy * fy) * du.row(1) + v(0) / (fx * fx) * dv.row(0) +
-       v(1) / (fy * fy) * dv.row(1)) /
-      den;
-  *J = ((de - r * dden) / den).transpose();
-  return r;
+  const double e = -z.dot(s);
+  const double k = e / den2;
+  const Eigen::Vector3d alpha(u0 * ifx2, u1 * ify2, 0.0);
+  const Eigen::Vector3d p = (v0 * ifx2) * R.col(0) + (v1 * ify2) * R.col(1);
+  const Eigen::Vector3d G_w = s.cross(z - k * p) - k * (t.dot(z) * alpha - alpha.dot(z) * t);
+  const Eigen::Vector3d G_t = z.cross(y2 - k * alpha) + k * y2.cross(p);
+  J->head<3>() = G_w / den;
+  (*J)(3) = b1.dot(G_t) / den;
+  (*J)(4) = b2.dot(G_t) / den;
+  return e / den;
+}
+
+/// Cauchy cost (scale c) of the Sampson distances (px) of the matches under (R, t), with the
+/// Gauss-Newton normal equations A d = -g of its iteratively reweighted least squares.
+double linearise(const Correspondences& m, double c, double fx, double fy, const Eigen::Matrix3d& R,
+                 const Eigen::Vector3d& t, Eigen::Matrix<double, 5, 5>* A,
+                 Eigen::Matrix<double, 5, 1>* g) {
+  const Eigen::Vector3d helper =
+      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d b1 = t.cross(helper).normalized();
+  const Eigen::Vector3d b2 = t.cross(b1);
+  A->setZero();
+  g->setZero();
+  double cost = 0.0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    Eigen::Matrix<double, 5, 1> J;
+    const double r = sampsonWithGradient(R, t, b1, b2, fx, fy, m.y1[i], m.y2[i], &J);
+    const double q = (r / c) * (r / c);
+    cost += std::log1p(q);
+    const double w = 1.0 / (1.0 + q);
+    A->selfadjointView<Eigen::Lower>().rankUpdate(J, w);
+    *g += w * r * J;
+  }
+  *A = A->selfadjointView<Eigen::Lower>();
+  return cost;
 }
 
 /// Iteratively reweighted Gauss-Newton on the Sampson distances (px) of the matches, Cauchy
 /// weights of scale c (a few outliers in the set cannot drag the pose), over `dof` parameters:
-/// 3 = rotation only (t fixed), 5 = rotation and direction of t. Analytic Jacobian.
+/// 3 = rotation only (t fixed), 5 = rotation and direction of t. Analytic Jacobian. A step is
+/// kept when it lowers the cost (else halved, up to 5 times); the normal equations at the new
+/// pose give that cost, so an accepted full step costs one pass over the matches. Stops after a
+/// step below kMinStep (rad; the iteration converges linearly, so what is left is of that order,
+/// far below the pose's noise).
 void refinePose(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c, int dof,
                 int max_iterations, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  constexpr double kMinStep = 1e-6;
   if (static_cast<int>(m.size()) < dof) return;
   const double fx = 1.0 / K_inv(0, 0);
   const double fy = 1.0 / K_inv(1, 1);
-  double cost = robustCost(K_inv, m, c, *R, *t);
+  Eigen::Matrix<double, 5, 5> A, An;
+  Eigen::Matrix<double, 5, 1> g, gn;
+  double cost = linearise(m, c, fx, fy, *R, *t, &A, &g);
   for (int iter = 0; iter < max_iterations; ++iter) {
-    const Eigen::Vector3d helper =
-        std::abs(t->x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d b1 = t->cross(helper).normalized();
-    const Eigen::Vector3d b2 = t->cross(b1);
-    Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
-    for (size_t i = 0; i < m.size(); ++i) {
-      Eigen::Matrix<double, 5, 1> J;
-      const double r = sampsonWithGradient(*R, *t, b1, b2, fx, fy, m.y1[i], m.y2[i], &J);
-      const double w = 1.0 / (1.0 + (r / c) * (r / c));
-      A += w * J * J.transpose();
-      g += w * r * J;
-    }
     Eigen::MatrixXd Ad = A.topLeftCorner(dof, dof);
     Ad.diagonal() *= 1.0 + 1e-9;
     Ad.diagonal().array() += 1e-18;
@@ -296,12 +302,14 @@ void refinePose(const Eigen::Matrix3d& K_inv, const Correspondences& m, double c
       Eigen::Matrix3d Rn;
       Eigen::Vector3d tn;
       perturb(*R, *t, step, &Rn, &tn);
-      const double cn = robustCost(K_inv, m, c, Rn, tn);
+      const double cn = linearise(m, c, fx, fy, Rn, tn, &An, &gn);
       if (cn < cost) {
-        improved = cost - cn > 1e-12 * (1 + cost) && step.norm() > 1e-12;
+        improved = cost - cn > 1e-12 * (1 + cost) && step.norm() > kMinStep;
         *R = Rn;
         *t = tn;
         cost = cn;
+        A = An;
+        g = gn;
         if (!improved) return;
       }
     }
@@ -389,13 +397,33 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
   const size_t keep = std::min<size_t>(kTSearchKeep, candidates.size());
   std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
                     [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  // Candidates seeded from different rotations with the same direction (the prediction) mostly
+  // end up at the same pose with the same inliers; refining such a duplicate again would give
+  // the same result (measured: 1e-11 rad apart after one round), so it is skipped.
+  constexpr double kSameAngle = 1e-4;  // rad; the median rotation error is 3e-4
+  struct Start {
+    std::vector<uchar> mask;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d t;
+  };
+  std::vector<Start> starts;
   double best = std::numeric_limits<double>::infinity();
   for (size_t c = 0; c < keep; ++c) {
     Eigen::Matrix3d Rc = candidates[c].R;
     Eigen::Vector3d tc = candidates[c].t;
     std::vector<uchar> mask;
+    bool duplicate = false;
     for (int round = 0; round < 3; ++round) {
       const Correspondences in = inliersOf(K_inv, Rc, tc, all, thr, &mask);
+      if (round == 0) {
+        const auto same = [&](const Start& s) {
+          return s.mask == mask && Eigen::AngleAxisd(s.R.transpose() * Rc).angle() < kSameAngle &&
+                 std::abs(s.t.dot(tc)) > std::cos(kSameAngle);
+        };
+        duplicate = std::any_of(starts.begin(), starts.end(), same);
+        if (duplicate) break;
+        starts.push_back({mask, Rc, tc});
+      }
       const Correspondences& fit = in.size() >= 8 ? in : f_inliers;
       // The first rounds only re-select the inliers: an evenly strided subset is enough for
       // them; the last fits all of them.
@@ -408,6 +436,7 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
         refinePose(K_inv, fit, thr, 5, 30, &Rc, &tc);
       }
     }
+    if (duplicate) continue;
     const double cost = msacCost(K_inv, Rc, tc, all, thr);
     if (cost < best && Rc.allFinite() && tc.allFinite()) {
       best = cost;
@@ -418,17 +447,44 @@ void calibratedPose(const Eigen::Matrix3d& K_inv, const Correspondences& all,
 }
 
 /// Number of matches whose two-view depths (least squares of Z2 y2 = Z1 R y1 + t) are positive
-/// in both cameras.
-int inFront(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Correspondences& m) {
+/// in both cameras and below max_depth (|t| = 1: in baselines).
+int inFront(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Correspondences& m,
+            double max_depth = std::numeric_limits<double>::infinity()) {
   int count = 0;
   for (size_t i = 0; i < m.size(); ++i) {
     Eigen::Matrix<double, 3, 2> A;
     A.col(0) = R * m.y1[i];
     A.col(1) = -m.y2[i];
     const Eigen::Vector2d z = (A.transpose() * A).ldlt().solve(-A.transpose() * t);
-    count += z(0) > 0 && z(1) > 0;
+    count += z(0) > 0 && z(1) > 0 && z(0) < max_depth && z(1) < max_depth;
   }
   return count;
+}
+
+/// Linear (DLT) triangulation as cv::triangulatePoints computes it: the unit homogeneous X
+/// minimising |A X|, A the rows x P^3 - P^1 and y P^3 - P^2 of both views, i.e. the eigenvector
+/// of A^T A of the smallest eigenvalue. Found by inverse iteration (OpenCV's 4x4 SVD per point
+/// took a fifth of the relative pose's time); by Eigen's SVD when that does not settle (a point
+/// so far that two eigenvalues are nearly zero).
+Eigen::Vector4d triangulateLinear(const Eigen::Matrix<double, 3, 4>& P1,
+                                  const Eigen::Matrix<double, 3, 4>& P2, const cv::Point2f& a,
+                                  const cv::Point2f& b) {
+  Eigen::Matrix4d A;
+  A.row(0) = a.x * P1.row(2) - P1.row(0);
+  A.row(1) = a.y * P1.row(2) - P1.row(1);
+  A.row(2) = b.x * P2.row(2) - P2.row(0);
+  A.row(3) = b.y * P2.row(2) - P2.row(1);
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(A.transpose() * A);
+  Eigen::Vector4d x = Eigen::Vector4d::UnitW();
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector4d next = ldlt.solve(x).normalized();
+    if (!next.allFinite()) break;
+    const bool settled = (next - x).norm() < 1e-12;
+    x = next;
+    if (settled) return x;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+  return svd.matrixV().col(3);
 }
 
 int methodOf(const std::string& estimator) {
@@ -561,13 +617,26 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
     }
   }
 
-  // 2. Essential matrix and its decomposition with the cheirality check.
   const cv::Matx33d Kcv = intrinsics.K();
+  const Eigen::Matrix3d K = toEigen(Kcv);
+  const Eigen::Matrix3d K_inv = K.inverse();
+  Correspondences all, f_in;
+  for (int i = 0; i < n; ++i) {
+    all.x1.emplace_back(pts1[i].x, pts1[i].y, 1.0);
+    all.x2.emplace_back(pts2[i].x, pts2[i].y, 1.0);
+    all.y1.push_back(K_inv * all.x1.back());
+    all.y2.push_back(K_inv * all.x2.back());
+  }
+  for (int i : inlier_index) f_in.add(all, i);
+
+  // 2. Essential matrix and its decomposition with the cheirality check: of the four (R, +-t),
+  // the one with the most F-inliers in front of both cameras and nearer than 50 baselines, as
+  // cv::recoverPose counts them (its SVD triangulation of every point under each of the four
+  // took a third of the relative pose's time). With a short baseline and a poorly conditioned F
+  // none may be in front: then both rotations seed the calibrated search below (which settles
+  // t and the cheirality itself).
   const cv::Matx33d E0 = Kcv.t() * out.F * Kcv;
   out.E = E0;
-  // recoverPose counts only points closer than 50 baselines; with a short baseline and a poorly
-  // conditioned F it may find none in front: then both rotations of the decomposition seed the
-  // calibrated search below (which settles t and the cheirality itself).
   std::vector<Eigen::Matrix3d> R_init;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   auto toEigenR = [](const cv::Mat& m) {
@@ -584,18 +653,26 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
     return Eigen::Vector3d(d.at<double>(0), d.at<double>(1), d.at<double>(2));
   };
   try {
-    cv::Mat Rcv, tcv;
-    const int in_front =
-        cv::recoverPose(cv::Mat(E0), in1, in2, cv::Mat(Kcv), Rcv, tcv, cv::noArray());
-    if (in_front > 0 && cv::checkRange(Rcv) && cv::checkRange(tcv)) {
-      R_init.push_back(toEigenR(Rcv));
-      t = toEigenT(tcv);
-    } else {
-      cv::Mat R1, R2, tcv2;
-      cv::decomposeEssentialMat(cv::Mat(E0), R1, R2, tcv2);
-      if (cv::checkRange(R1) && cv::checkRange(R2) && cv::checkRange(tcv2)) {
-        R_init = {toEigenR(R1), toEigenR(R2)};
-        t = toEigenT(tcv2);
+    cv::Mat R1, R2, tcv;
+    cv::decomposeEssentialMat(cv::Mat(E0), R1, R2, tcv);
+    if (cv::checkRange(R1) && cv::checkRange(R2) && cv::checkRange(tcv)) {
+      const Eigen::Matrix3d Ra = toEigenR(R1), Rb = toEigenR(R2);
+      const Eigen::Vector3d ta = toEigenT(tcv);
+      constexpr double kRecoverPoseMaxDepth = 50.0;
+      int best = 0;
+      for (const Eigen::Matrix3d* Rc : {&Ra, &Rb}) {
+        for (const Eigen::Vector3d& tc : {ta, Eigen::Vector3d(-ta)}) {
+          const int count = inFront(*Rc, tc, f_in, kRecoverPoseMaxDepth);
+          if (count > best) {
+            best = count;
+            R_init = {*Rc};
+            t = tc;
+          }
+        }
+      }
+      if (best == 0) {
+        R_init = {Ra, Rb};
+        t = ta;
       }
     }
   } catch (const cv::Exception&) {
@@ -610,17 +687,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
 
   // 3. Calibrated refinement (5 DoF, robust Sampson cost, global search over the direction of t)
   // and the final inlier set under that model.
-  const Eigen::Matrix3d K = toEigen(Kcv);
-  const Eigen::Matrix3d K_inv = K.inverse();
   const double thr = params_.ransac_threshold_px;
-  Correspondences all, f_in;
-  for (int i = 0; i < n; ++i) {
-    all.x1.emplace_back(pts1[i].x, pts1[i].y, 1.0);
-    all.x2.emplace_back(pts2[i].x, pts2[i].y, 1.0);
-    all.y1.push_back(K_inv * all.x1.back());
-    all.y2.push_back(K_inv * all.x2.back());
-  }
-  for (int i : inlier_index) f_in.add(all, i);
   Eigen::Vector3d t_prior = Eigen::Vector3d::Zero();
   if (prior && prior->translation().norm() > 1e-9 && prior->matrix().allFinite()) {
     t_prior = prior->translation().normalized();
@@ -711,32 +778,15 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
   out.t_unit = t;
 
   // 4. Triangulation of the inliers.
-  cv::Matx34d P1, P2;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      P1(r, c) = Kcv(r, c);
-      double kr = 0.0;
-      for (int k = 0; k < 3; ++k) kr += Kcv(r, k) * R(k, c);
-      P2(r, c) = kr;
-    }
-    P1(r, 3) = 0.0;
-    P2(r, 3) = Kcv(r, 0) * t(0) + Kcv(r, 1) * t(1) + Kcv(r, 2) * t(2);
-  }
-  cv::Mat x1(2, out.inliers, CV_64F), x2(2, out.inliers, CV_64F);
-  for (int j = 0; j < out.inliers; ++j) {
-    x1.at<double>(0, j) = in1[j].x;
-    x1.at<double>(1, j) = in1[j].y;
-    x2.at<double>(0, j) = in2[j].x;
-    x2.at<double>(1, j) = in2[j].y;
-  }
-  cv::Mat X;
-  cv::triangulatePoints(P1, P2, x1, x2, X);
-  X.convertTo(X, CV_64F);
+  Eigen::Matrix<double, 3, 4> P1, P2;
+  P1 << K, Eigen::Vector3d::Zero();
+  P2 << K * R, K * t;
   std::vector<GroundObservation> ground;
   for (int j = 0; j < out.inliers; ++j) {
-    const double w = X.at<double>(3, j);
+    const Eigen::Vector4d X = triangulateLinear(P1, P2, in1[j], in2[j]);
+    const double w = X(3);
     if (!(std::abs(w) > 1e-15)) continue;
-    const Eigen::Vector3d p(X.at<double>(0, j) / w, X.at<double>(1, j) / w, X.at<double>(2, j) / w);
+    const Eigen::Vector3d p = X.head<3>() / w;
     if (!p.allFinite() || !(p.z() > 0) || !((R * p + t).z() > 0) || p.norm() > kMaxDepthBaselines)
       continue;
     const int match = inlier_index[j];
@@ -747,7 +797,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
       o.X1 = p;
       o.y1 = K_inv * Eigen::Vector3d(in1[j].x, in1[j].y, 1.0);
       o.y2 = K_inv * Eigen::Vector3d(in2[j].x, in2[j].y, 1.0);
-      o.x2 = Eigen::Vector2d(in2[j].x, in2[j].y);
+      o.Ry1 = R * o.y1;
       ground.push_back(o);
     }
   }
@@ -756,7 +806,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
   // 5. Scale from the camera height above the ground plane.
   if (static_cast<int>(ground.size()) < kMinScalePoints) return out;
   const PlaneFit plane =
-      fitGroundPlane(ground, K, R, t, 2.0 * params_.ransac_threshold_px, kPlaneRansacIterations);
+      fitGroundPlane(ground, K, t, 2.0 * params_.ransac_threshold_px, kPlaneRansacIterations);
   if (!plane.ok) return out;
   out.ground_normal = plane.normal;
   out.ground_distance = plane.distance;
