@@ -600,17 +600,10 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
     out.failure = "too few inliers";
     return out;
   }
-  std::vector<cv::Point2f> in1, in2;
-  in1.reserve(out.inliers);
-  in2.reserve(out.inliers);
   {
     std::vector<double> disp;
     disp.reserve(out.inliers);
-    for (int i : inlier_index) {
-      in1.push_back(pts1[i]);
-      in2.push_back(pts2[i]);
-      disp.push_back(displacement(pts1[i], pts2[i]));
-    }
+    for (int i : inlier_index) disp.push_back(displacement(pts1[i], pts2[i]));
     if (median(disp) < params_.min_median_parallax_px) {
       out.failure = "no motion";
       return out;
@@ -769,8 +762,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
       return out;
     }
   }
-  in1.clear();
-  in2.clear();
+  std::vector<cv::Point2f> in1, in2;
   for (int i : inlier_index) {
     in1.push_back(pts1[i]);
     in2.push_back(pts2[i]);
