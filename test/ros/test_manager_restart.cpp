@@ -51,8 +51,6 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   const int pid = pidOfNode(manager);
   ASSERT_GT(pid, 0);
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
-  long before = 0, inputs_at_kill = 0;
-  count(&before, &inputs_at_kill);
   // Respawned: a new manager process, and labels again.
   const ros::WallTime killed = ros::WallTime::now();
   int new_pid = -1;
@@ -60,6 +58,12 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
     ASSERT_LT((ros::WallTime::now() - killed).toSec(), 30.0) << "the manager was not respawned";
     ros::WallDuration(0.1).sleep();
   }
+  // Counted only now: labels the killed manager had already sent were still arriving just after
+  // the kill and passed for a recovery (the new manager has no nodelet before the loader's
+  // respawn). roslaunch waits respawn_delay (1 s) before starting the manager again, so by now
+  // they have all been counted.
+  long before = 0, inputs_at_respawn = 0;
+  count(&before, &inputs_at_respawn);
   ASSERT_TRUE(waitForLabels(before + 1, 40.0)) << "no labels after the manager came back";
   const double recovery = (ros::WallTime::now() - killed).toSec();
   // And it keeps answering: over the next window_s, (nearly) every frame.
