@@ -6,6 +6,7 @@
 // Registered statically; main() is in ir_terrain_bench.cpp (single thread).
 #include <algorithm>
 #include <map>
+#include <tuple>
 #include <utility>
 
 #include <benchmark/benchmark.h>
@@ -121,17 +122,18 @@ const learning::TrainingSet& defaultDriveTrainingSet() {
 }
 
 /// An NN trained here (once per variant): `margin` < 0 keeps every edited feature, otherwise
-/// condensing's margin.
+/// condensing's margin; `row_budget` is the exact search's (0: exact).
 std::shared_ptr<learning::TerrainClassifier> defaultDriveNn(learning::NeighborSearch search,
-                                                            double margin) {
-  static std::map<std::pair<learning::NeighborSearch, double>,
+                                                            double margin, int row_budget) {
+  static std::map<std::tuple<learning::NeighborSearch, double, int>,
                   std::shared_ptr<learning::TerrainClassifier>>
       trained;
-  auto& classifier = trained[{search, margin}];
+  auto& classifier = trained[{search, margin, row_budget}];
   if (!classifier) {
     learning::ClassifierTrainingParams params;
     params.classifier = "nn";
     params.nn.search = search;
+    params.nn.exact.row_budget = row_budget;
     params.condense = margin >= 0;
     params.condensing.margin = std::max(0.0, margin);
     classifier = learning::trainClassifier(defaultDriveTrainingSet(), params);
@@ -139,8 +141,9 @@ std::shared_ptr<learning::TerrainClassifier> defaultDriveNn(learning::NeighborSe
   return classifier;
 }
 
-void BM_ClassifyNn1500(benchmark::State& state, learning::NeighborSearch search, double margin) {
-  const auto classifier = defaultDriveNn(search, margin);
+void BM_ClassifyNn1500(benchmark::State& state, learning::NeighborSearch search, double margin,
+                       int row_budget) {
+  const auto classifier = defaultDriveNn(search, margin, row_budget);
   const cv::Mat& d = descriptors1500();
   cv::Mat memberships;
   for (auto _ : state) {
@@ -152,20 +155,37 @@ void BM_ClassifyNn1500(benchmark::State& state, learning::NeighborSearch search,
       dynamic_cast<const learning::NearestNeighborClassifier&>(*classifier).descriptors().rows;
 }
 using learning::NeighborSearch;
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_all_edited, NeighborSearch::kFlann, -1.0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_all_edited, NeighborSearch::kFlann, -1.0,
+                  0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_all_edited, NeighborSearch::kExact, -1.0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_all_edited, NeighborSearch::kExact, -1.0, 0)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_condensed_margin_0_1,
-                  NeighborSearch::kFlann, 0.1)
+                  NeighborSearch::kFlann, 0.1, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_15, NeighborSearch::kExact, 0.15)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_15, NeighborSearch::kExact, 0.15, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_1, NeighborSearch::kExact, 0.1)
+// The shipped model's settings (the defaults of `ir_terrain train`).
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1500_condensed_margin_0_15, NeighborSearch::kExact,
+                  0.15, 1500)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_05, NeighborSearch::kExact, 0.05)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1000_condensed_margin_0_15, NeighborSearch::kExact,
+                  0.15, 1000)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_hart, NeighborSearch::kExact, 0.0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_2000_condensed_margin_0_15, NeighborSearch::kExact,
+                  0.15, 2000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_3000_condensed_margin_0_15, NeighborSearch::kExact,
+                  0.15, 3000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1500_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
+                  1500)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_1, NeighborSearch::kExact, 0.1, 0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_05, NeighborSearch::kExact, 0.05, 0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_hart, NeighborSearch::kExact, 0.0, 0)
     ->Unit(benchmark::kMicrosecond);
 
 void plantedFeatures(std::vector<cv::Point2f>& positions, cv::Mat& memberships) {

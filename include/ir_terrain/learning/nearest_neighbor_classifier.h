@@ -10,8 +10,9 @@
 // prototype as training features usually are gets a strength exp(-1 / (2 sigma_factor^2)) (0.80
 // for the default 1.5); one twice as far, 0.41.
 //
-// The neighbours come from an exact search (exact_nearest_neighbors.h, the default) or from
-// FLANN's randomised k-d trees (descriptor_index.h: approximate; what version 1 models used).
+// The neighbours come from the pruned search of exact_nearest_neighbors.h (the default; exact,
+// or with a row budget per query, the default, nearly so) or from FLANN's randomised k-d trees
+// (descriptor_index.h: approximate; what version 1 models used).
 // On the default drive the exact search is the faster of the two even over all 47,041 edited
 // features (doc/benchmarks.md).
 #pragma once
@@ -35,7 +36,10 @@ struct NearestNeighborParams {
   int k = 1;                  ///< neighbours that vote, in [1, 50]
   double sigma_factor = 1.5;  ///< width of the strength's Gaussian in units of d0, > 0
   NeighborSearch search = NeighborSearch::kExact;
-  ExactSearchParams exact;      ///< for search = kExact
+  /// For search = kExact. A classifier stops each query after 1,500 rows (row_budget): on the
+  /// default drive that costs 0.3 points of held-out accuracy and takes half the time of the
+  /// exact search (doc/benchmarks.md); row_budget 0 makes it exact.
+  ExactSearchParams exact = {/*bound_dims=*/10, /*row_budget=*/1500, /*use_simd=*/true};
   DescriptorIndexParams index;  ///< FLANN's, for search = kFlann
   void validate() const;        ///< throws InvalidParameter naming the field and value
 };

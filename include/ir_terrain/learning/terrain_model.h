@@ -4,7 +4,7 @@
 // Model files are OpenCV FileStorage YAML (add .gz to the name for a compressed file), one
 // versioned format for all three classifiers:
 //
-//   format: ir_terrain_model          version: 2 (version 1 files are read too)
+//   format: ir_terrain_model          version: 3 (versions 1 and 2 are read too)
 //   type: nn | mlp-rprop | mlp-lm      name: free text (defaults to the type)
 //   class_names: [grass, trees, road]
 //   features: {hessian_threshold, octaves, layers_per_octave, initial_sampling_step,
@@ -12,12 +12,13 @@
 //   training: {dataset, split, frames, extracted: [per class], kept: [per class], seconds,
 //              min_label_purity, editing_k, editing_min_agreeing, condensing_margin,
 //              held_out_split, held_out_accuracy}
-//   nn:  {k, sigma_factor, search: exact | flann, bound_dims, trees, checks, typical_distance,
-//         descriptors, labels}
+//   nn:  {k, sigma_factor, search: exact | flann, bound_dims, row_budget, trees, checks,
+//         typical_distance, descriptors, labels}
+//   mlp: {layer_sizes, weights, input_mean, input_scale, epochs, best_validation_mse}
 //
 // Version 2 added training.condensing_margin (-1: not condensed), nn.search and nn.bound_dims;
-// a version 1 file is read as not condensed, searched by FLANN.
-//   mlp: {layer_sizes, weights, input_mean, input_scale, epochs, best_validation_mse}
+// a version 1 file is read as not condensed, searched by FLANN. Version 3 added nn.row_budget
+// (0: exact); a version 2 file is read with 0.
 //
 // loadModel() checks every field and refuses, with a message naming the file and the field,
 // a file that is truncated, of another format or version, inconsistent (sizes that disagree,
@@ -35,7 +36,7 @@
 
 namespace ir_terrain::learning {
 
-constexpr int kModelFormatVersion = 2;
+constexpr int kModelFormatVersion = 3;
 constexpr int kOldestModelFormatVersion = 1;  ///< the oldest version loadModel() still reads
 
 struct TrainingSummary {

@@ -344,6 +344,8 @@ void toAxes(const cv::Mat& m, int row, const std::vector<float>& axes_by_column,
 void ExactSearchParams::validate() const {
   requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "ExactSearchParams",
                    "bound_dims", bound_dims, "must be in [1, 16]");
+  requireParameter(row_budget >= 0, "ExactSearchParams", "row_budget", row_budget,
+                   "must be 0 (exact) or positive");
 }
 
 ExactNearestNeighbors::ExactNearestNeighbors(const ExactSearchParams& params) : params_(params) {
@@ -492,7 +494,11 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     full_norm += rest_terms.norm[s];
   }
   // Bounds of the groups [first, last), and the lane minima of their rows if lane_best is set.
+  // Rows whose first bound was computed, against params_.row_budget.
+  int bounded = 0;
+  const int budget = params_.row_budget > 0 ? params_.row_budget : std::numeric_limits<int>::max();
   auto bound = [&](int first, int last, int* lane_best) {
+    bounded += (last - first) * kGroupRows;
     const int block = first * kGroupBlocks;
     boundGroups(simd_, lanes_.data() + static_cast<size_t>(block) * bound_dims_ * kLanes,
                 lane_norms_.data() + block * kLanes, last - first, bound_dims_, minus_2q, q_norm,
@@ -556,7 +562,7 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     for (; i > 0 && cell_gap[order[i - 1]] > cell_gap[c]; --i) order[i] = order[i - 1];
     order[i] = c;
   }
-  for (int i = 0; i < cells && !(cell_gap[order[i]] > current); ++i) {
+  for (int i = 0; i < cells && !(cell_gap[order[i]] > current) && bounded < budget; ++i) {
     const Cell& cell = cells_[order[i]];
     const float outside = cell_gap[order[i]];
     const int begin = cell.first_group, end = cell.end_group;
@@ -578,7 +584,7 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     }
     scan(left, right);
     // Then outwards, nearer side first, until the gaps alone exceed the limit.
-    while (left > begin || right < end) {
+    while ((left > begin || right < end) && bounded < budget) {
       const float gap_left = left > begin ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
       const float gap_right = right < end ? std::max(0.0f, group_first_[right] - query[0]) : inf;
       const float gap = std::min(gap_left, gap_right);

@@ -79,6 +79,50 @@ TEST(ExactNearestNeighbors, AgreesWithBruteForce) {
   }
 }
 
+// With a row budget the answer is the nearest of the rows looked at: real rows at their true
+// distances, nearest first, never nearer than the exact answer, and the exact answer once the
+// budget covers every row. A small budget gives other rows for some queries (it is in effect).
+TEST(ExactNearestNeighbors, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
+  const cv::Mat data = clusteredRows(6000, 36, 71);
+  const cv::Mat queries = clusteredRows(300, 36, 72);
+  const int k = 3;
+  cv::Mat exact_indices, exact_distances;
+  bruteForce(data, queries, k, exact_indices, exact_distances);
+  for (const bool simd : {true, false}) {
+    for (const int budget : {1, 200, 1500, 6000 + 8 * 128}) {
+      ExactSearchParams params;
+      params.use_simd = simd;
+      params.row_budget = budget;
+      ExactNearestNeighbors search(params);
+      search.build(data);
+      cv::Mat indices, distances;
+      search.knn(queries, k, indices, distances);
+      int other = 0;
+      for (int i = 0; i < queries.rows; ++i) {
+        for (int j = 0; j < k; ++j) {
+          const int row = indices.at<int>(i, j);
+          ASSERT_GE(row, 0);
+          ASSERT_LT(row, data.rows);
+          const float d = distances.at<float>(i, j);
+          EXPECT_NEAR(d, cv::norm(queries.row(i), data.row(row)), 1e-5);
+          EXPECT_GE(d, exact_distances.at<float>(i, j) - 1e-5f);
+          if (j > 0) EXPECT_GE(d, distances.at<float>(i, j - 1));
+          if (row != exact_indices.at<int>(i, j)) ++other;
+        }
+      }
+      SCOPED_TRACE("simd " + std::to_string(simd) + " budget " + std::to_string(budget));
+      if (budget >= data.rows) {
+        EXPECT_EQ(other, 0);
+      } else if (budget <= 200) {
+        EXPECT_GT(other, 0);
+      }
+    }
+  }
+  ExactSearchParams negative;
+  negative.row_budget = -1;
+  EXPECT_THROW(negative.validate(), InvalidParameter);
+}
+
 // Enough rows for all 8 cells (4 by the second coordinate, 2 by the third), and queries both
 // among the rows and far outside them (every cell's gap > 0).
 TEST(ExactNearestNeighbors, AgreesWithBruteForceOverAllCells) {

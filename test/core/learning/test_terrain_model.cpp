@@ -124,11 +124,11 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
   EXPECT_NE(loadError(path("empty.yml")).find("empty"), std::string::npos);
 
   std::string wrong_version = mlp;
-  wrong_version.replace(wrong_version.find("version: 2"), 10, "version: 3");
-  writeText(path("v3.yml"), wrong_version);
-  EXPECT_NE(loadError(path("v3.yml")).find("'version' = 3: this build reads versions 1 to 2"),
+  wrong_version.replace(wrong_version.find("version: 3"), 10, "version: 4");
+  writeText(path("v4.yml"), wrong_version);
+  EXPECT_NE(loadError(path("v4.yml")).find("'version' = 4: this build reads versions 1 to 3"),
             std::string::npos)
-      << loadError(path("v3.yml"));
+      << loadError(path("v4.yml"));
 
   std::string bad_search = nn;
   bad_search.replace(bad_search.find("search: exact"), 13, "search: kdtree");
@@ -168,10 +168,11 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
 
 // Version 1 files (before condensing and the exact search) still load: not condensed, FLANN.
 TEST(TerrainModel, ReadsVersionOneFiles) {
-  saveModel(path("v2_nn.yml"), nnModel(NeighborSearch::kFlann));
-  std::string v1 = slurp(path("v2_nn.yml"));
-  v1.replace(v1.find("version: 2"), 10, "version: 1");
-  for (const std::string field : {"   condensing_margin:", "   search:", "   bound_dims:"}) {
+  saveModel(path("v3_nn.yml"), nnModel(NeighborSearch::kFlann));
+  std::string v1 = slurp(path("v3_nn.yml"));
+  v1.replace(v1.find("version: 3"), 10, "version: 1");
+  for (const std::string field :
+       {"   condensing_margin:", "   search:", "   bound_dims:", "   row_budget:"}) {
     const size_t at = v1.find(field);
     ASSERT_NE(at, std::string::npos) << field;
     v1.erase(at, v1.find('\n', at) - at + 1);
@@ -182,7 +183,8 @@ TEST(TerrainModel, ReadsVersionOneFiles) {
   EXPECT_EQ(loaded.training.condensing_margin, -1);
   expectMembershipsIdentical(nnModel(NeighborSearch::kFlann), loaded);
   // In a version 2 file the new fields are required.
-  std::string no_search = slurp(path("v2_nn.yml"));
+  std::string no_search = slurp(path("v3_nn.yml"));
+  no_search.replace(no_search.find("version: 3"), 10, "version: 2");
   no_search.replace(no_search.find("   search:"), 10, "   serach:");
   writeText(path("v2_no_search.yml"), no_search);
   EXPECT_NE(loadError(path("v2_no_search.yml")).find("'nn.search' is missing"), std::string::npos)
@@ -315,13 +317,37 @@ TEST(TerrainModel, WrongVersionIsRefusedForEveryKind) {
   for (const TerrainModel& model : {nnModel(), mlpModel(), rprop}) {
     saveModel(path("version.yml"), model);
     const std::string text = slurp(path("version.yml"));
-    for (const std::string version : {"0", "3", "-1", "1.5", "one"}) {
+    for (const std::string version : {"0", "4", "-1", "1.5", "one"}) {
       writeText(path("version.yml"), withValue(text, "version", version));
       const std::string error = loadError(path("version.yml"));
       EXPECT_NE(error.find("version.yml: field 'version'"), std::string::npos)
           << model.type() << " version " << version << ": " << error;
     }
   }
+}
+
+// Version 2 files (before the row budget) load with an exact search.
+TEST(TerrainModel, ReadsVersionTwoFilesAsExact) {
+  saveModel(path("budget_nn.yml"), nnModel());
+  std::string v2 = slurp(path("budget_nn.yml"));
+  ASSERT_NE(v2.find("row_budget: 1500"), std::string::npos);
+  v2.replace(v2.find("version: 3"), 10, "version: 2");
+  const size_t at = v2.find("   row_budget:");
+  v2.erase(at, v2.find('\n', at) - at + 1);
+  writeText(path("v2_nn.yml"), v2);
+  const TerrainModel loaded = loadModel(path("v2_nn.yml"));
+  EXPECT_EQ(nnOf(loaded).params().exact.row_budget, 0);
+  EXPECT_EQ(nnOf(loadModel(path("budget_nn.yml"))).params().exact.row_budget, 1500);
+  // In a version 3 file it is required, and checked.
+  std::string v3 = slurp(path("budget_nn.yml"));
+  writeText(path("v3_no_budget.yml"), withValue(v3, "row_budget", "-5"));
+  EXPECT_NE(loadError(path("v3_no_budget.yml")).find("'nn.row_budget'"), std::string::npos)
+      << loadError(path("v3_no_budget.yml"));
+  v3.replace(v3.find("   row_budget:"), 14, "   row_budegt:");
+  writeText(path("v3_no_budget.yml"), v3);
+  EXPECT_NE(loadError(path("v3_no_budget.yml")).find("'nn.row_budget' is missing"),
+            std::string::npos)
+      << loadError(path("v3_no_budget.yml"));
 }
 
 // Found by fuzz_model_loader: files whose top level, or a block, is not a map made OpenCV throw
