@@ -165,21 +165,15 @@ BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_condensed_margin_0_1,
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_15, NeighborSearch::kExact, 0.15, 0)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1000_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
+                  1000)
+    ->Unit(benchmark::kMicrosecond);
 // The shipped model's settings (the defaults of `ir_terrain train`).
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1500_condensed_margin_0_15, NeighborSearch::kExact,
-                  0.15, 1500)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1000_condensed_margin_0_15, NeighborSearch::kExact,
-                  0.15, 1000)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_2000_condensed_margin_0_15, NeighborSearch::kExact,
-                  0.15, 2000)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_3000_condensed_margin_0_15, NeighborSearch::kExact,
-                  0.15, 3000)
-    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1500_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
                   1500)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_2000_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
+                  2000)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_1, NeighborSearch::kExact, 0.1, 0)
     ->Unit(benchmark::kMicrosecond);

@@ -27,7 +27,7 @@
 namespace ir_terrain::learning {
 
 struct CondensingParams {
-  double margin = 0.15;    ///< absorption margin, in [0, 10]; 0 is Hart's rule
+  double margin = 0.1;     ///< absorption margin, in [0, 10]; 0 is Hart's rule
   std::uint32_t seed = 1;  ///< order in which the features are visited
   void validate() const;   ///< throws InvalidParameter naming the field and value
 };

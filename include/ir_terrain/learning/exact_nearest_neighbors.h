@@ -13,8 +13,8 @@
 // computes the first `bound_dims` coordinates' bound of those rows, continues it 8 coordinates
 // at a time for the groups of 32 where some row is still not farther than the k-th best distance
 // found so far (stopping when none is), measures in full only the rows that pass all the
-// coordinates, and leaves a cell's side, or the cell, once the gaps alone are farther (or, with
-// a row budget, once it has bounded that many rows: then the answer is approximate). On the
+// coordinates, and leaves a cell's side, or the cell, once the gaps alone are farther. (With a
+// row budget it stops after that many rows: then the answer is approximate.) On the
 // default drive's 6,953 condensed U-SURF-36 prototypes a query computes the first bound for
 // 45-49 % of the rows (57-60 % in the first coordinate's order alone), continues it for about
 // 28 groups and measures about 9.5 rows in full, 8 of them first guesses (the first bound alone
@@ -33,10 +33,10 @@ struct ExactSearchParams {
   int bound_dims = 10;  ///< coordinates of the first lower bound, in [1, 16] (capped at columns)
   /// 0: exact. Otherwise a query stops once the first bound was computed for this many rows
   /// (whole steps of 32-128 rows, so a few more) and returns the nearest rows found so far:
-  /// approximate, at a bounded cost per query. The rows come in the order above (the cells
-  /// nearest first, each outwards from the query's first coordinate), so the nearest row is
-  /// usually among them: on the default drive's 9,086 prototypes (margin 0.15) a budget of 1,500
-  /// rows keeps the held-out accuracy within half a point of the exact search (doc/benchmarks.md).
+  /// approximate, at a bounded cost per query. The cells' sides are then visited smallest gap
+  /// first over all the cells (not cell by cell), so that the rows looked at are the likeliest.
+  /// On the default drive's 6,953 prototypes a budget of 1,500 rows gives 96.81 % held-out
+  /// accuracy against the exact search's 96.92 %, in about 0.7 of its time (doc/benchmarks.md).
   int row_budget = 0;
   /// AVX2 and FMA when the CPU has them; false forces the plain C++ code (same answers).
   bool use_simd = true;

@@ -37,8 +37,8 @@ struct NearestNeighborParams {
   double sigma_factor = 1.5;  ///< width of the strength's Gaussian in units of d0, > 0
   NeighborSearch search = NeighborSearch::kExact;
   /// For search = kExact. A classifier stops each query after 1,500 rows (row_budget): on the
-  /// default drive that costs 0.3 points of held-out accuracy and takes half the time of the
-  /// exact search (doc/benchmarks.md); row_budget 0 makes it exact.
+  /// default drive that costs 0.11 points of held-out accuracy and takes about 0.7 of the exact
+  /// search's time (doc/benchmarks.md); row_budget 0 makes it exact.
   ExactSearchParams exact = {/*bound_dims=*/10, /*row_budget=*/1500, /*use_simd=*/true};
   DescriptorIndexParams index;  ///< FLANN's, for search = kFlann
   void validate() const;        ///< throws InvalidParameter naming the field and value

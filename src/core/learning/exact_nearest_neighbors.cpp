@@ -494,9 +494,9 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     full_norm += rest_terms.norm[s];
   }
   // Bounds of the groups [first, last), and the lane minima of their rows if lane_best is set.
-  // Rows whose first bound was computed, against params_.row_budget.
+  // Rows whose first bound was computed, against a row budget.
   int bounded = 0;
-  const int budget = params_.row_budget > 0 ? params_.row_budget : std::numeric_limits<int>::max();
+  const int budget = params_.row_budget;
   auto bound = [&](int first, int last, int* lane_best) {
     bounded += (last - first) * kGroupRows;
     const int block = first * kGroupBlocks;
@@ -562,7 +562,89 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     for (; i > 0 && cell_gap[order[i - 1]] > cell_gap[c]; --i) order[i] = order[i - 1];
     order[i] = c;
   }
-  for (int i = 0; i < cells && !(cell_gap[order[i]] > current) && bounded < budget; ++i) {
+  // Row numbers of descriptors, and no neighbour (-1) where fewer than k rows were found.
+  auto finish = [&] {
+    for (int j = 0; j < count; ++j) indices[j] = row_of_[indices[j]];
+    for (; count < k; ++count) {  // only for a query holding NaN: nothing compares
+      indices[count] = -1;
+      squared[count] = inf;
+    }
+  };
+  if (params_.row_budget > 0) {
+    // With a row budget: every cell's visited range [left, right) of groups around the query's
+    // first coordinate grows a side at a time, the side with the smallest gap (the first
+    // coordinate's, squared, plus the cell's) over all the cells, so that the rows the budget
+    // pays for are the likeliest (on the default drive, 1,500 rows of margin 0.1's prototypes:
+    // 96.81 % held-out accuracy, against 96.20 % cell by cell). Exact, this order is slower
+    // than cell by cell (6.3 against 5.2 ms for 1,500 queries): the limit is tight later.
+    int left[kCellsBySecond * kCellsByThird], right[kCellsBySecond * kCellsByThird];
+    for (int c = 0; c < cells; ++c) {
+      const Cell& cell = cells_[c];
+      const int centre =
+          static_cast<int>(std::upper_bound(group_first_.begin() + cell.first_group,
+                                            group_first_.begin() + cell.end_group, query[0]) -
+                           group_first_.begin() - 1);
+      left[c] = right[c] = std::clamp(centre, cell.first_group, cell.end_group);
+    }
+    {
+      // In the nearest cell, start with the groups around the query: each lane's best bound there
+      // is a good first guess and makes the limit tight from the start.
+      const int c = order[0];
+      const int begin = cells_[c].first_group, end = cells_[c].end_group;
+      left[c] = std::clamp(left[c] - kStartGroups / 2, begin, std::max(begin, end - kStartGroups));
+      right[c] = std::min(end, left[c] + kStartGroups);
+      int lane_best[kLanes];
+      bound(left[c], right[c], lane_best);
+      for (int row : lane_best) {
+        if (row >= 0) measure(row);
+      }
+      current = limit();
+      scan(left[c], right[c]);
+    }
+    while (bounded < budget) {
+      float best_gap = inf;
+      int best_cell = -1;
+      bool best_left = false;
+      for (int i = 0; i < cells; ++i) {
+        const int c = order[i];
+        const Cell& cell = cells_[c];
+        if (left[c] > cell.first_group) {
+          const float g = std::max(0.0f, query[0] - group_last_[left[c] - 1]);
+          if (g * g + cell_gap[c] < best_gap) {
+            best_gap = g * g + cell_gap[c];
+            best_cell = c;
+            best_left = true;
+          }
+        }
+        if (right[c] < cell.end_group) {
+          const float g = std::max(0.0f, group_first_[right[c]] - query[0]);
+          if (g * g + cell_gap[c] < best_gap) {
+            best_gap = g * g + cell_gap[c];
+            best_cell = c;
+            best_left = false;
+          }
+        }
+      }
+      if (best_cell < 0 || best_gap > current) break;
+      const int c = best_cell;
+      if (best_left) {
+        const int first = std::max(cells_[c].first_group, left[c] - kStepGroups);
+        bound(first, left[c], nullptr);
+        scan(first, left[c]);
+        left[c] = first;
+      } else {
+        const int last = std::min(cells_[c].end_group, right[c] + kStepGroups);
+        bound(right[c], last, nullptr);
+        scan(right[c], last);
+        right[c] = last;
+      }
+    }
+    finish();
+    return;
+  }
+  // Exact: the cells nearest first, one by one; the nearest soon makes the limit tight, so that
+  // few rows of the others pass their bounds.
+  for (int i = 0; i < cells && !(cell_gap[order[i]] > current); ++i) {
     const Cell& cell = cells_[order[i]];
     const float outside = cell_gap[order[i]];
     const int begin = cell.first_group, end = cell.end_group;
@@ -584,7 +666,7 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     }
     scan(left, right);
     // Then outwards, nearer side first, until the gaps alone exceed the limit.
-    while ((left > begin || right < end) && bounded < budget) {
+    while (left > begin || right < end) {
       const float gap_left = left > begin ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
       const float gap_right = right < end ? std::max(0.0f, group_first_[right] - query[0]) : inf;
       const float gap = std::min(gap_left, gap_right);
@@ -602,11 +684,7 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
       }
     }
   }
-  for (int j = 0; j < count; ++j) indices[j] = row_of_[indices[j]];
-  for (; count < k; ++count) {  // only for a query holding NaN: nothing compares
-    indices[count] = -1;
-    squared[count] = inf;
-  }
+  finish();
 }
 
 void ExactNearestNeighbors::knn(const cv::Mat& queries, int k, cv::Mat& indices,
