@@ -81,9 +81,11 @@ void drawPanel(cv::Mat& canvas, cv::Rect area, const std::vector<Point>& points,
     cv::putText(canvas, text, at(points[i].x, points[i].ms) + cv::Point(6, -6),
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
   }
-  cv::putText(canvas, x_title + "  (grey: linear growth through the middle point)",
-              cv::Point(area.x, area.y + area.height + 22), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
+  cv::putText(canvas, x_title, cv::Point(area.x, area.y + area.height + 22),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
+  cv::putText(canvas, "grey: linear growth through the middle point",
+              cv::Point(area.x, area.y + area.height + 42), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
   cv::putText(canvas, "ms per tracked frame", cv::Point(area.x, area.y - 8),
               cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
 }
@@ -93,7 +95,11 @@ void drawPanel(cv::Mat& canvas, cv::Rect area, const std::vector<Point>& points,
 int main(int argc, char** argv) {
   std::string out = "scaling.png";
   int frames = 20;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
+    if (i + 1 == argc) {  // an option without its value, or --help
+      std::fprintf(stderr, "usage: ir_terrain_scaling [--out scaling.png] [--frames N]\n");
+      return 2;
+    }
     if (!std::strcmp(argv[i], "--out"))
       out = argv[i + 1];
     else if (!std::strcmp(argv[i], "--frames"))
@@ -128,9 +134,10 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     by_features.push_back({features, ms, std::to_string(static_cast<int>(features))});
   }
-  cv::Mat canvas(520, 1100, CV_8UC3, cv::Scalar(40, 40, 40));
+  // Room on the right of each panel for the labels of its last point.
+  cv::Mat canvas(540, 1220, CV_8UC3, cv::Scalar(40, 40, 40));
   drawPanel(canvas, cv::Rect(50, 40, 460, 420), by_size, "megapixels");
-  drawPanel(canvas, cv::Rect(600, 40, 460, 420), by_features, "features per frame (640x512)");
+  drawPanel(canvas, cv::Rect(650, 40, 460, 420), by_features, "features per frame (640x512)");
   if (!cv::imwrite(out, canvas)) {
     std::fprintf(stderr, "ir_terrain_scaling: cannot write %s\n", out.c_str());
     return 1;
