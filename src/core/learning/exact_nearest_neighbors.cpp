@@ -494,9 +494,7 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
     full_norm += rest_terms.norm[s];
   }
   // Bounds of the groups [first, last), and the lane minima of their rows if lane_best is set.
-  // Rows whose first bound was computed, against a row budget.
-  int bounded = 0;
-  const int budget = params_.row_budget;
+  int bounded = 0;  ///< rows whose first bound was computed, against a row budget
   auto bound = [&](int first, int last, int* lane_best) {
     bounded += (last - first) * kGroupRows;
     const int block = first * kGroupBlocks;
@@ -570,73 +568,77 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
       squared[count] = inf;
     }
   };
+  // [left, right): `width` groups of a cell around the query's place in its sorted order (fewer
+  // at the cell's ends; none for width 0).
+  auto around = [&](const Cell& cell, int width, int& left, int& right) {
+    const int begin = cell.first_group, end = cell.end_group;
+    const int centre = static_cast<int>(
+        std::upper_bound(group_first_.begin() + begin, group_first_.begin() + end, query[0]) -
+        group_first_.begin() - 1);
+    left = std::clamp(centre - width / 2, begin, std::max(begin, end - width));
+    right = std::min(end, left + width);
+  };
+  // The first groups of the nearest cell: each lane's best bound there is measured first, a good
+  // first guess that makes the limit tight from the start.
+  auto startNearest = [&](int left, int right) {
+    int lane_best[kLanes];
+    bound(left, right, lane_best);
+    for (int row : lane_best) {
+      if (row >= 0) measure(row);
+    }
+    current = limit();
+    scan(left, right);
+  };
+  // The first coordinate's gap to the next group below `left` / above `right` (inf at the cell's
+  // ends), and the growth of [left, right) by kStepGroups on that side.
+  auto gapBelow = [&](const Cell& cell, int left) {
+    return left > cell.first_group ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
+  };
+  auto gapAbove = [&](const Cell& cell, int right) {
+    return right < cell.end_group ? std::max(0.0f, group_first_[right] - query[0]) : inf;
+  };
+  auto growBelow = [&](const Cell& cell, int& left) {
+    const int first = std::max(cell.first_group, left - kStepGroups);
+    bound(first, left, nullptr);
+    scan(first, left);
+    left = first;
+  };
+  auto growAbove = [&](const Cell& cell, int& right) {
+    const int last = std::min(cell.end_group, right + kStepGroups);
+    bound(right, last, nullptr);
+    scan(right, last);
+    right = last;
+  };
   if (params_.row_budget > 0) {
-    // With a row budget: every cell's visited range [left, right) of groups around the query's
-    // first coordinate grows a side at a time, the side with the smallest gap (the first
-    // coordinate's, squared, plus the cell's) over all the cells, so that the rows the budget
-    // pays for are the likeliest (on the default drive, 1,500 rows of margin 0.1's prototypes:
-    // 96.81 % held-out accuracy, against 96.20 % cell by cell). Exact, this order is slower
-    // than cell by cell (6.3 against 5.2 ms for 1,500 queries): the limit is tight later.
+    // With a row budget: every cell's visited range [left, right) grows a side at a time, the side
+    // with the smallest gap (the first coordinate's, squared, plus the cell's) over all the cells,
+    // so that the rows the budget pays for are the likeliest (on the default drive, 1,500 rows of
+    // margin 0.1's prototypes: 96.81 % held-out accuracy, against 96.20 % cell by cell). Exact,
+    // this order is slower than cell by cell (6.3 against 5.2 ms for 1,500 queries): the limit
+    // is tight later.
     int left[kCellsBySecond * kCellsByThird], right[kCellsBySecond * kCellsByThird];
-    for (int c = 0; c < cells; ++c) {
-      const Cell& cell = cells_[c];
-      const int centre =
-          static_cast<int>(std::upper_bound(group_first_.begin() + cell.first_group,
-                                            group_first_.begin() + cell.end_group, query[0]) -
-                           group_first_.begin() - 1);
-      left[c] = right[c] = std::clamp(centre, cell.first_group, cell.end_group);
-    }
-    {
-      // In the nearest cell, start with the groups around the query: each lane's best bound there
-      // is a good first guess and makes the limit tight from the start.
-      const int c = order[0];
-      const int begin = cells_[c].first_group, end = cells_[c].end_group;
-      left[c] = std::clamp(left[c] - kStartGroups / 2, begin, std::max(begin, end - kStartGroups));
-      right[c] = std::min(end, left[c] + kStartGroups);
-      int lane_best[kLanes];
-      bound(left[c], right[c], lane_best);
-      for (int row : lane_best) {
-        if (row >= 0) measure(row);
-      }
-      current = limit();
-      scan(left[c], right[c]);
-    }
-    while (bounded < budget) {
+    for (int c = 0; c < cells; ++c) around(cells_[c], 0, left[c], right[c]);
+    around(cells_[order[0]], kStartGroups, left[order[0]], right[order[0]]);
+    startNearest(left[order[0]], right[order[0]]);
+    while (bounded < params_.row_budget) {
       float best_gap = inf;
       int best_cell = -1;
-      bool best_left = false;
+      bool best_below = false;
       for (int i = 0; i < cells; ++i) {
         const int c = order[i];
-        const Cell& cell = cells_[c];
-        if (left[c] > cell.first_group) {
-          const float g = std::max(0.0f, query[0] - group_last_[left[c] - 1]);
-          if (g * g + cell_gap[c] < best_gap) {
-            best_gap = g * g + cell_gap[c];
-            best_cell = c;
-            best_left = true;
-          }
-        }
-        if (right[c] < cell.end_group) {
-          const float g = std::max(0.0f, group_first_[right[c]] - query[0]);
-          if (g * g + cell_gap[c] < best_gap) {
-            best_gap = g * g + cell_gap[c];
-            best_cell = c;
-            best_left = false;
-          }
+        const float below = gapBelow(cells_[c], left[c]), above = gapAbove(cells_[c], right[c]);
+        const float gap = std::min(below, above);
+        if (gap * gap + cell_gap[c] < best_gap) {
+          best_gap = gap * gap + cell_gap[c];
+          best_cell = c;
+          best_below = below <= above;
         }
       }
       if (best_cell < 0 || best_gap > current) break;
-      const int c = best_cell;
-      if (best_left) {
-        const int first = std::max(cells_[c].first_group, left[c] - kStepGroups);
-        bound(first, left[c], nullptr);
-        scan(first, left[c]);
-        left[c] = first;
+      if (best_below) {
+        growBelow(cells_[best_cell], left[best_cell]);
       } else {
-        const int last = std::min(cells_[c].end_group, right[c] + kStepGroups);
-        bound(right[c], last, nullptr);
-        scan(right[c], last);
-        right[c] = last;
+        growAbove(cells_[best_cell], right[best_cell]);
       }
     }
     finish();
@@ -647,40 +649,24 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
   for (int i = 0; i < cells && !(cell_gap[order[i]] > current); ++i) {
     const Cell& cell = cells_[order[i]];
     const float outside = cell_gap[order[i]];
-    const int begin = cell.first_group, end = cell.end_group;
-    // Start with the groups around the query's first coordinate; in the first cell, each lane's
-    // best bound there is a good first guess and makes the limit tight from the start.
-    const int centre = static_cast<int>(
-        std::upper_bound(group_first_.begin() + begin, group_first_.begin() + end, query[0]) -
-        group_first_.begin() - 1);
-    const int start = i == 0 ? kStartGroups : 1;
-    int left = std::clamp(centre - start / 2, begin, std::max(begin, end - start));
-    int right = std::min(end, left + start);
-    int lane_best[kLanes];
-    bound(left, right, i == 0 ? lane_best : nullptr);
+    int left = 0, right = 0;
     if (i == 0) {
-      for (int row : lane_best) {
-        if (row >= 0) measure(row);
-      }
-      current = limit();
+      around(cell, kStartGroups, left, right);
+      startNearest(left, right);
+    } else {
+      around(cell, 1, left, right);
+      bound(left, right, nullptr);
+      scan(left, right);
     }
-    scan(left, right);
     // Then outwards, nearer side first, until the gaps alone exceed the limit.
-    while (left > begin || right < end) {
-      const float gap_left = left > begin ? std::max(0.0f, query[0] - group_last_[left - 1]) : inf;
-      const float gap_right = right < end ? std::max(0.0f, group_first_[right] - query[0]) : inf;
-      const float gap = std::min(gap_left, gap_right);
+    while (left > cell.first_group || right < cell.end_group) {
+      const float below = gapBelow(cell, left), above = gapAbove(cell, right);
+      const float gap = std::min(below, above);
       if (gap * gap + outside > current) break;
-      if (gap_left <= gap_right) {
-        const int first = std::max(begin, left - kStepGroups);
-        bound(first, left, nullptr);
-        scan(first, left);
-        left = first;
+      if (below <= above) {
+        growBelow(cell, left);
       } else {
-        const int last = std::min(end, right + kStepGroups);
-        bound(right, last, nullptr);
-        scan(right, last);
-        right = last;
+        growAbove(cell, right);
       }
     }
   }
