@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(ir_terrain CXX)
+project(ir_terrain VERSION 0.1.0 LANGUAGES CXX)
 # scripts/ (setup, build, test, demo) and ir_terrain_bench are developer's tools that read the
 # source tree; they are not part of the installed package.
 #catkin_lint: ignore uninstalled_script uninstalled_target
@@ -34,64 +34,72 @@ if(IR_TERRAIN_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-set(IR_TERRAIN_CATKIN_DEPS
-  roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-  nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
-  std_srvs)
-find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
+# ROS is optional. Inside a catkin workspace (catkin_make, catkin build) the package builds its
+# ROS layer (nodelet, messages, bag tools, rostests); a plain `cmake -S . -B build` builds the core
+# libraries, the `ir_terrain` program, the benchmarks and the core gtests (ctest) with only OpenCV,
+# Eigen, zlib and googletest, and installs a CMake package, find_package(ir_terrain_core).
+if(DEFINED CATKIN_DEVEL_PREFIX OR DEFINED CATKIN_TOPLEVEL)
+  set(IR_TERRAIN_ROS_DEFAULT ON)
+else()
+  set(IR_TERRAIN_ROS_DEFAULT OFF)
+endif()
+option(IR_TERRAIN_WITH_ROS "Build the ROS layer (needs catkin and the ROS packages)"
+  ${IR_TERRAIN_ROS_DEFAULT})
+
+if(IR_TERRAIN_WITH_ROS)
+  set(IR_TERRAIN_CATKIN_DEPS
+    roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
+    nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
+    std_srvs)
+  find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
+endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(Eigen3 REQUIRED)
 find_package(ZLIB REQUIRED)
 
-add_message_files(FILES TerrainFeature.msg TerrainFeatures.msg TerrainStatus.msg)
-generate_messages(DEPENDENCIES std_msgs)
-generate_dynamic_reconfigure_options(cfg/Terrain.cfg)
+if(IR_TERRAIN_WITH_ROS)
+  add_message_files(FILES TerrainFeature.msg TerrainFeatures.msg TerrainStatus.msg)
+  generate_messages(DEPENDENCIES std_msgs)
+  generate_dynamic_reconfigure_options(cfg/Terrain.cfg)
 
-catkin_package(
-  INCLUDE_DIRS include
-  LIBRARIES ir_terrain_core ir_terrain_ros
-  CATKIN_DEPENDS ${IR_TERRAIN_CATKIN_DEPS} message_runtime
-  DEPENDS OpenCV)
+  catkin_package(
+    INCLUDE_DIRS include
+    LIBRARIES ir_terrain_core ir_terrain_offline ir_terrain_ros
+    CATKIN_DEPENDS ${IR_TERRAIN_CATKIN_DEPS} message_runtime
+    DEPENDS OpenCV EIGEN3)
+  set(IR_TERRAIN_LIB_DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  set(IR_TERRAIN_BIN_DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  set(IR_TERRAIN_GLOBAL_BIN_DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  set(IR_TERRAIN_INCLUDE_DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+else()
+  include(GNUInstallDirs)
+  set(IR_TERRAIN_LIB_DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set(IR_TERRAIN_BIN_DESTINATION ${CMAKE_INSTALL_BINDIR})
+  set(IR_TERRAIN_GLOBAL_BIN_DESTINATION ${CMAKE_INSTALL_BINDIR})
+  set(IR_TERRAIN_INCLUDE_DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()
 
-# --- Core library: OpenCV and Eigen only, no ROS ------------------------------------------
+# --- Runtime core: what a frame needs (features, classifiers and model files, segmentation,
+# tracking and pose, the frame pipeline, label pictures). OpenCV and Eigen only; the nodelet
+# links this alone. Headers: include/ir_terrain/ except offline/ and ros/.
 add_library(ir_terrain_core
   src/core/common/camera_intrinsics.cpp
   src/core/common/parameter_checks.cpp
   src/core/common/terrain_class.cpp
   src/core/common/yaml_text_check.cpp
-  src/core/dataset/dataset.cpp
-  src/core/simulation/procedural_noise.cpp
-  src/core/simulation/terrain_world.cpp
-  src/core/simulation/drive_trajectory.cpp
-  src/core/simulation/image_texture.cpp
-  src/core/simulation/ir_appearance.cpp
-  src/core/simulation/sensor_model.cpp
-  src/core/simulation/ir_renderer.cpp
-  src/core/simulation/drive_simulation.cpp
-  src/core/visualization/contact_sheet.cpp
   src/core/features/integral_image.cpp
   src/core/features/fast_hessian.cpp
   src/core/features/grid_selection.cpp
   src/core/features/usurf_descriptor.cpp
   src/core/features/usurf.cpp
-  src/core/features/detector_evaluation.cpp
   src/core/learning/descriptor_index.cpp
   src/core/learning/exact_nearest_neighbors.cpp
-  src/core/learning/condensing.cpp
-  src/core/learning/training_set.cpp
   src/core/learning/nearest_neighbor_classifier.cpp
   src/core/learning/mlp.cpp
-  src/core/learning/mlp_training.cpp
-  src/core/learning/rprop_trainer.cpp
-  src/core/learning/levenberg_marquardt_trainer.cpp
   src/core/learning/mlp_classifier.cpp
-  src/core/learning/classifier_training.cpp
   src/core/learning/model_file_text.cpp
   src/core/learning/terrain_model.cpp
-  src/core/learning/class_separation.cpp
-  src/core/evaluation/confusion_matrix.cpp
   src/core/segmentation/membership_segmenter.cpp
-  src/core/evaluation/segmentation_evaluation.cpp
   src/core/pipeline/gain_control.cpp
   src/core/pipeline/terrain_pipeline.cpp
   src/core/tracking/feature_matcher.cpp
@@ -101,36 +109,68 @@ add_library(ir_terrain_core
   src/core/tracking/pose_filter.cpp
   src/core/tracking/relative_pose.cpp
   src/core/tracking/terrain_tracker.cpp
-  src/core/evaluation/tracking_evaluation.cpp
+  src/core/visualization/label_overlay.cpp
 )
 # OpenCV's imported targets carry their include directories.
-target_include_directories(ir_terrain_core PUBLIC include)
+target_include_directories(ir_terrain_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ZLIB::ZLIB)
+set_target_properties(ir_terrain_core PROPERTIES EXPORT_NAME core)
 
-# --- ROS layer: message conversion, bag I/O -----------------------------------------------
-add_library(ir_terrain_ros
-  src/ros/drive_bag_writer.cpp
-  src/ros/image_conversion.cpp
-  src/ros/problem_throttle.cpp
+# --- Offline: what the tools need around it (datasets, the simulator, training, evaluation,
+# contact sheets). Headers: include/ir_terrain/offline/.
+add_library(ir_terrain_offline
+  src/offline/dataset/dataset.cpp
+  src/offline/simulation/procedural_noise.cpp
+  src/offline/simulation/terrain_world.cpp
+  src/offline/simulation/drive_trajectory.cpp
+  src/offline/simulation/image_texture.cpp
+  src/offline/simulation/ir_appearance.cpp
+  src/offline/simulation/sensor_model.cpp
+  src/offline/simulation/ir_renderer.cpp
+  src/offline/simulation/drive_simulation.cpp
+  src/offline/training/training_set.cpp
+  src/offline/training/condensing.cpp
+  src/offline/training/mlp_training.cpp
+  src/offline/training/rprop_trainer.cpp
+  src/offline/training/levenberg_marquardt_trainer.cpp
+  src/offline/training/classifier_training.cpp
+  src/offline/training/class_separation.cpp
+  src/offline/evaluation/confusion_matrix.cpp
+  src/offline/evaluation/detector_evaluation.cpp
+  src/offline/evaluation/segmentation_evaluation.cpp
+  src/offline/evaluation/tracking_evaluation.cpp
+  src/offline/visualization/contact_sheet.cpp
 )
-target_include_directories(ir_terrain_ros PUBLIC include)
-target_include_directories(ir_terrain_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
+target_link_libraries(ir_terrain_offline PUBLIC ir_terrain_core)
+set_target_properties(ir_terrain_offline PROPERTIES EXPORT_NAME offline)
 
-# The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
-add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
-target_include_directories(ir_terrain_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
-add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
-add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
-target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
-add_executable(ir_terrain_bag_montage src/ros/bag_montage.cpp)
-target_include_directories(ir_terrain_bag_montage SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(ir_terrain_bag_montage PRIVATE ir_terrain_ros)
-add_executable(ir_terrain_bag_edit src/ros/bag_edit.cpp)
-target_include_directories(ir_terrain_bag_edit SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(ir_terrain_bag_edit PRIVATE ir_terrain_ros)
+if(IR_TERRAIN_WITH_ROS)
+  # --- ROS layer: message conversion, bag I/O ---------------------------------------------
+  add_library(ir_terrain_ros
+    src/ros/drive_bag_writer.cpp
+    src/ros/image_conversion.cpp
+    src/ros/problem_throttle.cpp
+  )
+  target_include_directories(ir_terrain_ros PUBLIC include)
+  target_include_directories(ir_terrain_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
+
+  # The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
+  add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
+  target_include_directories(ir_terrain_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
+  add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+  add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
+  target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_node PRIVATE ${catkin_LIBRARIES})
+  add_executable(ir_terrain_bag_montage src/ros/bag_montage.cpp)
+  target_include_directories(ir_terrain_bag_montage SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_bag_montage PRIVATE ir_terrain_ros ir_terrain_offline)
+  add_executable(ir_terrain_bag_edit src/ros/bag_edit.cpp)
+  target_include_directories(ir_terrain_bag_edit SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_bag_edit PRIVATE ir_terrain_ros)
+endif()
 
 # --- Command-line tools on the core --------------------------------------------------------
 add_executable(ir_terrain_cli
@@ -146,40 +186,72 @@ add_executable(ir_terrain_cli
   src/tools/evaluate_command.cpp
 )
 set_target_properties(ir_terrain_cli PROPERTIES OUTPUT_NAME ir_terrain)
-target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_core ir_terrain_ros)
+target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_offline)
+if(IR_TERRAIN_WITH_ROS)
+  # `simulate --bag` writes rosbags.
+  target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_ros)
+  target_compile_definitions(ir_terrain_cli PRIVATE IR_TERRAIN_WITH_ROSBAG)
+endif()
 
-# --- Install: catkin_make install gives a working package ---------------------------------
-install(TARGETS ir_terrain_core ir_terrain_ros ir_terrain_nodelet
-  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS ir_terrain_cli ir_terrain_node ir_terrain_bag_montage ir_terrain_bag_edit
-  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/ir_terrain/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# --- Install: catkin_make install gives a working package; a plain build installs the core
+# libraries, headers, `ir_terrain` and the CMake package ir_terrain_core -----------------------
+install(TARGETS ir_terrain_core ir_terrain_offline EXPORT ir_terrain_coreTargets
+  ARCHIVE DESTINATION ${IR_TERRAIN_LIB_DESTINATION}
+  LIBRARY DESTINATION ${IR_TERRAIN_LIB_DESTINATION}
+  RUNTIME DESTINATION ${IR_TERRAIN_GLOBAL_BIN_DESTINATION}
+  INCLUDES DESTINATION ${IR_TERRAIN_INCLUDE_DESTINATION})
+install(TARGETS ir_terrain_cli RUNTIME DESTINATION ${IR_TERRAIN_BIN_DESTINATION})
+install(DIRECTORY include/ir_terrain DESTINATION ${IR_TERRAIN_INCLUDE_DESTINATION}
+  PATTERN ros EXCLUDE)
+if(IR_TERRAIN_WITH_ROS)
+  install(TARGETS ir_terrain_ros ir_terrain_nodelet
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  install(TARGETS ir_terrain_node ir_terrain_bag_montage ir_terrain_bag_edit
+    RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(DIRECTORY include/ir_terrain/ros DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+  install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+else()
+  include(CMakePackageConfigHelpers)
+  set(IR_TERRAIN_CMAKE_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ir_terrain_core)
+  install(EXPORT ir_terrain_coreTargets NAMESPACE ir_terrain:: FILE ir_terrain_coreTargets.cmake
+    DESTINATION ${IR_TERRAIN_CMAKE_DESTINATION})
+  configure_package_config_file(cmake/ir_terrain_coreConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/ir_terrain_coreConfig.cmake INSTALL_DESTINATION ${IR_TERRAIN_CMAKE_DESTINATION}
+    PATH_VARS CMAKE_INSTALL_DATADIR)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/ir_terrain_coreConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/ir_terrain_coreConfig.cmake
+    ${PROJECT_BINARY_DIR}/ir_terrain_coreConfigVersion.cmake
+    DESTINATION ${IR_TERRAIN_CMAKE_DESTINATION})
+  install(DIRECTORY config/models DESTINATION ${CMAKE_INSTALL_DATADIR}/ir_terrain)
+endif()
 
 # --- Benchmarks (Google Benchmark): ir_terrain_bench, see doc/benchmarks.md ------------------
 # Cost against image size and feature count, table and plot (doc/benchmarks.md).
 add_executable(ir_terrain_scaling bench/pipeline_scaling.cpp)
-target_link_libraries(ir_terrain_scaling PRIVATE ir_terrain_core)
+target_link_libraries(ir_terrain_scaling PRIVATE ir_terrain_offline)
 target_compile_definitions(ir_terrain_scaling PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The nodelet's end-to-end latency (bench/latency.launch).
-add_executable(ir_terrain_latency_probe bench/latency_probe.cpp)
-target_include_directories(ir_terrain_latency_probe SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(ir_terrain_latency_probe PRIVATE ir_terrain_ros)
+if(IR_TERRAIN_WITH_ROS)
+  # The nodelet's end-to-end latency (bench/latency.launch).
+  add_executable(ir_terrain_latency_probe bench/latency_probe.cpp)
+  target_include_directories(ir_terrain_latency_probe SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_latency_probe PRIVATE ir_terrain_ros ir_terrain_offline)
+endif()
 # Not in the sanitizer build: benchmarks measure the Release build.
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND NOT IR_TERRAIN_SANITIZE)
   add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
     bench/bench_terrain.cpp bench/bench_pipeline.cpp)
-  target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_core benchmark::benchmark)
+  target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_offline benchmark::benchmark)
   target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # Study behind the descriptor's parameters (doc/benchmarks.md); built on request only.
 add_executable(ir_terrain_descriptor_study EXCLUDE_FROM_ALL bench/descriptor_study.cpp)
-target_link_libraries(ir_terrain_descriptor_study PRIVATE ir_terrain_core)
+target_link_libraries(ir_terrain_descriptor_study PRIVATE ir_terrain_offline)
 
 # --- Fuzz targets (libFuzzer), see README.md (Tests) ---------------------------------------
 if(IR_TERRAIN_FUZZ)
@@ -187,7 +259,7 @@ if(IR_TERRAIN_FUZZ)
   add_custom_target(ir_terrain_fuzzers)
   foreach(fuzzer ${IR_TERRAIN_FUZZERS})
     add_executable(ir_terrain_fuzz_${fuzzer} test/fuzz/fuzz_${fuzzer}.cpp)
-    target_link_libraries(ir_terrain_fuzz_${fuzzer} PRIVATE ir_terrain_core)
+    target_link_libraries(ir_terrain_fuzz_${fuzzer} PRIVATE ir_terrain_offline)
     target_link_options(ir_terrain_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer)
     target_compile_definitions(ir_terrain_fuzz_${fuzzer} PRIVATE
       IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -195,43 +267,87 @@ if(IR_TERRAIN_FUZZ)
   endforeach()
 endif()
 
+# --- Core gtests: the same sources in both builds (catkin_add_gtest, or ctest) -------------
+set(IR_TERRAIN_CORE_TEST_SOURCES
+  test/core/features/test_integral_image.cpp
+  test/core/features/test_fast_hessian.cpp
+  test/core/features/test_grid_selection.cpp
+  test/core/features/test_usurf_descriptor.cpp
+  test/core/features/test_graffiti.cpp
+  test/core/learning/test_nearest_neighbor.cpp
+  test/core/learning/test_exact_nearest_neighbors.cpp
+  test/core/learning/test_terrain_model.cpp
+  test/core/learning/test_shipped_models.cpp
+  test/core/segmentation/test_membership_segmenter.cpp
+  test/core/pipeline/test_gain_control.cpp
+  test/core/pipeline/test_terrain_pipeline.cpp
+  test/core/pipeline/test_terrain_pipeline_inputs.cpp
+  test/core/tracking/test_feature_matcher.cpp
+  test/core/tracking/test_pose_filters.cpp
+  test/core/tracking/test_relative_pose.cpp
+)
+set(IR_TERRAIN_OFFLINE_TEST_SOURCES
+  test/offline/simulation/test_simulation.cpp
+  test/offline/dataset/test_dataset.cpp
+  test/offline/evaluation/test_detector_evaluation.cpp
+  test/offline/training/test_condensing.cpp
+  test/offline/training/test_mlp.cpp
+)
+# Tests of the runtime core may use the simulator and the trainers to make their data.
+function(ir_terrain_configure_gtest target)
+  target_link_libraries(${target} ir_terrain_offline)
+  target_compile_definitions(${target} PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+if(NOT IR_TERRAIN_WITH_ROS)
+  include(CTest)
+  if(BUILD_TESTING)
+    find_package(GTest REQUIRED)
+    include(GoogleTest)
+    foreach(suite core offline)
+      string(TOUPPER ${suite} SUITE)
+      add_executable(ir_terrain_${suite}_tests test/gtest_main.cpp ${IR_TERRAIN_${SUITE}_TEST_SOURCES})
+      target_link_libraries(ir_terrain_${suite}_tests GTest::gtest)
+      ir_terrain_configure_gtest(ir_terrain_${suite}_tests)
+      # Listed when ctest runs (not at build time), so that a cross build lists them under its
+      # emulator only when it tests.
+      gtest_discover_tests(ir_terrain_${suite}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+    endforeach()
+    add_executable(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
+    target_link_libraries(ir_terrain_cli_tests GTest::gtest)
+    target_compile_definitions(ir_terrain_cli_tests PRIVATE
+      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>")
+    gtest_discover_tests(ir_terrain_cli_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+    # Another CMake project links the installed core (README's example program).
+    if(NOT CMAKE_CROSSCOMPILING)
+      add_test(NAME Package.FindPackageFromInstallTree COMMAND ${CMAKE_COMMAND}
+        -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+        -DCLI=$<TARGET_FILE:ir_terrain_cli> -DWORK=${PROJECT_BINARY_DIR}/find_package_test
+        -P ${PROJECT_SOURCE_DIR}/cmake/test_find_package.cmake)
+    endif()
+  endif()
+  return()
+endif()
+
 # --- Tests ---------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
-  catkin_add_gtest(ir_terrain_core_tests
-    test/core/main.cpp
-    test/core/simulation/test_simulation.cpp
-    test/core/dataset/test_dataset.cpp
-    test/core/features/test_integral_image.cpp
-    test/core/features/test_fast_hessian.cpp
-    test/core/features/test_grid_selection.cpp
-    test/core/features/test_usurf_descriptor.cpp
-    test/core/features/test_detector_evaluation.cpp
-    test/core/features/test_graffiti.cpp
-    test/core/learning/test_nearest_neighbor.cpp
-    test/core/learning/test_exact_nearest_neighbors.cpp
-    test/core/learning/test_condensing.cpp
-    test/core/learning/test_mlp.cpp
-    test/core/learning/test_terrain_model.cpp
-    test/core/segmentation/test_membership_segmenter.cpp
-    test/core/learning/test_shipped_models.cpp
-    test/core/pipeline/test_gain_control.cpp
-    test/core/pipeline/test_terrain_pipeline.cpp
-    test/core/pipeline/test_terrain_pipeline_inputs.cpp
-    test/core/tracking/test_feature_matcher.cpp
-    test/core/tracking/test_pose_filters.cpp
-    test/core/tracking/test_relative_pose.cpp
-  )
-  target_link_libraries(ir_terrain_core_tests ir_terrain_core)
-  target_compile_definitions(ir_terrain_core_tests PRIVATE
-    IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The gtests of the core and the command line; scripts/test runs them in the plain build instead
+  # (-DIR_TERRAIN_CORE_GTESTS=OFF here), the sanitizer build here.
+  option(IR_TERRAIN_CORE_GTESTS "catkin: build and run the core and command-line gtests" ON)
+  if(IR_TERRAIN_CORE_GTESTS)
+    catkin_add_gtest(ir_terrain_core_tests test/gtest_main.cpp ${IR_TERRAIN_CORE_TEST_SOURCES})
+    ir_terrain_configure_gtest(ir_terrain_core_tests)
+    catkin_add_gtest(ir_terrain_offline_tests test/gtest_main.cpp ${IR_TERRAIN_OFFLINE_TEST_SOURCES})
+    ir_terrain_configure_gtest(ir_terrain_offline_tests)
 
-  # Command-line checks: bad options are refused with messages naming them.
-  catkin_add_gtest(ir_terrain_cli_tests test/core/main.cpp test/tools/test_cli.cpp)
-  target_compile_definitions(ir_terrain_cli_tests PRIVATE
-    IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>")
-  add_dependencies(ir_terrain_cli_tests ir_terrain_cli)
+    # Command-line checks: bad options are refused with messages naming them.
+    catkin_add_gtest(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
+    target_compile_definitions(ir_terrain_cli_tests PRIVATE
+      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>")
+    add_dependencies(ir_terrain_cli_tests ir_terrain_cli)
+  endif()
 
   # A short simulated drive with its bag, rendered at build time for the rostests.
   set(IR_TERRAIN_TEST_DATA ${PROJECT_BINARY_DIR}/test_data)
@@ -296,7 +412,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/terrain_nodelet_${variant}.test ARGS data:=${IR_TERRAIN_TEST_DATA}
       DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   endforeach()
-  target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_core)
+  target_link_libraries(ir_terrain_test_terrain_nodelet ir_terrain_offline)
   add_dependencies(ir_terrain_test_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp)
   ir_terrain_add_rostest_gtest(ir_terrain_test_lazy_subscription test/ros/lazy_subscription.test
     test/ros/test_lazy_subscription.cpp

@@ -9,9 +9,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/learning/levenberg_marquardt_trainer.h"
+#include "ir_terrain/offline/training/levenberg_marquardt_trainer.h"
 #include "ir_terrain/learning/mlp.h"
-#include "ir_terrain/learning/rprop_trainer.h"
+#include "ir_terrain/offline/training/rprop_trainer.h"
 
 namespace ir_terrain {
 namespace learning {

@@ -12,12 +12,12 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/features2d.hpp>
 
-#include "ir_terrain/dataset/dataset.h"
-#include "ir_terrain/learning/classifier_training.h"
+#include "ir_terrain/offline/dataset/dataset.h"
+#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/segmentation/membership_segmenter.h"
-#include "ir_terrain/simulation/drive_simulation.h"
+#include "ir_terrain/offline/simulation/drive_simulation.h"
 
 namespace {
 

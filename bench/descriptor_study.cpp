@@ -18,7 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "ir_terrain/features/detector_evaluation.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/usurf.h"
 
 namespace {

@@ -7,7 +7,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/simulation/drive_simulation.h"
+#include "ir_terrain/offline/simulation/drive_simulation.h"
 
 namespace ir_terrain::bench {
 

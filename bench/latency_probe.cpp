@@ -18,7 +18,7 @@
 #include <cv_bridge/cv_bridge.h>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/dataset/dataset.h"
+#include "ir_terrain/offline/dataset/dataset.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "ir_terrain_latency_probe");

@@ -14,7 +14,7 @@
 #include "ir_terrain/TerrainStatus.h"
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/evaluation/segmentation_evaluation.h"
+#include "ir_terrain/visualization/label_overlay.h"
 #include "ir_terrain/ros/image_conversion.h"
 
 namespace ir_terrain::ros_io {

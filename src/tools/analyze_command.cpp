@@ -9,7 +9,7 @@
 #include "commands.h"
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/learning/class_separation.h"
+#include "ir_terrain/offline/training/class_separation.h"
 #include "progress_bar.h"
 
 namespace ir_terrain::tools {

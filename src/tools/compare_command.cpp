@@ -14,7 +14,7 @@
 #include "commands.h"
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/features/detector_evaluation.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/usurf.h"
 
 namespace ir_terrain::tools {

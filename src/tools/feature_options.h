@@ -4,7 +4,7 @@
 
 #include "argument_parser.h"
 #include "ir_terrain/features/usurf.h"
-#include "ir_terrain/learning/training_set.h"
+#include "ir_terrain/offline/training/training_set.h"
 
 namespace ir_terrain::tools {
 

@@ -11,7 +11,7 @@
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/features/usurf.h"
-#include "ir_terrain/visualization/contact_sheet.h"
+#include "ir_terrain/offline/visualization/contact_sheet.h"
 
 namespace ir_terrain::tools {
 

@@ -33,6 +33,11 @@ void printUsage() {
   for (const auto& [name, command] : commands()) {
     std::fprintf(stderr, "  %-10s %s\n", name.c_str(), command.summary);
   }
+#ifndef IR_TERRAIN_WITH_ROSBAG
+  std::fprintf(stderr,
+               "\nThis ir_terrain was built without ROS (plain CMake): `simulate --bag` is not "
+               "available;\nthe catkin build has it.\n");
+#endif
 }
 
 }  // namespace

@@ -10,10 +10,12 @@
 #include "argument_parser.h"
 #include "commands.h"
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/dataset/dataset.h"
+#include "ir_terrain/offline/dataset/dataset.h"
+#include "ir_terrain/offline/simulation/drive_simulation.h"
+#include "ir_terrain/offline/visualization/contact_sheet.h"
+#ifdef IR_TERRAIN_WITH_ROSBAG
 #include "ir_terrain/ros/drive_bag_writer.h"
-#include "ir_terrain/simulation/drive_simulation.h"
-#include "ir_terrain/visualization/contact_sheet.h"
+#endif
 #include "progress_bar.h"
 
 namespace ir_terrain::tools {
@@ -59,7 +61,11 @@ int runSimulate(const Arguments& args) {
               std::to_string(DefaultDrive::kTestFrames));
   p.addOption("guard", "frames kept out of training on each side of a test frame",
               std::to_string(DefaultDrive::kGuardFrames));
+#ifdef IR_TERRAIN_WITH_ROSBAG
   p.addOption("bag", "also write a rosbag with /ir/image_raw, /ir/camera_info and /tf", "", true);
+#else
+  p.addOption("bag", "(not in this build: a build without ROS cannot write rosbags)", "", true);
+#endif
   p.addOption("contact-sheet", "write a PNG of a few frames beside their label maps", "", true);
   p.addOption("threads", "rendering threads (0 = all cores)", "0");
   if (!p.parse(args)) {
@@ -150,8 +156,16 @@ int runSimulate(const Arguments& args) {
   simulation::DriveSimulation sim(params);
   const std::string out = p.get("out");
   DatasetWriter writer(out, params.intrinsics);
+#ifdef IR_TERRAIN_WITH_ROSBAG
   std::unique_ptr<ros_io::DriveBagWriter> bag;
   if (p.has("bag")) bag = std::make_unique<ros_io::DriveBagWriter>(p.get("bag"), params.intrinsics);
+#else
+  if (p.has("bag")) {
+    throw UsageError(
+        "ir_terrain simulate: --bag needs rosbag, and this ir_terrain was built without "
+        "ROS (the plain CMake build); build the catkin package for bags");
+  }
+#endif
 
   std::vector<cv::Mat> sheet_images, sheet_labels;
   std::vector<std::string> captions;
@@ -163,7 +177,9 @@ int runSimulate(const Arguments& args) {
   for (int i = 0; i < frames; ++i) {
     sim.renderFrame(i, image, labels, pose);
     writer.addFrame(i, image, labels, pose);
+#ifdef IR_TERRAIN_WITH_ROSBAG
     if (bag) bag->write(image, pose);
+#endif
     const int step = std::max(1, frames / sheet_frames);
     if (i % step == 0 && static_cast<int>(sheet_images.size()) < sheet_frames) {
       sheet_images.push_back(image.clone());
@@ -178,7 +194,9 @@ int runSimulate(const Arguments& args) {
   writer.writePoses();
   writer.writeSplit("train", split.train);
   writer.writeSplit("test", split.test);
-  bag.reset();
+#ifdef IR_TERRAIN_WITH_ROSBAG
+  bag.reset();  // closes the bag before the summary
+#endif
   std::printf("simulate: %d frames of %dx%d in %.1f s (%.1f ms/frame) -> %s\n", frames,
               params.intrinsics.width, params.intrinsics.height, seconds, 1000 * seconds / frames,
               out.c_str());

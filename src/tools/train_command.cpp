@@ -12,7 +12,7 @@
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/learning/classifier_training.h"
+#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "progress_bar.h"
 

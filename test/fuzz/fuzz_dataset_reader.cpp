@@ -25,7 +25,7 @@
 #include "fuzz_image.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/terrain_class.h"
-#include "ir_terrain/dataset/dataset.h"
+#include "ir_terrain/offline/dataset/dataset.h"
 
 namespace fs = std::filesystem;
 

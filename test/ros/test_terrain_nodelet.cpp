@@ -18,8 +18,8 @@
 
 #include "ir_terrain/TerrainFeatures.h"
 #include "ir_terrain/TerrainStatus.h"
-#include "ir_terrain/dataset/dataset.h"
-#include "ir_terrain/evaluation/segmentation_evaluation.h"
+#include "ir_terrain/offline/dataset/dataset.h"
+#include "ir_terrain/offline/evaluation/segmentation_evaluation.h"
 
 namespace {
 

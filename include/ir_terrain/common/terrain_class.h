@@ -29,7 +29,4 @@ TerrainClass terrainClassFromName(const std::string& name);
 /// BGR colour of a label for overlays and label maps (unknown is black).
 cv::Vec3b terrainClassColor(std::uint8_t label);
 
-/// Colour-codes a CV_8UC1 label image into a CV_8UC3 BGR image.
-cv::Mat colorizeLabels(const cv::Mat& labels);
-
 }  // namespace ir_terrain

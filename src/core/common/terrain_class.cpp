@@ -27,15 +27,4 @@ cv::Vec3b terrainClassColor(std::uint8_t label) {
   }
 }
 
-cv::Mat colorizeLabels(const cv::Mat& labels) {
-  CV_Assert(labels.type() == CV_8UC1);
-  cv::Mat color(labels.size(), CV_8UC3);
-  for (int r = 0; r < labels.rows; ++r) {
-    const auto* in = labels.ptr<std::uint8_t>(r);
-    auto* out = color.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < labels.cols; ++c) out[c] = terrainClassColor(in[c]);
-  }
-  return color;
-}
-
 }  // namespace ir_terrain

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/features/detector_evaluation.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/fast_hessian.h"
 #include "ir_terrain/features/usurf.h"
 

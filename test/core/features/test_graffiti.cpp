@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "ir_terrain/features/detector_evaluation.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/usurf.h"
 
 namespace ir_terrain {

@@ -106,7 +106,9 @@ TEST(ExactNearestNeighbors, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
           const float d = distances.at<float>(i, j);
           EXPECT_NEAR(d, cv::norm(queries.row(i), data.row(row)), 1e-5);
           EXPECT_GE(d, exact_distances.at<float>(i, j) - 1e-5f);
-          if (j > 0) EXPECT_GE(d, distances.at<float>(i, j - 1));
+          if (j > 0) {
+            EXPECT_GE(d, distances.at<float>(i, j - 1));
+          }
           if (row != exact_indices.at<int>(i, j)) ++other;
         }
       }

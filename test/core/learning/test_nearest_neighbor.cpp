@@ -5,7 +5,7 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/nearest_neighbor_classifier.h"
-#include "ir_terrain/learning/training_set.h"
+#include "ir_terrain/offline/training/training_set.h"
 
 namespace ir_terrain::learning {
 namespace {

@@ -6,10 +6,10 @@
 
 #include <filesystem>
 
-#include "ir_terrain/dataset/dataset.h"
-#include "ir_terrain/learning/classifier_training.h"
+#include "ir_terrain/offline/dataset/dataset.h"
+#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
-#include "ir_terrain/simulation/drive_simulation.h"
+#include "ir_terrain/offline/simulation/drive_simulation.h"
 
 namespace ir_terrain::learning {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
-#include "ir_terrain/simulation/drive_simulation.h"
+#include "ir_terrain/offline/simulation/drive_simulation.h"
 
 namespace ir_terrain {
 namespace {

@@ -1,0 +1,20 @@
+// Segments one IR image with a shipped model: ir_terrain's runtime core in a program without ROS.
+// Usage: segment_image MODEL IMAGE OUT.png
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "ir_terrain/visualization/label_overlay.h"
+
+int main(int argc, char** argv) {
+  if (argc != 4) return 2;
+  auto model = std::make_shared<const ir_terrain::learning::TerrainModel>(
+      ir_terrain::learning::loadModel(argv[1]));
+  ir_terrain::TerrainPipeline pipeline(model);
+  ir_terrain::FrameResult result;
+  pipeline.process(cv::imread(argv[2], cv::IMREAD_ANYDEPTH), result);
+  const cv::Mat& labels = result.segmentation.labels;  // 0 unknown, 1 grass, 2 trees, 3 road
+  return cv::imwrite(argv[3], ir_terrain::overlayLabels(result.image8, labels)) ? 0 : 1;
+}

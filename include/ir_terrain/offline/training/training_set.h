@@ -1,0 +1,69 @@
+// Labelled features for training: U-SURF features of hand-labelled (or simulated) frames, each
+// given the class under its centre, then edited so that features lying among another class's
+// features are dropped (Wilson editing on the k nearest neighbours in descriptor space).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ir_terrain/common/terrain_class.h"
+#include "ir_terrain/offline/dataset/dataset.h"
+#include "ir_terrain/features/usurf.h"
+
+namespace ir_terrain::learning {
+
+struct TrainingSet {
+  cv::Mat descriptors;                   ///< CV_32F, one row per feature
+  std::vector<int> labels;               ///< 1..kNumClasses, one per row
+  std::vector<cv::KeyPoint> keypoints;   ///< where each feature was found
+  std::vector<int> frame;                ///< index into `frame_names`, one per row
+  std::vector<std::string> frame_names;  ///< frames the set was extracted from
+
+  int size() const { return descriptors.rows; }
+  /// Features per class, index = label - 1.
+  std::array<int, kNumClasses> countPerClass() const;
+  /// The rows whose `keep` flag is set, in order.
+  TrainingSet subset(const std::vector<bool>& keep) const;
+};
+
+struct ExtractionParams {
+  USurfParams features;  ///< the detector, selection and descriptor settings
+  /// Drop a feature whose support (a disc of radius support_radius_scale * s around it, s the
+  /// feature's scale) holds less than this share of its own class; 0 keeps every feature.
+  double min_label_purity = 0.0;
+  double support_radius_scale = 5.0;  ///< 5 s: the inner half of the 20 s descriptor window
+  void validate() const;              ///< throws InvalidParameter naming the field and value
+};
+
+using FrameCallback = std::function<void(int done, int total)>;
+
+/// Extracts the labelled features of `frames` of a dataset. Unlabelled features (label 0 under
+/// the centre) are skipped. Throws FileFormatError for a missing or malformed frame.
+TrainingSet extractTrainingSet(const Dataset& dataset, const std::vector<std::string>& frames,
+                               const ExtractionParams& params, const FrameCallback& progress = {});
+
+/// Labelled features of one frame (the work of extractTrainingSet for one image).
+void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
+                             const ExtractionParams& params, int frame, TrainingSet& out);
+
+struct EditingParams {
+  int k = 5;  ///< neighbours looked at, in [1, 50]
+  int min_agreeing =
+      3;  ///< dropped when fewer of its k neighbours share its class (Wilson: a majority)
+  void validate() const;
+};
+
+struct EditingReport {
+  std::array<int, kNumClasses> before{}, after{};
+};
+
+/// Wilson editing: keeps the features of which at least min_agreeing of the k nearest other
+/// features (Euclidean, in descriptor space) share the class.
+TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
+                            EditingReport* report = nullptr);
+
+}  // namespace ir_terrain::learning

@@ -1,0 +1,61 @@
+#include "ir_terrain/visualization/label_overlay.h"
+
+#include <algorithm>
+#include <cstdint>
+
+#include <opencv2/imgproc.hpp>
+
+#include "ir_terrain/common/terrain_class.h"
+
+namespace ir_terrain {
+
+cv::Mat toDisplayBgr(const cv::Mat& image) {
+  cv::Mat gray8;
+  if (image.depth() == CV_16U) {
+    // Robust stretch: thermal counts occupy a narrow band of the 16-bit range.
+    cv::Mat sorted = image.reshape(1, 1).clone();
+    cv::sort(sorted, sorted, cv::SORT_EVERY_ROW | cv::SORT_ASCENDING);
+    const double lo = sorted.at<std::uint16_t>(0, sorted.cols / 100);
+    const double hi =
+        std::max(lo + 1.0, double(sorted.at<std::uint16_t>(0, sorted.cols * 99 / 100)));
+    image.convertTo(gray8, CV_8U, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  } else {
+    gray8 = image;
+  }
+  cv::Mat bgr;
+  if (gray8.channels() == 1)
+    cv::cvtColor(gray8, bgr, cv::COLOR_GRAY2BGR);
+  else
+    bgr = gray8.clone();
+  return bgr;
+}
+
+cv::Mat colorizeLabels(const cv::Mat& labels) {
+  CV_Assert(labels.type() == CV_8UC1);
+  cv::Mat color(labels.size(), CV_8UC3);
+  for (int r = 0; r < labels.rows; ++r) {
+    const auto* in = labels.ptr<std::uint8_t>(r);
+    auto* out = color.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < labels.cols; ++c) out[c] = terrainClassColor(in[c]);
+  }
+  return color;
+}
+
+cv::Mat overlayLabels(const cv::Mat& image, const cv::Mat& labels, double alpha) {
+  cv::Mat out = toDisplayBgr(image);
+  CV_Assert(labels.type() == CV_8UC1 && labels.size() == out.size());
+  for (int r = 0; r < out.rows; ++r) {
+    cv::Vec3b* px = out.ptr<cv::Vec3b>(r);
+    const std::uint8_t* l = labels.ptr<std::uint8_t>(r);
+    for (int c = 0; c < out.cols; ++c) {
+      if (l[c] == 0) continue;
+      const cv::Vec3b colour = terrainClassColor(l[c]);
+      for (int k = 0; k < 3; ++k) {
+        px[c][k] = cv::saturate_cast<std::uint8_t>((1 - alpha) * px[c][k] + alpha * colour[k]);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace ir_terrain

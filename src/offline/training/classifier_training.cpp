@@ -1,0 +1,86 @@
+#include "ir_terrain/offline/training/classifier_training.h"
+
+#include <algorithm>
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/terrain_class.h"
+#include "ir_terrain/learning/mlp_classifier.h"
+
+namespace ir_terrain::learning {
+
+void ClassifierTrainingParams::validate() const {
+  if (classifier != "nn" && classifier != "mlp-rprop" && classifier != "mlp-lm") {
+    throw InvalidParameter("ClassifierTrainingParams.classifier = '" + classifier +
+                           "': must be nn, mlp-rprop or mlp-lm");
+  }
+  nn.validate();
+  condensing.validate();
+  for (int units : hidden_layers) {
+    if (units < 1 || units > 10000) {
+      throw InvalidParameter("ClassifierTrainingParams.hidden_layers holds " +
+                             std::to_string(units) + " units: must be in [1, 10000]");
+    }
+  }
+  rprop.validate();
+  lm.validate();
+  options.validate();
+}
+
+std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
+                                                   const ClassifierTrainingParams& params,
+                                                   const EpochCallback& on_epoch,
+                                                   TrainingReport* report,
+                                                   CondensingReport* condensing) {
+  params.validate();
+  if (set.size() == 0) throw InvalidInput("trainClassifier: the training set is empty");
+  if (params.classifier == "nn") {
+    auto nn = std::make_shared<NearestNeighborClassifier>(params.nn);
+    if (!params.condense) {
+      nn->train(set.descriptors, set.labels);
+      return nn;
+    }
+    const std::vector<int> rows =
+        condensePrototypes(set.descriptors, set.labels, params.condensing, condensing);
+    std::vector<bool> keep(set.size(), false);
+    for (int row : rows) keep[row] = true;
+    const TrainingSet prototypes = set.subset(keep);
+    nn->train(prototypes.descriptors, prototypes.labels, set.descriptors);
+    return nn;
+  }
+  // Squared error against one-hot targets, as in the method.
+  Eigen::MatrixXd X(set.size(), set.descriptors.cols);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(set.size(), kNumClasses);
+  for (int i = 0; i < set.size(); ++i) {
+    const float* row = set.descriptors.ptr<float>(i);
+    for (int d = 0; d < set.descriptors.cols; ++d) X(i, d) = row[d];
+    T(i, set.labels[i] - 1) = 1.0;
+  }
+  std::vector<int> layers = {set.descriptors.cols};
+  layers.insert(layers.end(), params.hidden_layers.begin(), params.hidden_layers.end());
+  layers.push_back(kNumClasses);
+  Mlp mlp(layers);
+  TrainingReport local;
+  TrainingReport& r = report ? *report : local;
+  const bool lm = params.classifier == "mlp-lm";
+  if (lm) {
+    r = LevenbergMarquardtTrainer(params.lm, params.options).train(mlp, X, T, on_epoch);
+  } else {
+    r = RpropTrainer(params.rprop, params.options).train(mlp, X, T, on_epoch);
+  }
+  return std::make_shared<MlpClassifier>(std::move(mlp), lm ? "lm" : "rprop",
+                                         static_cast<int>(r.epochs.size()), r.best_validation_mse);
+}
+
+ConfusionMatrix scoreFeatures(const TerrainClassifier& classifier, const TrainingSet& set) {
+  cv::Mat memberships;
+  classifier.classify(set.descriptors, memberships);
+  ConfusionMatrix confusion;
+  for (int i = 0; i < set.size(); ++i) {
+    const float* m = memberships.ptr<float>(i);
+    const int best = static_cast<int>(std::max_element(m, m + kNumClasses) - m);
+    confusion.add(set.labels[i], best + 1);
+  }
+  return confusion;
+}
+
+}  // namespace ir_terrain::learning

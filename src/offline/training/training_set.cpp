@@ -1,0 +1,150 @@
+#include "ir_terrain/offline/training/training_set.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "ir_terrain/common/errors.h"
+#include "ir_terrain/learning/descriptor_index.h"
+
+namespace ir_terrain::learning {
+
+std::array<int, kNumClasses> TrainingSet::countPerClass() const {
+  std::array<int, kNumClasses> counts{};
+  for (int l : labels) {
+    if (l >= 1 && l <= kNumClasses) ++counts[l - 1];
+  }
+  return counts;
+}
+
+TrainingSet TrainingSet::subset(const std::vector<bool>& keep) const {
+  CV_Assert(static_cast<int>(keep.size()) == size());
+  TrainingSet out;
+  out.frame_names = frame_names;
+  const int n = static_cast<int>(std::count(keep.begin(), keep.end(), true));
+  out.descriptors.create(n, descriptors.cols, CV_32F);
+  int row = 0;
+  for (int i = 0; i < size(); ++i) {
+    if (!keep[i]) continue;
+    descriptors.row(i).copyTo(out.descriptors.row(row++));
+    out.labels.push_back(labels[i]);
+    if (!keypoints.empty()) out.keypoints.push_back(keypoints[i]);
+    if (!frame.empty()) out.frame.push_back(frame[i]);
+  }
+  return out;
+}
+
+void ExtractionParams::validate() const {
+  features.validate();
+  if (!(min_label_purity >= 0 && min_label_purity <= 1)) {
+    throw InvalidParameter("ExtractionParams.min_label_purity = " +
+                           std::to_string(min_label_purity) + ": must be in [0, 1]");
+  }
+  if (!(support_radius_scale > 0 && support_radius_scale <= 20)) {
+    throw InvalidParameter("ExtractionParams.support_radius_scale = " +
+                           std::to_string(support_radius_scale) + ": must be in (0, 20]");
+  }
+}
+
+void EditingParams::validate() const {
+  if (k < 1 || k > 50) {
+    throw InvalidParameter("EditingParams.k = " + std::to_string(k) + ": must be in [1, 50]");
+  }
+  if (min_agreeing < 0 || min_agreeing > k) {
+    throw InvalidParameter("EditingParams.min_agreeing = " + std::to_string(min_agreeing) +
+                           ": must be in [0, k]");
+  }
+}
+
+namespace {
+
+// Share of `label` in a square window of half-size r around (x, y), from per-class integral
+// images of the label map (a square approximates the disc well enough for a purity check).
+double labelPurity(const std::array<cv::Mat, kNumClasses + 1>& integrals, int label, double x,
+                   double y, double r) {
+  const cv::Mat& any = integrals[0];
+  const int x0 = std::clamp(static_cast<int>(std::floor(x - r)), 0, any.cols - 1);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(x + r)) + 1, 1, any.cols - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y - r)), 0, any.rows - 1);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(y + r)) + 1, 1, any.rows - 1);
+  auto box = [&](const cv::Mat& s) {
+    return s.at<int>(y1, x1) - s.at<int>(y0, x1) - s.at<int>(y1, x0) + s.at<int>(y0, x0);
+  };
+  const int total = box(any);
+  return total > 0 ? static_cast<double>(box(integrals[label])) / total : 0.0;
+}
+
+}  // namespace
+
+void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
+                             const ExtractionParams& params, int frame, TrainingSet& out) {
+  if (labels.size() != image.size() || labels.type() != CV_8UC1) {
+    throw InvalidInput("labels must be CV_8UC1 of the image's size");
+  }
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  usurf.detectAndDescribe(image, keypoints, descriptors);
+  std::array<cv::Mat, kNumClasses + 1> integrals;
+  if (params.min_label_purity > 0) {
+    cv::integral(cv::Mat(labels.size(), CV_8UC1, cv::Scalar(1)), integrals[0], CV_32S);
+    for (int c = 1; c <= kNumClasses; ++c) {
+      cv::Mat mask = labels == c;
+      cv::integral(mask / 255, integrals[c], CV_32S);
+    }
+  }
+  if (out.descriptors.empty()) out.descriptors.create(0, descriptors.cols, CV_32F);
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const cv::KeyPoint& kp = keypoints[i];
+    const int x = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0, labels.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(kp.pt.y)), 0, labels.rows - 1);
+    const int label = labels.at<std::uint8_t>(y, x);
+    if (label < 1 || label > kNumClasses) continue;
+    if (params.min_label_purity > 0) {
+      const double scale = 1.2 * kp.size / 9.0;
+      if (labelPurity(integrals, label, kp.pt.x, kp.pt.y, params.support_radius_scale * scale) <
+          params.min_label_purity) {
+        continue;
+      }
+    }
+    out.descriptors.push_back(descriptors.row(static_cast<int>(i)));
+    out.labels.push_back(label);
+    out.keypoints.push_back(kp);
+    out.frame.push_back(frame);
+  }
+}
+
+TrainingSet extractTrainingSet(const Dataset& dataset, const std::vector<std::string>& frames,
+                               const ExtractionParams& params, const FrameCallback& progress) {
+  params.validate();
+  USurf usurf(params.features);
+  TrainingSet set;
+  set.frame_names = frames;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const cv::Mat image = dataset.image(frames[f]);
+    const cv::Mat labels = dataset.labels(frames[f]);
+    extractLabelledFeatures(usurf, image, labels, params, static_cast<int>(f), set);
+    if (progress) progress(static_cast<int>(f) + 1, static_cast<int>(frames.size()));
+  }
+  return set;
+}
+
+TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
+                            EditingReport* report) {
+  params.validate();
+  if (set.size() == 0) throw InvalidInput("editTrainingSet: the training set is empty");
+  DescriptorIndex index;
+  index.build(set.descriptors);
+  const std::vector<int> same =
+      countSameClassNeighbours(index, set.descriptors, set.labels, params.k);
+  std::vector<bool> keep(set.size());
+  for (int i = 0; i < set.size(); ++i) keep[i] = same[i] >= params.min_agreeing;
+  TrainingSet edited = set.subset(keep);
+  if (report) {
+    report->before = set.countPerClass();
+    report->after = edited.countPerClass();
+  }
+  return edited;
+}
+
+}  // namespace ir_terrain::learning

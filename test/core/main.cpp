@@ -1,7 +1,0 @@
-// catkin_add_gtest does not provide main(); every core test binary links this one.
-#include <gtest/gtest.h>
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}
