@@ -315,8 +315,11 @@ if(NOT IR_TERRAIN_WITH_ROS)
     endforeach()
     add_executable(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
     target_link_libraries(ir_terrain_cli_tests GTest::gtest)
+    # The test starts the program itself: through the emulator in a cross build.
+    string(JOIN " " IR_TERRAIN_EMULATOR ${CMAKE_CROSSCOMPILING_EMULATOR})
+    string(STRIP "${IR_TERRAIN_EMULATOR} $<TARGET_FILE:ir_terrain_cli>" IR_TERRAIN_CLI_COMMAND)
     target_compile_definitions(ir_terrain_cli_tests PRIVATE
-      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>")
+      IR_TERRAIN_CLI="${IR_TERRAIN_CLI_COMMAND}")
     gtest_discover_tests(ir_terrain_cli_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
     # Another CMake project links the installed core (README's example program).
     if(NOT CMAKE_CROSSCOMPILING)
