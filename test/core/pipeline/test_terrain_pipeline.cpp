@@ -1,11 +1,14 @@
 // The terrain pipeline on frames of the default drive with the shipped MLP-LM model: frozen
 // frames of a thermal camera's flat-field correction (the image repeats for 1-3 s while the
 // rover drives on) are held without flicker and without losing the pose; time going backwards
-// restarts tracking.
+// restarts tracking. The figures are measured against the simulator's ground truth; the model
+// is config/models/mlp-lm.yml, which scripts/train_models makes: the failures that can come
+// from a stale model (it no longer loads, its labels changed) say so.
 #include <gtest/gtest.h>
 
 #include <map>
 
+#include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/simulation/drive_simulation.h"
@@ -15,6 +18,19 @@ namespace {
 
 using simulation::DefaultDrive;
 
+constexpr const char* kStaleModel =
+    "(with the shipped config/models/mlp-lm.yml: if the change was meant to move the results, "
+    "make the shipped models again with scripts/train_models and commit them)";
+
+std::shared_ptr<learning::TerrainModel> loadShippedModel() {
+  const std::string path = std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml";
+  try {
+    return std::make_shared<learning::TerrainModel>(learning::loadModel(path));
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + " " + kStaleModel);
+  }
+}
+
 struct DriveFrame {
   cv::Mat image, labels;
   StampedPose pose;
@@ -23,8 +39,7 @@ struct DriveFrame {
 class PipelineOnTheDefaultDrive : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = std::make_shared<learning::TerrainModel>(
-        learning::loadModel(std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml"));
+    model_ = loadShippedModel();
     sim_ = std::make_unique<simulation::DriveSimulation>(DefaultDrive::params());
   }
   static void TearDownTestSuite() {
@@ -135,7 +150,8 @@ TEST_F(PipelineOnTheDefaultDrive, ProcessesARepeatedFrameWhenHoldingIsOffOrTheRe
   on.process(frame(0).image, second);
   EXPECT_FALSE(second.frozen);
   EXPECT_GT(cv::countNonZero(second.segmentation.labels == 0),
-            cv::countNonZero(first.segmentation.labels == 0));
+            cv::countNonZero(first.segmentation.labels == 0))
+      << "a stricter threshold leaves more pixels unlabelled " << kStaleModel;
 }
 
 TEST_F(PipelineOnTheDefaultDrive, AFreezeLongerThanTheLimitIsProcessedAgain) {

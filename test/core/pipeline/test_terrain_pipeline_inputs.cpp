@@ -1,7 +1,9 @@
 // Frames a camera or a file may deliver that are not the 640x512 the models were trained on:
 // empty, 1x1, odd sizes, views into larger images, larger than 4K and unsupported types. Each is
 // either processed into a label image of its own size or refused with InvalidInput naming the
-// problem, and the pipeline keeps working on the next frame.
+// problem, and the pipeline keeps working on the next frame. The model is the shipped
+// config/models/mlp-lm.yml (made by scripts/train_models); the checks that a stale model could
+// fail (it no longer loads, it labels less of a frame) say so.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -16,9 +18,19 @@
 namespace ir_terrain {
 namespace {
 
+constexpr const char* kStaleModel =
+    "(with the shipped config/models/mlp-lm.yml: if the change was meant to move the results, "
+    "make the shipped models again with scripts/train_models and commit them)";
+
 std::shared_ptr<const learning::TerrainModel> shippedModel() {
-  static const auto model = std::make_shared<const learning::TerrainModel>(
-      learning::loadModel(std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml"));
+  static const auto model = [] {
+    const std::string path = std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml";
+    try {
+      return std::make_shared<const learning::TerrainModel>(learning::loadModel(path));
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + " " + kStaleModel);
+    }
+  }();
   return model;
 }
 
@@ -108,7 +120,7 @@ TEST(TerrainPipelineInputs, TinyAndOddSizedFramesGiveLabelsOfTheirSize) {
   const cv::Mat odd = texturedFrame(641, 479, CV_8UC1, 5);
   pipeline.process(odd, result);
   EXPECT_GT(result.keypoints.size(), 50u);
-  EXPECT_GT(cv::countNonZero(result.segmentation.labels), odd.total() / 2);
+  EXPECT_GT(cv::countNonZero(result.segmentation.labels), odd.total() / 2) << kStaleModel;
 }
 
 TEST(TerrainPipelineInputs, TinyFramesWithTrackingKeepAFinitePose) {
@@ -163,7 +175,7 @@ TEST(TerrainPipelineInputs, FramesLargerThan4KAreProcessed) {
       }
       EXPECT_GT(max_x, 0.9f * size.width);
       EXPECT_GT(max_y, 0.9f * size.height);
-      EXPECT_GT(cv::countNonZero(result.segmentation.labels), image.total() / 2);
+      EXPECT_GT(cv::countNonZero(result.segmentation.labels), image.total() / 2) << kStaleModel;
     }
   }
 }
