@@ -95,8 +95,16 @@ TEST(FastHessian, ConstantAndTinyImagesGiveNoPoints) {
   FastHessianParams p;
   p.hessian_threshold = 0.0f;
   EXPECT_TRUE(detect(cv::Mat(100, 100, CV_8UC1, cv::Scalar(128)), p).empty());
-  for (const cv::Size size : {cv::Size(1, 1), cv::Size(5, 40), cv::Size(20, 20), cv::Size(30, 29)})
+  for (const cv::Size size :
+       {cv::Size(1, 1), cv::Size(5, 40), cv::Size(20, 20), cv::Size(30, 29)}) {
     EXPECT_NO_THROW(detect(texture(size), p)) << size;
+    // And what they give: no point (the filters of the first octave and the non-maximum
+    // suppression around them do not fit; 30x29 neither, measured), not points read from
+    // outside the image.
+    const std::vector<cv::KeyPoint> kps = detect(texture(size), p);
+    EXPECT_TRUE(kps.empty()) << size << ": " << kps.size() << " points, the first at "
+                             << (kps.empty() ? cv::Point2f() : kps.front().pt);
+  }
   EXPECT_TRUE(detect(texture({20, 20}), p).empty());  // largest first-octave filter is 27
   IntegralImage empty;
   FastHessianDetector det(p);

@@ -689,6 +689,22 @@ TEST(PoseFilter, RefusesBadParams) {
   p = PoseFilterParams();
   p.gate_chi2 = std::numeric_limits<double>::infinity();  // gating disabled
   EXPECT_NO_THROW(PoseFilter f(p));
+  // And the filter made with it gates nothing: the 5 m jump that RejectsAndCountsOutliers sees
+  // rejected is fused.
+  PoseFilter ungated(p);
+  EXPECT_EQ(ungated.params().gate_chi2, std::numeric_limits<double>::infinity());
+  std::mt19937 rng(17);
+  const PoseTrack track;
+  const double sp = 0.02, sr = 0.3 * kDeg;
+  double t = runTrack(ungated, track, rng, 90, sp, sr);
+  EXPECT_EQ(ungated.rejectedCount(), 0) << "consistent measurements rejected without a gate";
+  t += 1.0 / 30.0;
+  Eigen::Isometry3d jump = track.at(t);
+  jump.translation() += Eigen::Vector3d(5.0, 0.0, 0.0);
+  EXPECT_EQ(ungated.update(t, jump, poseCov(sp, sr)), PoseFilter::Update::kAccepted);
+  EXPECT_EQ(ungated.rejectedCount(), 0);
+  EXPECT_GT((ungated.estimate().translation() - track.at(t).translation()).norm(), 1.0)
+      << "the jump was not fused";
 }
 
 }  // namespace

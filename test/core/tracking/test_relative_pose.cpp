@@ -408,6 +408,21 @@ TEST(RelativePose, InvalidParameters) {
   p.camera_height_m = std::nan("");
   expectInvalid(p, "camera_height_m");
   EXPECT_NO_THROW(RelativePoseParams().validate());
+  // The edges of the documented ranges are accepted, and an estimator made with them works: it
+  // recovers the planted scene.
+  p = {};
+  p.min_inliers = 8;
+  p.min_median_parallax_px = 0;
+  p.max_iterations = 1000000;
+  p.confidence = 0.999999;
+  EXPECT_NO_THROW(p.validate());
+  const Scene s = plantScene(SceneSpec());
+  const RelativePose pose =
+      RelativePoseEstimator(p).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+  ASSERT_TRUE(pose.valid) << pose.failure;
+  const Figures f = measure(s, pose);
+  EXPECT_LT(f.rot_err_deg, 0.1);
+  EXPECT_LT(f.t_err_deg, 2.0);
 }
 
 }  // namespace
