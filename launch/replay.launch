@@ -5,16 +5,20 @@
        rate:   playback rate
        start:  seconds into the bag to start at
        loop:   play the bag again and again (time jumps back at each start; tracking restarts)
+       paused: start the bag paused (resume it with the service /player/pause_playback, data:
+               false; the rostests do once everything is connected)
        model, params: as for ir_terrain.launch -->
   <arg name="bag"/>
   <arg name="rate" default="1.0"/>
   <arg name="start" default="0.0"/>
   <arg name="loop" default="false"/>
+  <arg name="paused" default="false"/>
   <arg name="rviz" default="true"/>
   <arg name="model" default="$(find ir_terrain)/config/models/mlp-lm.yml"/>
   <arg name="params" default="$(find ir_terrain)/config/ir_terrain.yaml"/>
 
   <arg name="loop_flag" value="$(eval '--loop' if loop else '')"/>
+  <arg name="pause_flag" value="$(eval '--pause' if paused else '')"/>
 
   <param name="use_sim_time" value="true"/>
   <include file="$(find ir_terrain)/launch/ir_terrain.launch">
@@ -23,7 +27,7 @@
     <arg name="params" value="$(arg params)"/>
   </include>
   <node pkg="rosbag" type="play" name="player" output="screen"
-        args="--clock --delay 2 -r $(arg rate) -s $(arg start) $(arg loop_flag) $(arg bag)"/>
+        args="--clock --delay 2 -r $(arg rate) -s $(arg start) $(arg loop_flag) $(arg pause_flag) $(arg bag)"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find ir_terrain)/config/ir_terrain.rviz"/>
 </launch>

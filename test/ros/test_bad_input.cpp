@@ -24,8 +24,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/ros/image_conversion.h"
+#include "wait_for.h"
 
 namespace {
+
+using ir_terrain::test::waitFor;
+using ir_terrain::test::waitForNodelet;
 
 namespace enc = sensor_msgs::image_encodings;
 
@@ -48,12 +52,14 @@ class BadInput : public testing::Test {
           if (m->msg.find("ir_terrain") != std::string::npos) log_.push_back(m->msg);
         });
     spinner_.start();
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
-    while ((image_pub_.getNumSubscribers() == 0 || info_pub_.getNumSubscribers() == 0 ||
-            labels_sub_.getNumPublishers() == 0) &&
-           ros::WallTime::now() < deadline) {
-      ros::WallDuration(0.1).sleep();
-    }
+    ASSERT_TRUE(
+        waitForNodelet("/manager", "/terrain", {"/labels"}, {"/terrain/reload_model"}, 30.0));
+    ASSERT_TRUE(waitFor(
+        [this] {
+          return image_pub_.getNumSubscribers() > 0 && info_pub_.getNumSubscribers() > 0 &&
+                 labels_sub_.getNumPublishers() > 0;
+        },
+        30.0, "the nodelet subscribed to /ir/image_raw and /ir/camera_info, and /labels to it"));
     ASSERT_GT(image_pub_.getNumSubscribers(), 0u) << "the nodelet never subscribed";
   }
 
@@ -76,34 +82,28 @@ class BadInput : public testing::Test {
     image_pub_.publish(image);
     if (with_info) info_pub_.publish(info);
   }
-  bool waitForLabels(const ros::Time& stamp, double seconds = 10.0) {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::WallTime::now() < deadline) {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (labelled_.count(stamp)) return true;
-      }
-      ros::WallDuration(0.01).sleep();
+  testing::AssertionResult waitForLabels(const ros::Time& stamp, double seconds = 10.0) {
+    return waitFor([&] { return labelled(stamp); }, seconds,
+                   "the labels of the frame stamped " + std::to_string(stamp.toSec()));
+  }
+  bool hasLogLine(const std::string& text) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& line : log_) {
+      if (line.find(text) != std::string::npos) return true;
     }
     return false;
   }
-  bool waitForLog(const std::string& text, double seconds = 5.0) {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::WallTime::now() < deadline) {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        for (const auto& line : log_) {
-          if (line.find(text) != std::string::npos) return true;
-        }
+  testing::AssertionResult waitForLog(const std::string& text, double seconds = 5.0) {
+    testing::AssertionResult found =
+        waitFor([&] { return hasLogLine(text); }, seconds, "a log line with '" + text + "'");
+    if (!found) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      found << "; the last of " << log_.size() << " lines:";
+      for (size_t i = log_.size() > 5 ? log_.size() - 5 : 0; i < log_.size(); ++i) {
+        found << "\n  " << log_[i];
       }
-      ros::WallDuration(0.02).sleep();
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::printf("no log line with '%s' among %zu:\n", text.c_str(), log_.size());
-    for (size_t i = log_.size() > 5 ? log_.size() - 5 : 0; i < log_.size(); ++i) {
-      std::printf("  %s\n", log_[i].c_str());
-    }
-    return false;
+    return found;
   }
   bool labelled(const ros::Time& stamp) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -122,8 +122,9 @@ class BadInput : public testing::Test {
     send(goodImage(), infoFor(good_.cols, good_.rows), good_stamp);
     EXPECT_TRUE(waitForLabels(good_stamp)) << name << ": the good frame after it was lost";
     EXPECT_EQ(labelled(bad_stamp), bad_is_labelled) << name;
-    if (!logged.empty())
+    if (!logged.empty()) {
       EXPECT_TRUE(waitForLog(logged)) << name << ": no error naming '" << logged << "'";
+    }
   }
   ros::Time next() {
     stamp_ += ros::Duration(0.1);
@@ -234,20 +235,19 @@ TEST_F(BadInput, EveryProblemIsNamedAndNoLaterFrameIsLost) {
   EXPECT_TRUE(waitForLabels(restart)) << "the frame after time went back";
   EXPECT_TRUE(waitForLog("time went backwards"));
 
-  // Images without camera_info: nothing to pair them with; the nodelet says so.
+  // Images without camera_info: nothing to pair them with; the nodelet says so (once the input
+  // has been quiet for 3 s). Images at 5 Hz (a pacing of publications, not a wait) until then.
   info_pub_.shutdown();
-  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(6.0);
-  while (ros::WallTime::now() < until) {
+  const std::string no_info = "nothing publishes their camera_info";
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(15.0);
+  while (!hasLogLine(no_info) && ros::WallTime::now() < until) {
     send(goodImage(), infoFor(640, 512), next(), false);
     ros::WallDuration(0.2).sleep();
   }
-  EXPECT_TRUE(waitForLog("nothing publishes their camera_info")) << "no error about camera_info";
+  EXPECT_TRUE(waitForLog(no_info)) << "no error about camera_info";
   info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/ir/camera_info", 10);
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0);
-  while (info_pub_.getNumSubscribers() == 0 && ros::WallTime::now() < deadline) {
-    ros::WallDuration(0.05).sleep();
-  }
-  ros::WallDuration(0.5).sleep();
+  ASSERT_TRUE(waitFor([this] { return info_pub_.getNumSubscribers() > 0; }, 10.0,
+                      "the nodelet subscribed to /ir/camera_info again"));
   const ros::Time back = next();
   send(goodImage(), infoFor(640, 512), back);
   EXPECT_TRUE(waitForLabels(back)) << "no answer once camera_info is back";

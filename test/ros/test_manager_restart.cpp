@@ -1,5 +1,6 @@
 // manager_restart.test: kills the nodelet manager (SIGKILL) while frames flow, and checks that
-// after roslaunch respawned it the nodelet answers the frames again.
+// after roslaunch respawned it the nodelet answers the frames again. The bag starts paused
+// (manager_restart.test): the test resumes it once the nodelet is up and connected.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
@@ -8,10 +9,16 @@
 #include <mutex>
 
 #include "node_process.h"
+#include "wait_for.h"
 
 namespace {
 
+using ir_terrain::test::connected;
+using ir_terrain::test::MessageCounter;
 using ir_terrain::test::pidOfNode;
+using ir_terrain::test::setPlaybackPaused;
+using ir_terrain::test::waitFor;
+using ir_terrain::test::waitForNodelet;
 
 TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   ros::NodeHandle nh, pnh("~");
@@ -37,16 +44,47 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
     *i = inputs;
   };
   auto waitForLabels = [&](long at_least, double seconds) {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-    long l = 0, i = 0;
-    while (ros::WallTime::now() < deadline) {
-      count(&l, &i);
-      if (l >= at_least) return true;
-      ros::WallDuration(0.05).sleep();
-    }
-    return false;
+    return waitFor(
+        [&] {
+          long l = 0, i = 0;
+          count(&l, &i);
+          return l >= at_least;
+        },
+        seconds, std::to_string(at_least) + " label images");
   };
+  ASSERT_TRUE(
+      waitForNodelet("/" + manager, "/terrain", {"/labels"}, {"/terrain/reload_model"}, 30.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return connected("/player", "/ir/image_raw", "/" + manager) &&
+               connected("/player", "/ir/camera_info", "/" + manager) &&
+               connected("/player", "/ir/image_raw", ros::this_node::getName()) &&
+               labels_sub.getNumPublishers() > 0;
+      },
+      30.0, "the player connected to the nodelet and to us, and the nodelet to us"));
+  ASSERT_TRUE(setPlaybackPaused(false, 30.0));
   ASSERT_TRUE(waitForLabels(30, 40.0)) << "no labels before the fault";
+  // The loader (node /terrain) notices the manager's death by their bond: it must have formed
+  // before the kill. (A manager killed 2 s after the load, before the bond had formed, and
+  // respawned 1 s later left the loader waiting forever, and no label came back: measured.)
+  // Formed once each side has had a heartbeat (1 s) of the other: the two connected both ways,
+  // and two more heartbeats of each seen here.
+  const std::string bond = "/" + manager + "/bond";
+  MessageCounter bonds(nh, bond);
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return connected("/" + manager, bond, "/terrain") &&
+               connected("/terrain", bond, "/" + manager) && bonds.from("/" + manager) > 0 &&
+               bonds.from("/terrain") > 0;
+      },
+      30.0, "the bond of the loader and the manager connected both ways (" + bond + ")"));
+  const long manager_beats = bonds.from("/" + manager), loader_beats = bonds.from("/terrain");
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return bonds.from("/" + manager) >= manager_beats + 2 &&
+               bonds.from("/terrain") >= loader_beats + 2;
+      },
+      10.0, "two more heartbeats of each side on " + bond));
 
   const int pid = pidOfNode(manager);
   ASSERT_GT(pid, 0);
@@ -54,10 +92,13 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   // Respawned: a new manager process, and labels again.
   const ros::WallTime killed = ros::WallTime::now();
   int new_pid = -1;
-  while ((new_pid = pidOfNode(manager)) <= 0 || new_pid == pid) {
-    ASSERT_LT((ros::WallTime::now() - killed).toSec(), 30.0) << "the manager was not respawned";
-    ros::WallDuration(0.1).sleep();
-  }
+  ASSERT_TRUE(waitFor(
+      [&] {
+        new_pid = pidOfNode(manager);
+        return new_pid > 0 && new_pid != pid;
+      },
+      30.0, "a new process of " + manager))
+      << "the manager was not respawned";
   // Counted only now: labels the killed manager had already sent were still arriving just after
   // the kill and passed for a recovery (the new manager has no nodelet before the loader's
   // respawn). roslaunch waits respawn_delay (1 s) before starting the manager again, so by now
@@ -69,6 +110,7 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   // And it keeps answering: over the next window_s, (nearly) every frame.
   long l0 = 0, i0 = 0, l1 = 0, i1 = 0;
   count(&l0, &i0);
+  // A measurement window (the share of frames answered over window_s), not a wait.
   ros::WallDuration(window_s).sleep();
   count(&l1, &i1);
   std::printf(

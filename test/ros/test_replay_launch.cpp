@@ -1,5 +1,7 @@
 // replay.launch wiring: on simulated time from rosbag play --clock, the nodelet answers the
-// bag's frames at the input rate, with labels, status and the camera pose on tf.
+// bag's frames at the input rate, with labels, status and the camera pose on tf. The bag starts
+// paused (replay_launch.test): the test resumes it once the nodelet and every subscription here
+// are connected.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -13,8 +15,16 @@
 #include <vector>
 
 #include "ir_terrain/TerrainStatus.h"
+#include "wait_for.h"
 
 namespace {
+
+using ir_terrain::test::connected;
+using ir_terrain::test::setPlaybackPaused;
+using ir_terrain::test::waitFor;
+using ir_terrain::test::waitForNodelet;
+
+const std::string kManager = "/ir_terrain_manager";  // launch/ir_terrain.launch
 
 TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   ros::NodeHandle nh, pnh("~");
@@ -59,15 +69,35 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
       });
   ros::AsyncSpinner spinner(2);
   spinner.start();
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(60.0);
-  while (ros::WallTime::now() < deadline) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (static_cast<int>(label_stamps.size()) >= expected_frames) break;
-    }
-    ros::WallDuration(0.05).sleep();
-  }
-  ros::WallDuration(0.5).sleep();
+  ASSERT_TRUE(waitForNodelet(kManager, "/ir_terrain", {"/labels", "/status", "/points"},
+                             {"/ir_terrain/reload_model"}, 30.0));
+  const std::string me = ros::this_node::getName();
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return connected("/player", "/ir/image_raw", kManager) &&
+               connected("/player", "/ir/camera_info", kManager) &&
+               connected(kManager, "/labels", me) && connected(kManager, "/status", me) &&
+               connected(kManager, "/points", me) && connected(kManager, "/tf", me) &&
+               connected(kManager, "/diagnostics", me);
+      },
+      30.0, "the player connected to the nodelet, and the nodelet to us"));
+  ASSERT_TRUE(setPlaybackPaused(false, 30.0));
+  // Every output of every frame, and the diagnostics of the pipeline and the input rate.
+  EXPECT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        bool pipeline = false, rate = false;
+        for (const auto& [name, s] : diagnostics) {
+          pipeline |= name.find("pipeline") != std::string::npos;
+          rate |= name.find("Frequency") != std::string::npos;
+        }
+        const int n = expected_frames;
+        return static_cast<int>(label_stamps.size()) >= n &&
+               static_cast<int>(tf_stamps.size()) >= n &&
+               static_cast<int>(status_stamps.size()) >= n && static_cast<int>(clouds) >= n - 2 &&
+               pipeline && rate;
+      },
+      60.0, "the outputs of all " + std::to_string(expected_frames) + " frames and diagnostics"));
   spinner.stop();
   std::lock_guard<std::mutex> lock(mutex);
   ASSERT_TRUE(ros::Time::isSimTime()) << "replay.launch must set use_sim_time";

@@ -1,7 +1,9 @@
 // A bag played with --loop (replay.launch loop:=true): at each restart /clock and the image
 // stamps jump back. The nodelet restarts tracking (status "initializing" at the first frame of
 // the new pass, diagnostics count the jump), answers every frame of the next pass, and a tf
-// listener (as rviz has) keeps finding the camera without TF_OLD_DATA warnings.
+// listener (as rviz has) keeps finding the camera without TF_OLD_DATA warnings. The bag starts
+// paused (replay_loop.test): the test resumes it once the nodelet and every subscription here
+// are connected.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -13,8 +15,16 @@
 #include <vector>
 
 #include "ir_terrain/TerrainStatus.h"
+#include "wait_for.h"
 
 namespace {
+
+using ir_terrain::test::connected;
+using ir_terrain::test::setPlaybackPaused;
+using ir_terrain::test::waitFor;
+using ir_terrain::test::waitForNodelet;
+
+const std::string kManager = "/ir_terrain_manager";  // launch/ir_terrain.launch
 
 TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   ros::NodeHandle nh, pnh("~");
@@ -25,6 +35,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   int tf_old_data = 0;
   std::string tf_old_example;
   std::string jumps, stale;
+  long diagnostics_received = 0;
   auto status_sub = nh.subscribe<ir_terrain::TerrainStatus>(
       "/status", 200, [&](const ir_terrain::TerrainStatusConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -41,6 +52,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   auto diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
       "/diagnostics", 50, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
+        ++diagnostics_received;
         for (const auto& s : m->status) {
           for (const auto& kv : s.values) {
             if (kv.key == "time jumps back (tracking restarted)") jumps = kv.value;
@@ -58,33 +70,60 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   tf2_ros::TransformListener listener(buffer, nh);
   ros::AsyncSpinner spinner(2);
   spinner.start();
+  ASSERT_TRUE(
+      waitForNodelet(kManager, "/ir_terrain", {"/status"}, {"/ir_terrain/reload_model"}, 30.0));
+  const std::string me = ros::this_node::getName();
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return connected("/player", "/ir/image_raw", kManager) &&
+               connected("/player", "/ir/camera_info", kManager) &&
+               connected("/player", "/ir/image_raw", me) && connected(kManager, "/status", me) &&
+               connected(kManager, "/tf", me) && connected(kManager, "/diagnostics", me);
+      },
+      30.0, "the player connected to the nodelet and to us, and the nodelet to us"));
+  ASSERT_TRUE(setPlaybackPaused(false, 30.0));
 
-  // Wait for the first restart and a whole pass after it, with tf looked up as rviz would.
+  // Wait for the first restart and a whole pass after it, with tf looked up as rviz would: once
+  // the bag has started again, every 50 ms (a pacing of the lookups, as rviz's frame rate).
   int lookups = 0, failed_lookups = 0;
   size_t restart = 0;
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (ros::WallTime::now() < deadline) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      for (size_t i = restart == 0 ? 1 : statuses.size(); i < statuses.size(); ++i) {
-        if (statuses[i].first < statuses[i - 1].first) {
-          restart = i;
-          break;
+  ros::WallTime last_lookup;
+  EXPECT_TRUE(waitFor(
+      [&] {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (size_t i = restart == 0 ? 1 : statuses.size(); i < statuses.size(); ++i) {
+            if (statuses[i].first < statuses[i - 1].first) {
+              restart = i;
+              break;
+            }
+          }
+          if (restart > 0 && statuses.size() >= restart + frames_per_pass + 1) return true;
         }
-      }
-      if (restart > 0 && statuses.size() >= restart + frames_per_pass + 1) break;
-    }
-    if (restart > 0) {
-      ++lookups;
-      try {
-        buffer.lookupTransform("odom", "ir_optical", ros::Time(0), ros::Duration(0.2));
-      } catch (const tf2::TransformException&) {
-        ++failed_lookups;
-      }
-    }
-    ros::WallDuration(0.05).sleep();
+        if (restart > 0 && (ros::WallTime::now() - last_lookup).toSec() >= 0.05) {
+          ++lookups;
+          try {
+            buffer.lookupTransform("odom", "ir_optical", ros::Time(0), ros::Duration(0.2));
+          } catch (const tf2::TransformException&) {
+            ++failed_lookups;
+          }
+          last_lookup = ros::WallTime::now();
+        }
+        return false;
+      },
+      timeout_s, "the bag played again and a whole pass answered after the restart"));
+  // One more diagnostics message, sent after that pass: its counters include every frame of it.
+  long diagnostics_at_end = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    diagnostics_at_end = diagnostics_received;
   }
-  ros::WallDuration(1.5).sleep();  // one more diagnostics period
+  EXPECT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return diagnostics_received >= diagnostics_at_end + 2;
+      },
+      10.0, "the diagnostics after the second pass"));
   spinner.stop();
 
   std::lock_guard<std::mutex> lock(mutex);

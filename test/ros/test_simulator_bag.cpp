@@ -1,5 +1,7 @@
 // Plays the simulator's bag with rosbag play and checks what a subscriber sees: every image
 // with its camera_info and ground-truth tf, stamped at the recorded rate, arriving in real time.
+// The bag starts paused (simulator_bag.test) and is resumed once every subscription here is
+// connected to the player.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -10,7 +12,12 @@
 #include <mutex>
 #include <vector>
 
+#include "wait_for.h"
+
 namespace {
+
+using ir_terrain::test::setPlaybackPaused;
+using ir_terrain::test::waitFor;
 
 struct Recorder {
   std::mutex mutex;
@@ -55,18 +62,21 @@ TEST(SimulatorBag, PlaysImagesCameraInfoAndTfAtTheRecordedRate) {
 
   ros::AsyncSpinner spinner(2);
   spinner.start();
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(60.0);
-  while (ros::WallTime::now() < deadline) {
-    {
-      std::lock_guard<std::mutex> lock(rec.mutex);
-      if (static_cast<int>(rec.image_stamps.size()) >= expected_frames &&
-          static_cast<int>(rec.gt_tf.size()) >= expected_frames) {
-        break;
-      }
-    }
-    ros::WallDuration(0.05).sleep();
-  }
-  ros::WallDuration(0.3).sleep();  // let the last camera_info arrive
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return image_sub.getNumPublishers() > 0 && info_sub.getNumPublishers() > 0 &&
+               tf_sub.getNumPublishers() > 0;
+      },
+      30.0, "the player connected to our /ir/image_raw, /ir/camera_info and /tf subscribers"));
+  ASSERT_TRUE(setPlaybackPaused(false, 30.0));
+  EXPECT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        return static_cast<int>(rec.image_stamps.size()) >= expected_frames &&
+               static_cast<int>(rec.gt_tf.size()) >= expected_frames &&
+               rec.info_stamps.size() >= rec.image_stamps.size();
+      },
+      60.0, std::to_string(expected_frames) + " images, their camera_info and tf"));
   spinner.stop();
 
   std::lock_guard<std::mutex> lock(rec.mutex);

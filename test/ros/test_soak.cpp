@@ -1,6 +1,7 @@
 // Soak test of the terrain nodelet (soak.test): counts the frames the bag plays, the statuses
 // the nodelet answers and the drops its diagnostics count; samples the manager's resident
-// memory after warm-up; checks every pose on /odometry is finite.
+// memory after warm-up; checks every pose on /odometry is finite. The bag starts paused
+// (soak.test): the test resumes it once the nodelet and every subscription here are connected.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
@@ -15,13 +16,18 @@
 #include <set>
 #include <vector>
 #include "node_process.h"
+#include "wait_for.h"
 
 #include "ir_terrain/TerrainStatus.h"
 
 namespace {
 
+using ir_terrain::test::connected;
 using ir_terrain::test::pidOfNode;
 using ir_terrain::test::residentMb;
+using ir_terrain::test::setPlaybackPaused;
+using ir_terrain::test::waitFor;
+using ir_terrain::test::waitForNodelet;
 
 TEST(Soak, EveryFrameAnsweredOrCounted) {
   ros::NodeHandle nh, pnh("~");
@@ -29,7 +35,8 @@ TEST(Soak, EveryFrameAnsweredOrCounted) {
   const double input_rate_hz = pnh.param("input_rate_hz", 60.0);
   const double max_growth_mb = pnh.param("max_rss_growth_mb", 40.0);  // <= 0: not checked
   const long warm_up = std::min(1000L, frames / 10);  // answers before memory is sampled
-  const int pid = pidOfNode(pnh.param<std::string>("manager_name", "soak_manager"));
+  const std::string manager = pnh.param<std::string>("manager_name", "soak_manager");
+  const int pid = pidOfNode(manager);
   ASSERT_GT(pid, 0) << "no nodelet manager process";
 
   std::mutex mutex;
@@ -38,6 +45,10 @@ TEST(Soak, EveryFrameAnsweredOrCounted) {
   std::vector<ros::Time> played;                // input stamps in the order the bag played them
   std::vector<ros::Time> answered_order;        // status stamps in the order they were answered
   std::map<std::string, std::string> pipeline;  // last diagnostics of the pipeline
+  // After the pause: the pipeline diagnostics received since, and the counters of the last two.
+  bool pausing = false;
+  long diagnostics_after_pause = 0;
+  std::string counters_before_last, counters_last;
   auto image_sub = nh.subscribe<sensor_msgs::Image>(
       "/ir/image_raw", 2000, [&](const sensor_msgs::ImageConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -68,10 +79,30 @@ TEST(Soak, EveryFrameAnsweredOrCounted) {
         for (const auto& s : m->status) {
           if (s.name.find("pipeline") == std::string::npos) continue;
           for (const auto& kv : s.values) pipeline[kv.key] = kv.value;
+          if (pausing) {
+            ++diagnostics_after_pause;
+            counters_before_last = counters_last;
+            counters_last = pipeline["frames processed"] + " " +
+                            pipeline["frames skipped (bad input)"] + " " +
+                            pipeline["frames missing (stamp gaps)"] + " " +
+                            pipeline["frames dropped (stale stamps)"];
+          }
         }
       });
   ros::AsyncSpinner spinner(3);
   spinner.start();
+  ASSERT_TRUE(waitForNodelet("/" + manager, "/terrain", {"/status", "/odometry"},
+                             {"/terrain/reload_model"}, 30.0));
+  const std::string me = ros::this_node::getName();
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return connected("/player", "/ir/image_raw", "/" + manager) &&
+               connected("/player", "/ir/camera_info", "/" + manager) &&
+               connected("/player", "/ir/image_raw", me) && status_sub.getNumPublishers() > 0 &&
+               odometry_sub.getNumPublishers() > 0 && diagnostics_sub.getNumPublishers() > 0;
+      },
+      30.0, "the player connected to the nodelet and to us, and the nodelet to us"));
+  ASSERT_TRUE(setPlaybackPaused(false, 30.0));
 
   // Resident memory: the median of the samples just after warm-up against the median of the
   // last ones (a leak grows; a queue filling for a moment does not).
@@ -97,9 +128,15 @@ TEST(Soak, EveryFrameAnsweredOrCounted) {
       std::fflush(stdout);
       last_report = ros::WallTime::now();
     }
+    // The sampling period of the resident memory (not a wait: the loop ends when the bag has
+    // played the frames, or at the deadline).
     ros::WallDuration(0.5).sleep();
   }
   // Pause the bag, so that every frame played has been answered or dropped when counting.
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    pausing = true;
+  }
   std_srvs::SetBool pause;
   pause.request.data = true;
   const bool paused = ros::service::call("/player/pause_playback", pause);
@@ -107,7 +144,19 @@ TEST(Soak, EveryFrameAnsweredOrCounted) {
     std::lock_guard<std::mutex> lock(mutex);
     inputs_at_pause = inputs;
   }
-  ros::WallDuration(2.5).sleep();  // the last answers and one more diagnostics period
+  // The last answers: the nodelet has settled when two diagnostics after the pause show the same
+  // counters (nothing processed or dropped between them, about a second) and we have the status
+  // of every frame it processed.
+  EXPECT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return diagnostics_after_pause >= 2 && counters_last == counters_before_last &&
+               pipeline.count("frames processed") &&
+               std::stol(pipeline.at("frames processed")) == answered;
+      },
+      30.0,
+      "the nodelet settled after the pause (the same counters in two diagnostics, each "
+      "processed frame's status here)"));
   spinner.stop();
 
   std::lock_guard<std::mutex> lock(mutex);

@@ -1,7 +1,9 @@
 // Checks what the terrain nodelet publishes for the simulated drive: one label image per input
 // frame with the input's header, valid label values, and labels close to the ground truth of
 // the dataset the bag was rendered with; and the camera pose on tf (odom -> ir_optical) against
-// the ground truth in the bag (world -> ir_optical_gt).
+// the ground truth in the bag (world -> ir_optical_gt). The bag starts paused
+// (terrain_nodelet.test) and is resumed once the nodelet is up and connected to the player, and
+// every subscription here to the nodelet or the player.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -20,8 +22,14 @@
 #include "ir_terrain/TerrainStatus.h"
 #include "ir_terrain/dataset/dataset.h"
 #include "ir_terrain/evaluation/segmentation_evaluation.h"
+#include "wait_for.h"
 
 namespace {
+
+using ir_terrain::test::connected;
+using ir_terrain::test::setPlaybackPaused;
+using ir_terrain::test::waitFor;
+using ir_terrain::test::waitForNodelet;
 
 TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   ros::NodeHandle nh, pnh("~");
@@ -29,12 +37,19 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   // Frames to expect: as many as the bag holds (some bags have frames dropped on purpose).
   int expected_frames = pnh.param("expected_frames", 60);
   const std::string bag_path = pnh.param<std::string>("bag", "");
+  // The topics the player plays that matter here: the camera's to the nodelet, /tf to this test
+  // (not /tf_static, which nobody here listens to).
+  std::vector<std::string> bag_topics = {"/ir/image_raw", "/ir/camera_info", "/tf"};
   if (!bag_path.empty()) {
     rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
     expected_frames =
         static_cast<int>(rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{
                                                "/ir/image_raw", "/ir/image_raw/compressed"}))
                              .size());
+    bag_topics.clear();
+    for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections()) {
+      if (c->topic.rfind("/ir/", 0) == 0 || c->topic == "/tf") bag_topics.push_back(c->topic);
+    }
   }
   const double max_mean_error = pnh.param("max_mean_error", 0.35);
   const ir_terrain::Dataset dataset = ir_terrain::Dataset::open(dataset_dir);
@@ -83,18 +98,35 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
       });
   ros::AsyncSpinner spinner(2);
   spinner.start();
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(100.0);
-  while (ros::WallTime::now() < deadline) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (static_cast<int>(labels.size()) >= expected_frames &&
-          static_cast<int>(colours.size()) >= expected_frames &&
-          static_cast<int>(confidences.size()) >= expected_frames) {
-        break;
-      }
-    }
-    ros::WallDuration(0.1).sleep();
+  ASSERT_TRUE(waitForNodelet("/manager", "/terrain",
+                             {"/labels", "/labels_color", "/confidence", "/features", "/status"},
+                             {"/terrain/reload_model"}, 30.0));
+  const std::string me = ros::this_node::getName();
+  for (const std::string& topic : bag_topics) {
+    const std::string subscriber = topic.rfind("/ir/", 0) == 0 ? "/manager" : me;
+    ASSERT_TRUE(waitFor([&] { return connected("/player", topic, subscriber); }, 30.0,
+                        "the player connected to " + subscriber + " on " + topic));
   }
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return labels_sub.getNumPublishers() > 0 && colour_sub.getNumPublishers() > 0 &&
+               confidence_sub.getNumPublishers() > 0 && features_sub.getNumPublishers() > 0 &&
+               status_sub.getNumPublishers() > 0 && connected("/manager", "/tf", me);
+      },
+      30.0, "our subscribers of the nodelet's outputs (and its /tf) connected"));
+  ASSERT_TRUE(setPlaybackPaused(false, 30.0));
+  // Every output of every frame: the label images, and the features, status and pose the nodelet
+  // publishes after them.
+  EXPECT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        const int n = expected_frames;
+        return static_cast<int>(labels.size()) >= n && static_cast<int>(colours.size()) >= n &&
+               static_cast<int>(confidences.size()) >= n &&
+               static_cast<int>(features.size()) >= n && static_cast<int>(statuses.size()) >= n &&
+               static_cast<int>(estimated.size()) >= n;
+      },
+      100.0, "the outputs of all " + std::to_string(expected_frames) + " frames"));
   spinner.stop();
 
   std::lock_guard<std::mutex> lock(mutex);
@@ -120,7 +152,10 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   RecordProperty("mean_error", std::to_string(mean_error));
   std::printf("terrain nodelet: mean per-image error %.4f over %zu frames\n", mean_error,
               labels.size());
-  EXPECT_LT(mean_error, max_mean_error);
+  EXPECT_LT(mean_error, max_mean_error)
+      << "with the model " << ros::NodeHandle("/terrain").param<std::string>("model", "?")
+      << ": if it is a shipped one (config/models/) and the change was meant to move the "
+         "results, make the shipped models again with scripts/train_models";
 
   // The pose: one transform per frame, finite, following the ground truth. Both trajectories
   // are compared relative to their first frame (odom starts where the camera starts).

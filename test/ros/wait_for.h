@@ -11,7 +11,8 @@
 
 #include <algorithm>
 #include <functional>
-#include <sstream>
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,73 @@ inline bool connected(const std::string& publisher, const std::string& topic,
   const std::vector<std::string> nodes = connectedSubscribers(publisher, topic);
   return std::find(nodes.begin(), nodes.end(), subscriber) != nodes.end();
 }
+
+/// A message of any type, not read: what MessageCounter subscribes with (md5sum "*", as
+/// rostopic's AnyMsg).
+struct AnyMessage {};
+
+}  // namespace ir_terrain::test
+
+namespace ros {
+namespace message_traits {
+template <>
+struct MD5Sum<ir_terrain::test::AnyMessage> {
+  static const char* value() { return "*"; }
+  static const char* value(const ir_terrain::test::AnyMessage&) { return "*"; }
+};
+template <>
+struct DataType<ir_terrain::test::AnyMessage> {
+  static const char* value() { return "*"; }
+  static const char* value(const ir_terrain::test::AnyMessage&) { return "*"; }
+};
+template <>
+struct Definition<ir_terrain::test::AnyMessage> {
+  static const char* value() { return ""; }
+  static const char* value(const ir_terrain::test::AnyMessage&) { return ""; }
+};
+}  // namespace message_traits
+namespace serialization {
+template <>
+struct Serializer<ir_terrain::test::AnyMessage> {
+  template <typename Stream>
+  static void read(Stream&, ir_terrain::test::AnyMessage&) {}
+  template <typename Stream>
+  static void write(Stream&, const ir_terrain::test::AnyMessage&) {}
+  static uint32_t serializedLength(const ir_terrain::test::AnyMessage&) { return 0; }
+};
+}  // namespace serialization
+}  // namespace ros
+
+namespace ir_terrain::test {
+
+/// Counts the messages on a topic, whatever their type, by the node that sent them.
+class MessageCounter {
+ public:
+  MessageCounter(ros::NodeHandle& nh, const std::string& topic) {
+    const boost::function<void(const ros::MessageEvent<AnyMessage const>&)> count =
+        [this](const ros::MessageEvent<AnyMessage const>& event) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          ++counts_[event.getPublisherName()];
+        };
+    subscriber_ =
+        nh.subscribe<AnyMessage, const ros::MessageEvent<AnyMessage const>&>(topic, 100, count);
+  }
+  MessageCounter(const MessageCounter&) = delete;
+  MessageCounter& operator=(const MessageCounter&) = delete;
+
+  /// Messages received from `node` so far.
+  long from(const std::string& node) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = counts_.find(node);
+    return it == counts_.end() ? 0 : it->second;
+  }
+  const ros::Subscriber& subscriber() const { return subscriber_; }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, long> counts_;
+  ros::Subscriber subscriber_;
+};
 
 /// Whether the service answers: ros::service::exists connects to it, so a service whose node
 /// died (still registered with the master) does not count.
