@@ -99,6 +99,7 @@ add_library(ir_terrain_core
   src/core/learning/mlp_classifier.cpp
   src/core/learning/model_file_text.cpp
   src/core/learning/terrain_model.cpp
+  src/core/learning/terrain_classifier.cpp
   src/core/segmentation/membership_segmenter.cpp
   src/core/pipeline/gain_control.cpp
   src/core/pipeline/terrain_pipeline.cpp
@@ -269,6 +270,7 @@ endif()
 
 # --- Core gtests: the same sources in both builds (catkin_add_gtest, or ctest) -------------
 set(IR_TERRAIN_CORE_TEST_SOURCES
+  test/core/common/test_name_table.cpp
   test/core/features/test_integral_image.cpp
   test/core/features/test_fast_hessian.cpp
   test/core/features/test_grid_selection.cpp

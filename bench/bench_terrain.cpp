@@ -12,12 +12,12 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/features2d.hpp>
 
-#include "ir_terrain/offline/dataset/dataset.h"
-#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/offline/dataset/dataset.h"
+#include "ir_terrain/offline/simulation/drive_simulation.h"
+#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/segmentation/membership_segmenter.h"
-#include "ir_terrain/offline/simulation/drive_simulation.h"
 
 namespace {
 
@@ -131,7 +131,7 @@ std::shared_ptr<learning::TerrainClassifier> defaultDriveNn(learning::NeighborSe
   auto& classifier = trained[{search, margin, row_budget}];
   if (!classifier) {
     learning::ClassifierTrainingParams params;
-    params.classifier = "nn";
+    params.classifier = learning::ClassifierKind::kNearestNeighbor;
     params.nn.search = search;
     params.nn.exact.row_budget = row_budget;
     params.condense = margin >= 0;

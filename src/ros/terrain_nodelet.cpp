@@ -14,8 +14,8 @@
 #include "ir_terrain/TerrainStatus.h"
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/visualization/label_overlay.h"
 #include "ir_terrain/ros/image_conversion.h"
+#include "ir_terrain/visualization/label_overlay.h"
 
 namespace ir_terrain::ros_io {
 
@@ -27,7 +27,9 @@ TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh) const {
   pnh.param("sigma_px", p.segmentation.sigma_px, p.segmentation.sigma_px);
   pnh.param("threshold", p.segmentation.threshold, p.segmentation.threshold);
   pnh.param("grid_factor", p.segmentation.grid_factor, p.segmentation.grid_factor);
-  pnh.param("gain_mode", p.gain.mode, p.gain.mode);
+  std::string gain_mode = toString(p.gain.mode);
+  pnh.param("gain_mode", gain_mode, gain_mode);
+  p.gain.mode = gainModeFromString(gain_mode);
   pnh.param("gain_low_percentile", p.gain.low_percentile, p.gain.low_percentile);
   pnh.param("gain_high_percentile", p.gain.high_percentile, p.gain.high_percentile);
   pnh.param("gain_adaptation", p.gain.adaptation, p.gain.adaptation);
@@ -42,7 +44,9 @@ TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh) const {
   pnh.param("search_radius_px", t.matching.search_radius_px, t.matching.search_radius_px);
   pnh.param("max_descriptor_distance", t.matching.max_descriptor_distance,
             t.matching.max_descriptor_distance);
-  pnh.param("estimator", t.geometry.estimator, t.geometry.estimator);
+  std::string estimator = toString(t.geometry.estimator);
+  pnh.param("estimator", estimator, estimator);
+  t.geometry.estimator = tracking::robustEstimatorFromString(estimator);
   pnh.param("ransac_threshold_px", t.geometry.ransac_threshold_px, t.geometry.ransac_threshold_px);
   pnh.param("camera_height_m", t.geometry.camera_height_m, t.geometry.camera_height_m);
   pnh.param("reacquire_radius_px", t.reacquire_radius_px, t.reacquire_radius_px);
@@ -202,7 +206,6 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
   p.tracking.skip_classifier = config.skip_classifier;
   p.tracking.matching.search_radius_px = config.search_radius_px;
   p.tracking.matching.max_descriptor_distance = config.max_descriptor_distance;
-  p.gain.mode = config.gain_mode;
   p.gain.low_percentile = config.gain_low_percentile;
   p.gain.high_percentile = config.gain_high_percentile;
   p.gain.adaptation = config.gain_adaptation;
@@ -212,6 +215,8 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
   features.detector.hessian_threshold = static_cast<float>(config.hessian_threshold);
   features.selection.cell_size_px = config.cell_size_px;
   try {
+    // In the try: a mode name that is not one refuses the reconfiguration like a bad value.
+    p.gain.mode = gainModeFromString(config.gain_mode);
     pipeline_->setParams(p);
     pipeline_->setFeatureParams(features);
     use_tracking_ = p.tracking.enabled;
@@ -297,9 +302,10 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "processing close to the frame budget");
   } else if (result_.keypoints.size() < 50) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "few features (featureless view?)");
-  } else if (use_tracking_ && (t.state == "lost" || t.state == "reset")) {
+  } else if (use_tracking_ && (t.state == tracking::TrackingState::kLost ||
+                               t.state == tracking::TrackingState::kReset)) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
-                   "tracking " + t.state + ": " + t.failure);
+                   std::string("tracking ") + toString(t.state) + ": " + t.failure);
   }
   status.add("frames processed", frames_);
   status.add("frames skipped (bad input)", skipped_);
@@ -316,7 +322,7 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
   status.add("classified", result_.classified);
   status.add("tracked", t.tracked);
   status.add("inliers", t.inliers);
-  status.add("tracking state", t.state);
+  status.add("tracking state", std::string(toString(t.state)));
 }
 
 void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
@@ -502,7 +508,7 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
     status.tracked = static_cast<std::uint32_t>(t.tracked);
     status.classified = static_cast<std::uint32_t>(result_.classified);
     status.inliers = static_cast<std::uint32_t>(t.inliers);
-    status.tracking_state = t.state;
+    status.tracking_state = toString(t.state);
     status.failure = t.failure;
     const StageTimes& times = result_.times;
     status.gain_ms = times.gain_ms;

@@ -66,7 +66,7 @@ int runEvaluate(const Arguments& args) {
   p.addOption("search-radius", "tracking: matching search radius in pixels",
               std::to_string(tracking_defaults.matching.search_radius_px));
   p.addOption("estimator", "tracking: ransac, usac_magsac or usac_default",
-              tracking_defaults.geometry.estimator);
+              toString(tracking_defaults.geometry.estimator));
   p.addFlag("no-transfer", "tracking: matched features do not take over memberships");
   p.addFlag("no-skip", "tracking: classify tracked features again");
   if (!p.parse(args)) {
@@ -83,10 +83,10 @@ int runEvaluate(const Arguments& args) {
   params.segmentation.threshold = p.getDouble("threshold");
   params.segmentation.grid_factor = p.getInt("grid-factor");
   params.tracking.matching.search_radius_px = p.getDouble("search-radius");
-  params.tracking.geometry.estimator = p.get("estimator");
   params.tracking.transfer_memberships = !p.getFlag("no-transfer");
   params.tracking.skip_classifier = !p.getFlag("no-skip");
   try {
+    params.tracking.geometry.estimator = tracking::robustEstimatorFromString(p.get("estimator"));
     params.validate();
   } catch (const InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain evaluate: ") + e.what());

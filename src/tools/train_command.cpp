@@ -12,8 +12,8 @@
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/offline/training/classifier_training.h"
 #include "progress_bar.h"
 
 namespace ir_terrain::tools {
@@ -85,10 +85,12 @@ int runTrain(const Arguments& args) {
   }
 
   learning::ClassifierTrainingParams tp;
-  tp.classifier = p.get("classifier");
-  if (tp.classifier != "nn" && tp.classifier != "mlp-rprop" && tp.classifier != "mlp-lm") {
-    throw UsageError("ir_terrain train: --classifier = '" + tp.classifier +
-                     "': expected nn, mlp-rprop or mlp-lm");
+  const std::string classifier_name = p.get("classifier");
+  if (const auto kind = findNamed(learning::kClassifierKindNames, classifier_name)) {
+    tp.classifier = *kind;
+  } else {
+    throw UsageError("ir_terrain train: --classifier = '" + classifier_name + "': expected " +
+                     listOfNames(learning::kClassifierKindNames));
   }
   learning::ExtractionParams extraction;
   learning::EditingParams editing;
@@ -104,7 +106,7 @@ int runTrain(const Arguments& args) {
   }
   tp.nn.exact.row_budget = p.getInt("nn-row-budget");
   tp.hidden_layers = parseLayers(p.get("hidden"));
-  const bool lm = tp.classifier == "mlp-lm";
+  const bool lm = tp.classifier == learning::ClassifierKind::kMlpLm;
   tp.options.max_epochs = p.has("max-epochs") ? p.getInt("max-epochs") : (lm ? 60 : 300);
   tp.options.patience = p.has("patience") ? p.getInt("patience") : (lm ? 8 : 30);
   tp.options.validation_fraction = p.getDouble("validation");
@@ -143,8 +145,8 @@ int runTrain(const Arguments& args) {
 
   const auto start = std::chrono::steady_clock::now();
   std::unique_ptr<ProgressBar> epoch_bar;
-  if (tp.classifier != "nn") {
-    epoch_bar = std::make_unique<ProgressBar>(tp.classifier, tp.options.max_epochs);
+  if (tp.classifier != learning::ClassifierKind::kNearestNeighbor) {
+    epoch_bar = std::make_unique<ProgressBar>(toString(tp.classifier), tp.options.max_epochs);
   }
   learning::TrainingReport report;
   learning::CondensingReport condensing;
@@ -159,7 +161,7 @@ int runTrain(const Arguments& args) {
       &report, &condensing);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (epoch_bar) epoch_bar->finish(report.stop_reason);
-  if (tp.classifier == "nn" && tp.condense) {
+  if (tp.classifier == learning::ClassifierKind::kNearestNeighbor && tp.condense) {
     summary.condensing_margin = tp.condensing.margin;
     std::printf("train: condensing (margin %g, %d passes) kept %s prototypes\n",
                 tp.condensing.margin, condensing.passes, perClass(condensing.after).c_str());
@@ -192,14 +194,14 @@ int runTrain(const Arguments& args) {
   }
 
   learning::TerrainModel model;
-  model.name = p.has("name") ? p.get("name") : tp.classifier;
+  model.name = p.has("name") ? p.get("name") : toString(tp.classifier);
   model.features = extraction.features;
   model.training = summary;
   model.classifier = classifier;
   const std::string out = p.get("out");
   learning::saveModel(out, model);
-  std::printf("train: %s trained in %.2f s", tp.classifier.c_str(), summary.seconds);
-  if (tp.classifier != "nn") {
+  std::printf("train: %s trained in %.2f s", toString(tp.classifier), summary.seconds);
+  if (tp.classifier != learning::ClassifierKind::kNearestNeighbor) {
     std::printf(" (%zu epochs, best validation mse %.4f at epoch %d)", report.epochs.size(),
                 report.best_validation_mse, report.best_epoch);
   }

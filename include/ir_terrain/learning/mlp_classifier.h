@@ -10,21 +10,20 @@ namespace ir_terrain::learning {
 
 class MlpClassifier : public TerrainClassifier {
  public:
-  /// `trainer` is "rprop" or "lm" and names the type ("mlp-rprop", "mlp-lm").
-  MlpClassifier(Mlp mlp, std::string trainer, int epochs = 0, double best_validation_mse = 0);
+  /// `kind` is kMlpRprop or kMlpLm (the trainer); throws InvalidParameter for kNearestNeighbor.
+  MlpClassifier(Mlp mlp, ClassifierKind kind, int epochs = 0, double best_validation_mse = 0);
 
-  std::string type() const override { return "mlp-" + trainer_; }
+  ClassifierKind kind() const override { return kind_; }
   int descriptorSize() const override { return mlp_.inputSize(); }
   void classify(const cv::Mat& descriptors, cv::Mat& memberships) const override;
 
   const Mlp& mlp() const { return mlp_; }
-  const std::string& trainer() const { return trainer_; }
   int epochs() const { return epochs_; }
   double bestValidationMse() const { return best_validation_mse_; }
 
  private:
   Mlp mlp_;
-  std::string trainer_;
+  ClassifierKind kind_;
   int epochs_;
   double best_validation_mse_;
 };

@@ -56,7 +56,7 @@ class NearestNeighborClassifier : public TerrainClassifier {
   /// Restores a trained classifier (model files): no measuring, d0 as stored.
   void restore(const cv::Mat& descriptors, const std::vector<int>& labels, double typical_distance);
 
-  std::string type() const override { return "nn"; }
+  ClassifierKind kind() const override { return ClassifierKind::kNearestNeighbor; }
   int descriptorSize() const override { return descriptors_.cols; }
   bool trained() const { return !descriptors_.empty(); }
   void classify(const cv::Mat& descriptors, cv::Mat& memberships) const override;

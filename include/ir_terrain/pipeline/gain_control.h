@@ -17,8 +17,15 @@
 
 namespace ir_terrain {
 
+enum class GainMode { kAdaptive, kFixed, kManual };
+
+/// "adaptive", "fixed" or "manual": the names of the gain_mode parameter.
+const char* toString(GainMode mode);
+/// The inverse of toString; throws InvalidParameter naming the text and the accepted names.
+GainMode gainModeFromString(const std::string& text);
+
 struct GainControlParams {
-  std::string mode = "adaptive";  ///< "adaptive", "fixed" or "manual"
+  GainMode mode = GainMode::kAdaptive;
   double low_percentile = 1.0;    ///< in [0, 50)
   double high_percentile = 99.0;  ///< in (50, 100]
   double adaptation = 0.1;        ///< share of the way to the new stretch per frame, in (0, 1]

@@ -90,10 +90,16 @@
 namespace ir_terrain {
 namespace tracking {
 
+/// Robust estimator of F: cv::FM_RANSAC, cv::USAC_MAGSAC, cv::USAC_DEFAULT.
+enum class RobustEstimator { kRansac, kUsacMagsac, kUsacDefault };
+
+/// "ransac", "usac_magsac" or "usac_default": the names of the estimator parameter.
+const char* toString(RobustEstimator estimator);
+/// The inverse of toString; throws InvalidParameter naming the text and the accepted names.
+RobustEstimator robustEstimatorFromString(const std::string& text);
+
 struct RelativePoseParams {
-  /// Robust estimator of F: "ransac" (cv::FM_RANSAC), "usac_magsac" (cv::USAC_MAGSAC),
-  /// "usac_default" (cv::USAC_DEFAULT).
-  std::string estimator = "usac_magsac";
+  RobustEstimator estimator = RobustEstimator::kUsacMagsac;
   /// Maximum distance of a point from its epipolar line (px) to be an inlier; in (0, 100].
   double ransac_threshold_px = 1.0;
   /// Required confidence of the robust estimation, in (0, 1).

@@ -56,6 +56,17 @@ struct TrackingParams {
   void validate() const;  ///< throws InvalidParameter naming the field and value
 };
 
+/// Where tracking stands after a frame. kLost: too many frames without a pose, the filters
+/// restart; kReset: a restart for another reason (time jump, parameters); kFrozen: a frame that
+/// could not be processed, answered with the prediction.
+enum class TrackingState { kOff, kInitializing, kTracking, kCoasting, kLost, kReset, kFrozen };
+
+/// "off", "initializing", "tracking", "coasting", "lost", "reset" or "frozen": the names in
+/// TerrainStatus.tracking_state and the diagnostics.
+const char* toString(TrackingState state);
+/// The inverse of toString; throws InvalidParameter naming the text and the accepted names.
+TrackingState trackingStateFromString(const std::string& text);
+
 /// What tracking says about one frame.
 struct TrackingFrame {
   std::vector<int> match_of;   ///< per current feature: previous feature index or -1
@@ -65,9 +76,9 @@ struct TrackingFrame {
   int tracked = 0;                              ///< matched features
   int inliers = 0;                              ///< RANSAC inliers of the fundamental matrix
   bool pose_measured = false;                   ///< a relative pose was measured this frame
-  std::string state = "off";  ///< off, initializing, tracking, coasting, lost, reset, frozen
-  std::string failure;        ///< why no pose was measured ("" when measured)
-  double scale = 0;           ///< metres per unit baseline this frame (NaN: no scale)
+  TrackingState state = TrackingState::kOff;
+  std::string failure;  ///< why no pose was measured ("" when measured)
+  double scale = 0;     ///< metres per unit baseline this frame (NaN: no scale)
   /// The measured motion of this frame (valid when pose_measured): current_T_previous camera,
   /// translation metric when the scale was known.
   Eigen::Isometry3d measured_current_T_previous = Eigen::Isometry3d::Identity();

@@ -5,13 +5,14 @@
 
 namespace ir_terrain::learning {
 
-MlpClassifier::MlpClassifier(Mlp mlp, std::string trainer, int epochs, double best_validation_mse)
+MlpClassifier::MlpClassifier(Mlp mlp, ClassifierKind kind, int epochs, double best_validation_mse)
     : mlp_(std::move(mlp)),
-      trainer_(std::move(trainer)),
+      kind_(kind),
       epochs_(epochs),
       best_validation_mse_(best_validation_mse) {
-  if (trainer_ != "rprop" && trainer_ != "lm") {
-    throw InvalidParameter("MLP trainer '" + trainer_ + "': must be rprop or lm");
+  if (kind_ != ClassifierKind::kMlpRprop && kind_ != ClassifierKind::kMlpLm) {
+    throw InvalidParameter(std::string("MLP classifier of kind '") + toString(kind_) +
+                           "': must be mlp-rprop or mlp-lm");
   }
   if (mlp_.outputSize() != kNumClasses) {
     throw InvalidParameter("MLP output layer has " + std::to_string(mlp_.outputSize()) +

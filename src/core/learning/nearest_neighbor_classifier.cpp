@@ -4,18 +4,28 @@
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::learning {
 
+namespace {
+
+constexpr NameTable<NeighborSearch, 2> kNeighborSearchNames = {{
+    {NeighborSearch::kExact, "exact"},
+    {NeighborSearch::kFlann, "flann"},
+}};
+
+}  // namespace
+
 NeighborSearch neighborSearchFromName(const std::string& name) {
-  if (name == "exact") return NeighborSearch::kExact;
-  if (name == "flann") return NeighborSearch::kFlann;
-  throw InvalidParameter("neighbour search '" + name + "': expected exact or flann");
+  if (const auto search = findNamed(kNeighborSearchNames, name)) return *search;
+  throw InvalidParameter("neighbour search '" + name + "': expected " +
+                         listOfNames(kNeighborSearchNames));
 }
 
 std::string neighborSearchName(NeighborSearch search) {
-  return search == NeighborSearch::kExact ? "exact" : "flann";
+  return nameOf(kNeighborSearchNames, search);
 }
 
 void NearestNeighborParams::validate() const {

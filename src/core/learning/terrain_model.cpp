@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include <opencv2/core/persistence.hpp>
@@ -265,7 +266,7 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int vers
   return nn;
 }
 
-std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, const std::string& trainer,
+std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, ClassifierKind kind,
                                            int descriptor_size) {
   const std::vector<int> sizes = r.integers("mlp.layer_sizes");
   if (sizes.size() < 2) r.fail("mlp.layer_sizes", "needs at least an input and an output layer");
@@ -309,7 +310,7 @@ std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, const std::string& t
   mlp.setStandardization(mean, scale);
   const int epochs = r.integer("mlp.epochs", 0, 1 << 30);
   const double best = r.number("mlp.best_validation_mse");
-  return std::make_shared<MlpClassifier>(std::move(mlp), trainer, epochs, best);
+  return std::make_shared<MlpClassifier>(std::move(mlp), kind, epochs, best);
 }
 
 TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
@@ -326,9 +327,8 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
                           std::to_string(kModelFormatVersion));
   }
   const std::string type = r.text("type");
-  if (type != "nn" && type != "mlp-rprop" && type != "mlp-lm") {
-    r.fail("type", "= '" + type + "': expected nn, mlp-rprop or mlp-lm");
-  }
+  const std::optional<ClassifierKind> kind = findNamed(kClassifierKindNames, type);
+  if (!kind) r.fail("type", "= '" + type + "': expected " + listOfNames(kClassifierKindNames));
   const cv::FileNode names = r.node("class_names");
   std::vector<std::string> class_names;
   for (const auto& n : names) class_names.push_back(static_cast<std::string>(n));
@@ -342,8 +342,9 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
   model.training = readTraining(r, version);
   const int descriptor_size =
       4 * model.features.descriptor.subregions * model.features.descriptor.subregions;
-  model.classifier = type == "nn" ? readNearestNeighbor(r, version, descriptor_size)
-                                  : readMlp(r, type.substr(4), descriptor_size);
+  model.classifier = *kind == ClassifierKind::kNearestNeighbor
+                         ? readNearestNeighbor(r, version, descriptor_size)
+                         : readMlp(r, *kind, descriptor_size);
   return model;
 }
 

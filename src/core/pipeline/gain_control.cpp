@@ -4,16 +4,34 @@
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/name_table.h"
 
 namespace ir_terrain {
+
+namespace {
+
+constexpr NameTable<GainMode, 3> kGainModeNames = {{
+    {GainMode::kAdaptive, "adaptive"},
+    {GainMode::kFixed, "fixed"},
+    {GainMode::kManual, "manual"},
+}};
+
+}  // namespace
+
+const char* toString(GainMode mode) {
+  return nameOf(kGainModeNames, mode);
+}
+
+GainMode gainModeFromString(const std::string& text) {
+  if (const auto mode = findNamed(kGainModeNames, text)) return *mode;
+  throw InvalidParameter("GainControlParams.mode = '" + text + "': must be " +
+                         listOfNames(kGainModeNames));
+}
 
 void GainControlParams::validate() const {
   auto fail = [](const std::string& field, const std::string& value, const char* rule) {
     throw InvalidParameter("GainControlParams." + field + " = " + value + ": " + rule);
   };
-  if (mode != "adaptive" && mode != "fixed" && mode != "manual") {
-    fail("mode", "'" + mode + "'", "must be adaptive, fixed or manual");
-  }
   if (!(low_percentile >= 0 && low_percentile < 50)) {
     fail("low_percentile", std::to_string(low_percentile), "must be in [0, 50)");
   }
@@ -83,10 +101,10 @@ void GainControl::apply(const cv::Mat& image, cv::Mat& image8) {
   if (image.type() != CV_16UC1) {
     throw InvalidInput("gain control: expected an 8- or 16-bit single-channel image");
   }
-  if (params_.mode == "manual") {
+  if (params_.mode == GainMode::kManual) {
     low_ = params_.manual_low;
     high_ = params_.manual_high;
-  } else if (params_.mode == "adaptive" || frames_ < params_.freeze_after_frames) {
+  } else if (params_.mode == GainMode::kAdaptive || frames_ < params_.freeze_after_frames) {
     double lo = 0, hi = 0;
     measure(image, &lo, &hi);
     if (frames_ == 0) {

@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain {
@@ -487,19 +488,37 @@ Eigen::Vector4d triangulateLinear(const Eigen::Matrix<double, 3, 4>& P1,
   return svd.matrixV().col(3);
 }
 
-int methodOf(const std::string& estimator) {
-  if (estimator == "ransac") return cv::FM_RANSAC;
-  if (estimator == "usac_magsac") return cv::USAC_MAGSAC;
+constexpr NameTable<RobustEstimator, 3> kRobustEstimatorNames = {{
+    {RobustEstimator::kRansac, "ransac"},
+    {RobustEstimator::kUsacMagsac, "usac_magsac"},
+    {RobustEstimator::kUsacDefault, "usac_default"},
+}};
+
+int methodOf(RobustEstimator estimator) {
+  switch (estimator) {
+    case RobustEstimator::kRansac:
+      return cv::FM_RANSAC;
+    case RobustEstimator::kUsacMagsac:
+      return cv::USAC_MAGSAC;
+    case RobustEstimator::kUsacDefault:
+      break;
+  }
   return cv::USAC_DEFAULT;
 }
 
 }  // namespace
 
+const char* toString(RobustEstimator estimator) {
+  return nameOf(kRobustEstimatorNames, estimator);
+}
+
+RobustEstimator robustEstimatorFromString(const std::string& text) {
+  if (const auto estimator = findNamed(kRobustEstimatorNames, text)) return *estimator;
+  failParam("estimator", "\"" + text + "\"",
+            "must be one of " + listOfNames(kRobustEstimatorNames, "\"", ", "));
+}
+
 void RelativePoseParams::validate() const {
-  if (estimator != "ransac" && estimator != "usac_magsac" && estimator != "usac_default") {
-    failParam("estimator", "\"" + estimator + "\"",
-              "must be one of \"ransac\", \"usac_magsac\", \"usac_default\"");
-  }
   if (!std::isfinite(ransac_threshold_px) || ransac_threshold_px <= 0 ||
       ransac_threshold_px > 100) {
     failParam("ransac_threshold_px", num(ransac_threshold_px), "must be in (0, 100]");

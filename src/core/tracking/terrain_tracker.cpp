@@ -4,9 +4,34 @@
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::tracking {
+
+namespace {
+
+constexpr NameTable<TrackingState, 7> kTrackingStateNames = {{
+    {TrackingState::kOff, "off"},
+    {TrackingState::kInitializing, "initializing"},
+    {TrackingState::kTracking, "tracking"},
+    {TrackingState::kCoasting, "coasting"},
+    {TrackingState::kLost, "lost"},
+    {TrackingState::kReset, "reset"},
+    {TrackingState::kFrozen, "frozen"},
+}};
+
+}  // namespace
+
+const char* toString(TrackingState state) {
+  return nameOf(kTrackingStateNames, state);
+}
+
+TrackingState trackingStateFromString(const std::string& text) {
+  if (const auto state = findNamed(kTrackingStateNames, text)) return *state;
+  throw InvalidParameter("tracking state '" + text + "': expected " +
+                         listOfNames(kTrackingStateNames));
+}
 
 void TrackingParams::validate() const {
   auto fail = [](const char* field, double value, const char* rule) {
@@ -70,7 +95,7 @@ Eigen::Isometry3d TerrainTracker::predictPose(double stamp) const {
 void TerrainTracker::hold(double stamp, TrackingFrame& out) {
   if (!params_.enabled) return;
   after_freeze_ = previous_.valid;
-  out.state = "frozen";
+  out.state = TrackingState::kFrozen;
   out.failure = "frozen frame: the image repeats the last one";
   out.pose_measured = false;
   out.inliers = 0;
@@ -88,7 +113,7 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
   out.match_of.assign(n, -1);
   out.predicted_position.clear();
   out.tracked = 0;
-  out.state = params_.enabled ? "initializing" : "off";
+  out.state = params_.enabled ? TrackingState::kInitializing : TrackingState::kOff;
   out.odom_T_camera_prior = odom_T_camera_;
   if (!params_.enabled || !previous_.valid) return;
   if (stamp <= previous_.stamp || stamp - previous_.stamp > params_.filter.max_dt) {
@@ -96,7 +121,7 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
     // one. Keep the pose, drop the frame and the filters' motion.
     previous_.valid = false;
     filter_ = PoseFilter(params_.filter);
-    out.state = "reset";
+    out.state = TrackingState::kReset;
     return;
   }
   // Where the previous features are expected now: previous camera -> predicted current camera.
@@ -149,7 +174,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   out.scale = std::numeric_limits<double>::quiet_NaN();
   if (out.match_of.size() != n) out.match_of.assign(n, -1);
   if (!params_.enabled) {
-    out.state = "off";
+    out.state = TrackingState::kOff;
     previous_.valid = false;
     return;
   }
@@ -238,13 +263,13 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
     failures_ = out.pose_measured ? 0 : failures_ + 1;
     if (failures_ >= params_.lost_after_failures) {
       // Lost: keep the pose, restart the filters and the matching from this frame.
-      out.state = "lost";
+      out.state = TrackingState::kLost;
       if (filter_.initialized()) odom_T_camera_ = filter_.estimate();
       filter_ = PoseFilter(params_.filter);
       failures_ = 0;
       current.has_point.assign(n, false);
     } else {
-      out.state = out.pose_measured ? "tracking" : "coasting";
+      out.state = out.pose_measured ? TrackingState::kTracking : TrackingState::kCoasting;
     }
   }  // else: the first frame (or the first after a reset) anchors the pose; match() set the state
   if (filter_.initialized()) odom_T_camera_ = filter_.estimate();

@@ -147,7 +147,7 @@ TrackingEvaluation evaluateTracking(const Dataset& dataset,
         previous_keypoints = result.keypoints;
         predicted_next = result.tracking.odom_T_camera_predicted;
         estimate_prev = result.tracking.odom_T_camera;
-        have_prediction = result.tracking.state == "tracking";
+        have_prediction = result.tracking.state == tracking::TrackingState::kTracking;
       }
       truth_prev = truth.clone();
       pred_prev = result.segmentation.labels.clone();

@@ -9,10 +9,6 @@
 namespace ir_terrain::learning {
 
 void ClassifierTrainingParams::validate() const {
-  if (classifier != "nn" && classifier != "mlp-rprop" && classifier != "mlp-lm") {
-    throw InvalidParameter("ClassifierTrainingParams.classifier = '" + classifier +
-                           "': must be nn, mlp-rprop or mlp-lm");
-  }
   nn.validate();
   condensing.validate();
   for (int units : hidden_layers) {
@@ -33,7 +29,7 @@ std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
                                                    CondensingReport* condensing) {
   params.validate();
   if (set.size() == 0) throw InvalidInput("trainClassifier: the training set is empty");
-  if (params.classifier == "nn") {
+  if (params.classifier == ClassifierKind::kNearestNeighbor) {
     auto nn = std::make_shared<NearestNeighborClassifier>(params.nn);
     if (!params.condense) {
       nn->train(set.descriptors, set.labels);
@@ -61,13 +57,12 @@ std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
   Mlp mlp(layers);
   TrainingReport local;
   TrainingReport& r = report ? *report : local;
-  const bool lm = params.classifier == "mlp-lm";
-  if (lm) {
+  if (params.classifier == ClassifierKind::kMlpLm) {
     r = LevenbergMarquardtTrainer(params.lm, params.options).train(mlp, X, T, on_epoch);
   } else {
     r = RpropTrainer(params.rprop, params.options).train(mlp, X, T, on_epoch);
   }
-  return std::make_shared<MlpClassifier>(std::move(mlp), lm ? "lm" : "rprop",
+  return std::make_shared<MlpClassifier>(std::move(mlp), params.classifier,
                                          static_cast<int>(r.epochs.size()), r.best_validation_mse);
 }
 

@@ -50,7 +50,7 @@ TerrainModel mlpModel() {
   Mlp mlp({36, 40, 20, 3});
   mlp.initialize(7);
   TerrainModel m;
-  m.classifier = std::make_shared<MlpClassifier>(mlp, "lm", 12, 0.05);
+  m.classifier = std::make_shared<MlpClassifier>(mlp, ClassifierKind::kMlpLm, 12, 0.05);
   return m;
 }
 
@@ -312,8 +312,9 @@ TEST(TerrainModel, ImpossibleShapesAreRefusedBeforeAllocating) {
 
 TEST(TerrainModel, WrongVersionIsRefusedForEveryKind) {
   TerrainModel rprop = mlpModel();
-  rprop.classifier = std::make_shared<MlpClassifier>(
-      dynamic_cast<const MlpClassifier&>(*rprop.classifier).mlp(), "rprop", 3, 0.1);
+  rprop.classifier =
+      std::make_shared<MlpClassifier>(dynamic_cast<const MlpClassifier&>(*rprop.classifier).mlp(),
+                                      ClassifierKind::kMlpRprop, 3, 0.1);
   for (const TerrainModel& model : {nnModel(), mlpModel(), rprop}) {
     saveModel(path("version.yml"), model);
     const std::string text = slurp(path("version.yml"));

@@ -43,7 +43,7 @@ TEST(GainControl, AdaptsSlowlyAndFreezesInFixedMode) {
   for (int i = 0; i < 60; ++i) adaptive.apply(thermalFrame(8400, 2000), out);
   EXPECT_NEAR(adaptive.low(), 8400, 5);  // the 1st percentile of the warmer frame
 
-  p.mode = "fixed";
+  p.mode = GainMode::kFixed;
   p.freeze_after_frames = 3;
   GainControl fixed(p);
   for (int i = 0; i < 3; ++i) fixed.apply(thermalFrame(7400, 2000), out);
@@ -52,7 +52,7 @@ TEST(GainControl, AdaptsSlowlyAndFreezesInFixedMode) {
   EXPECT_EQ(fixed.low(), frozen_low);
   EXPECT_EQ(fixed.high(), frozen_high);
 
-  p.mode = "manual";
+  p.mode = GainMode::kManual;
   p.manual_low = 7000;
   p.manual_high = 8000;
   GainControl manual(p);
@@ -67,9 +67,7 @@ TEST(GainControl, PassesEightBitThroughAndRefusesOtherTypes) {
   EXPECT_EQ(cv::norm(in, out, cv::NORM_INF), 0.0);
   EXPECT_THROW(gain.apply(cv::Mat(), out), InvalidInput);
   EXPECT_THROW(gain.apply(cv::Mat(4, 4, CV_32FC1), out), InvalidInput);
-  GainControlParams bad;
-  bad.mode = "auto";
-  EXPECT_THROW(GainControl{bad}, InvalidParameter);
+  EXPECT_THROW(gainModeFromString("auto"), InvalidParameter);
 }
 
 }  // namespace

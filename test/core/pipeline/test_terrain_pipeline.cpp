@@ -10,8 +10,8 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/terrain_model.h"
-#include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/offline/simulation/drive_simulation.h"
+#include "ir_terrain/pipeline/terrain_pipeline.h"
 
 namespace ir_terrain {
 namespace {
@@ -88,13 +88,13 @@ TEST_F(PipelineOnTheDefaultDrive, HoldsAFlatFieldFreezeWithoutFlickerOrLosingThe
     pipeline.process(f.image, stamp, intrinsics(), out);
     const tracking::TrackingFrame& t = out.tracking;
     ASSERT_TRUE(t.odom_T_camera.matrix().allFinite()) << "frame " << i;
-    EXPECT_NE(t.state, "lost") << "frame " << i << ": " << t.failure;
-    EXPECT_NE(t.state, "reset") << "frame " << i << ": " << t.failure;
+    EXPECT_NE(t.state, tracking::TrackingState::kLost) << "frame " << i << ": " << t.failure;
+    EXPECT_NE(t.state, tracking::TrackingState::kReset) << "frame " << i << ": " << t.failure;
     if (i == 0) odom_T_world = t.odom_T_camera * f.pose.world_T_camera.inverse();
     if (i == before - 1) held_labels = out.segmentation.labels.clone();
     if (is_frozen) {
       EXPECT_TRUE(out.frozen) << "frame " << i;
-      EXPECT_EQ(t.state, "frozen") << "frame " << i;
+      EXPECT_EQ(t.state, tracking::TrackingState::kFrozen) << "frame " << i;
       ASSERT_EQ(cv::norm(out.segmentation.labels, held_labels, cv::NORM_INF), 0.0)
           << "the labels of frozen frame " << i << " changed";
       // The pose follows the motion model: towards where the camera really is by then.
@@ -111,7 +111,7 @@ TEST_F(PipelineOnTheDefaultDrive, HoldsAFlatFieldFreezeWithoutFlickerOrLosingThe
           worst_rotation_after,
           Eigen::AngleAxisd(t.odom_T_camera.linear().transpose() * truth.linear()).angle() * 180 /
               M_PI);
-      tracking_after += t.state == "tracking";
+      tracking_after += t.state == tracking::TrackingState::kTracking;
     }
   }
   std::printf(
@@ -176,16 +176,17 @@ TEST_F(PipelineOnTheDefaultDrive, TimeGoingBackwardsRestartsTrackingAtTheSamePos
   for (int i = 0; i < 6; ++i) {
     pipeline.process(frame(i).image, frame(i).pose.stamp, intrinsics(), out);
   }
-  EXPECT_EQ(out.tracking.state, "tracking");
+  EXPECT_EQ(out.tracking.state, tracking::TrackingState::kTracking);
   const Eigen::Isometry3d before = out.tracking.odom_T_camera;
   // The bag restarts: frame 0 again, with its old stamp.
   pipeline.process(frame(0).image, frame(0).pose.stamp, intrinsics(), out);
   EXPECT_FALSE(out.frozen);
-  EXPECT_EQ(out.tracking.state, "reset");
+  EXPECT_EQ(out.tracking.state, tracking::TrackingState::kReset);
   EXPECT_TRUE(out.tracking.odom_T_camera.isApprox(before, 1e-9));
   pipeline.process(frame(1).image, frame(1).pose.stamp, intrinsics(), out);
-  EXPECT_TRUE(out.tracking.state == "tracking" || out.tracking.state == "initializing")
-      << out.tracking.state;
+  EXPECT_TRUE(out.tracking.state == tracking::TrackingState::kTracking ||
+              out.tracking.state == tracking::TrackingState::kInitializing)
+      << toString(out.tracking.state);
 }
 
 }  // namespace

@@ -233,7 +233,7 @@ TEST(RelativePose, EstimatorsAgreeOnPlantedScene) {
   const Scene s = plantScene(SceneSpec());
   for (const std::string name : {"ransac", "usac_magsac", "usac_default"}) {
     RelativePoseParams params;
-    params.estimator = name;
+    params.estimator = robustEstimatorFromString(name);
     const RelativePose pose =
         RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.classes, roverCamera());
     ASSERT_TRUE(pose.valid) << name << ": " << pose.failure;
@@ -318,7 +318,7 @@ TEST(RelativePose, PureRotationIsDegenerate) {
     spec.pitch_deg = 0.4;
     const Scene s = plantScene(spec);
     RelativePoseParams params;
-    params.estimator = name;
+    params.estimator = robustEstimatorFromString(name);
     const RelativePose pose =
         RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.classes, roverCamera());
     EXPECT_FALSE(pose.valid) << name;
@@ -386,10 +386,13 @@ void expectInvalid(const RelativePoseParams& params, const std::string& field) {
 }
 
 TEST(RelativePose, InvalidParameters) {
+  try {
+    robustEstimatorFromString("lmeds");
+    ADD_FAILURE() << "no exception for estimator";
+  } catch (const InvalidParameter& e) {
+    EXPECT_NE(std::string(e.what()).find("estimator"), std::string::npos) << e.what();
+  }
   RelativePoseParams p;
-  p.estimator = "lmeds";
-  expectInvalid(p, "estimator");
-  p = {};
   p.ransac_threshold_px = 0;
   expectInvalid(p, "ransac_threshold_px");
   p = {};

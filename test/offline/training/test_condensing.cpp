@@ -4,10 +4,10 @@
 #include <random>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/offline/training/classifier_training.h"
-#include "ir_terrain/offline/training/condensing.h"
 #include "ir_terrain/learning/exact_nearest_neighbors.h"
 #include "ir_terrain/learning/nearest_neighbor_classifier.h"
+#include "ir_terrain/offline/training/classifier_training.h"
+#include "ir_terrain/offline/training/condensing.h"
 
 namespace ir_terrain::learning {
 namespace {
@@ -166,7 +166,7 @@ TEST(Condensing, NearestNeighborOnPrototypesMeasuresD0OnTheTrainingFeatures) {
   TrainingSet set;
   halfPlanes(2000, 7, set.descriptors, set.labels);
   ClassifierTrainingParams params;
-  params.classifier = "nn";
+  params.classifier = ClassifierKind::kNearestNeighbor;
   CondensingReport report;
   const auto classifier = trainClassifier(set, params, {}, nullptr, &report);
   const auto& nn = dynamic_cast<const NearestNeighborClassifier&>(*classifier);

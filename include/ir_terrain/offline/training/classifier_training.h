@@ -6,19 +6,19 @@
 #include <string>
 #include <vector>
 
+#include "ir_terrain/learning/nearest_neighbor_classifier.h"
+#include "ir_terrain/learning/terrain_classifier.h"
 #include "ir_terrain/offline/evaluation/confusion_matrix.h"
 #include "ir_terrain/offline/training/condensing.h"
 #include "ir_terrain/offline/training/levenberg_marquardt_trainer.h"
 #include "ir_terrain/offline/training/mlp_training.h"
-#include "ir_terrain/learning/nearest_neighbor_classifier.h"
 #include "ir_terrain/offline/training/rprop_trainer.h"
-#include "ir_terrain/learning/terrain_classifier.h"
 #include "ir_terrain/offline/training/training_set.h"
 
 namespace ir_terrain::learning {
 
 struct ClassifierTrainingParams {
-  std::string classifier = "mlp-lm";  ///< "nn", "mlp-rprop" or "mlp-lm"
+  ClassifierKind classifier = ClassifierKind::kMlpLm;
   NearestNeighborParams nn;
   bool condense = true;  ///< nn: keep only the prototypes that condensing chooses
   CondensingParams condensing;
