@@ -12,4 +12,14 @@ std::string formatValue(double value);
 void requireParameter(bool ok, const char* owner, const char* field, double value,
                       const char* rule);
 
+/// Throws InvalidParameter("<owner>.<field> = <value>: must be in [<lo>, <hi>]") unless
+/// lo <= value <= hi (NaN is refused). Integers pass exactly (doubles hold them to 2^53).
+void requireRange(const char* owner, const char* field, double value, double lo, double hi);
+
+/// Throws InvalidParameter("<name> = <value>: <rule>"), for the checks the two above do not
+/// cover: a value that is text, a rule composed at run time, or a name other than
+/// "<Owner>.<field>" (e.g. an element "Mlp.layer_sizes[2]"). Call it once the check failed.
+[[noreturn]] void failParameter(const std::string& name, const std::string& value,
+                                const std::string& rule);
+
 }  // namespace ir_terrain

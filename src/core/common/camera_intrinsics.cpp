@@ -7,14 +7,15 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "yaml_text_check.h"
 
 namespace ir_terrain {
 
 CameraIntrinsics CameraIntrinsics::fromFieldOfView(int width, int height, double hfov_deg) {
   if (!(hfov_deg > 1.0 && hfov_deg < 179.0)) {
-    throw InvalidParameter("horizontal field of view = " + std::to_string(hfov_deg) +
-                           " deg: must be in (1, 179)");
+    failParameter("horizontal field of view", formatValue(hfov_deg) + " deg",
+                  "must be in (1, 179)");
   }
   CameraIntrinsics k;
   k.width = width;
@@ -27,9 +28,9 @@ CameraIntrinsics CameraIntrinsics::fromFieldOfView(int width, int height, double
 }
 
 void CameraIntrinsics::validate() const {
-  auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw InvalidParameter("camera intrinsics: " + field + " = " + std::to_string(value) + ": " +
-                           rule);
+  // "camera intrinsics: <field>", not an owner's type name: messages about camera.yaml say so.
+  auto fail = [](const std::string& field, double value, const char* rule) {
+    failParameter("camera intrinsics: " + field, formatValue(value), rule);
   };
   if (width < 1 || width > 16384) fail("width", width, "must be in [1, 16384]");
   if (height < 1 || height > 16384) fail("height", height, "must be in [1, 16384]");

@@ -13,11 +13,20 @@ std::string formatValue(double value) {
   return s.str();
 }
 
+void failParameter(const std::string& name, const std::string& value, const std::string& rule) {
+  throw InvalidParameter(name + " = " + value + ": " + rule);
+}
+
 void requireParameter(bool ok, const char* owner, const char* field, double value,
                       const char* rule) {
   if (ok) return;
-  throw InvalidParameter(std::string(owner) + "." + field + " = " + formatValue(value) + ": " +
-                         rule);
+  failParameter(std::string(owner) + "." + field, formatValue(value), rule);
+}
+
+void requireRange(const char* owner, const char* field, double value, double lo, double hi) {
+  if (value >= lo && value <= hi) return;
+  failParameter(std::string(owner) + "." + field, formatValue(value),
+                "must be in [" + formatValue(lo) + ", " + formatValue(hi) + "]");
 }
 
 }  // namespace ir_terrain

@@ -15,17 +15,11 @@
 
 #include "../common/cpu_clones.h"
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 
 namespace {
-
-void requireRange(const char* field, int value, int lo, int hi) {
-  if (value < lo || value > hi)
-    throw InvalidParameter(std::string("FastHessianParams.") + field + " = " +
-                           std::to_string(value) + ": must be in [" + std::to_string(lo) + ", " +
-                           std::to_string(hi) + "]");
-}
 
 // Geometry of one layer's box filter, see the header for the definition of the lobes.
 struct LayerGeometry {
@@ -395,9 +389,9 @@ void FastHessianParams::validate() const {
   if (!(hessian_threshold >= 0.0f) || !std::isfinite(hessian_threshold))
     throw InvalidParameter("FastHessianParams.hessian_threshold = " +
                            std::to_string(hessian_threshold) + ": must be finite and >= 0");
-  requireRange("octaves", octaves, 1, 6);
-  requireRange("layers_per_octave", layers_per_octave, 3, 8);
-  requireRange("initial_sampling_step", initial_sampling_step, 1, 4);
+  requireRange("FastHessianParams", "octaves", octaves, 1, 6);
+  requireRange("FastHessianParams", "layers_per_octave", layers_per_octave, 3, 8);
+  requireRange("FastHessianParams", "initial_sampling_step", initial_sampling_step, 1, 4);
 }
 
 FastHessianDetector::FastHessianDetector(const FastHessianParams& params) : params_(params) {

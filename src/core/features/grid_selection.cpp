@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 
@@ -26,19 +27,16 @@ int cellIndex(float v, int cell, int count) {
 }  // namespace
 
 void GridSelectionParams::validate() const {
-  if (cell_size_px < 1 || cell_size_px > 4096)
-    throw InvalidParameter("GridSelectionParams.cell_size_px = " + std::to_string(cell_size_px) +
-                           ": must be in [1, 4096]");
-  if (max_features < 0)
-    throw InvalidParameter("GridSelectionParams.max_features = " + std::to_string(max_features) +
-                           ": must be >= 0 (0 = no cap)");
+  requireRange("GridSelectionParams", "cell_size_px", cell_size_px, 1, 4096);
+  requireParameter(max_features >= 0, "GridSelectionParams", "max_features", max_features,
+                   "must be >= 0 (0 = no cap)");
 }
 
 void selectStrongestPerCell(int cell_size_px, cv::Size image_size,
                             std::vector<cv::KeyPoint>& keypoints, std::vector<int>& scratch) {
-  if (cell_size_px < 1)
-    throw InvalidParameter("GridSelectionParams.cell_size_px = " + std::to_string(cell_size_px) +
-                           ": must be in [1, 4096]");
+  // Only the lower bound: that is what the division below needs.
+  requireParameter(cell_size_px >= 1, "GridSelectionParams", "cell_size_px", cell_size_px,
+                   "must be in [1, 4096]");
   if (keypoints.empty()) return;
   const int cols = std::max(1, (image_size.width + cell_size_px - 1) / cell_size_px);
   const int rows = std::max(1, (image_size.height + cell_size_px - 1) / cell_size_px);

@@ -3,18 +3,13 @@
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain::learning {
 
 void DescriptorIndexParams::validate() const {
-  if (trees < 1 || trees > 16) {
-    throw InvalidParameter("DescriptorIndexParams.trees = " + std::to_string(trees) +
-                           ": must be in [1, 16]");
-  }
-  if (checks < 1 || checks > 100000) {
-    throw InvalidParameter("DescriptorIndexParams.checks = " + std::to_string(checks) +
-                           ": must be in [1, 100000]");
-  }
+  requireRange("DescriptorIndexParams", "trees", trees, 1, 16);
+  requireRange("DescriptorIndexParams", "checks", checks, 1, 100000);
 }
 
 DescriptorIndex::DescriptorIndex(const DescriptorIndexParams& params) : params_(params) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 namespace learning {
@@ -65,8 +66,8 @@ Mlp::Mlp(std::vector<int> layer_sizes) : layer_sizes_(std::move(layer_sizes)) {
   }
   for (size_t i = 0; i < layer_sizes_.size(); ++i) {
     if (layer_sizes_[i] < 1) {
-      throw InvalidParameter("Mlp.layer_sizes[" + std::to_string(i) +
-                             "] = " + std::to_string(layer_sizes_[i]) + ": must be >= 1");
+      failParameter("Mlp.layer_sizes[" + std::to_string(i) + "]", formatValue(layer_sizes_[i]),
+                    "must be >= 1");
     }
   }
   std::int64_t total = 0;  // 64 bits: the check below must not overflow itself
@@ -74,8 +75,8 @@ Mlp::Mlp(std::vector<int> layer_sizes) : layer_sizes_(std::move(layer_sizes)) {
     offsets_.push_back(static_cast<int>(total));
     total += (static_cast<std::int64_t>(layer_sizes_[l]) + 1) * layer_sizes_[l + 1];
     if (total > std::numeric_limits<int>::max()) {
-      throw InvalidParameter("Mlp.layer_sizes = " + shapeString(layer_sizes_) + ": needs " +
-                             "more weights than an int counts");
+      failParameter("Mlp.layer_sizes", shapeString(layer_sizes_),
+                    "needs more weights than an int counts");
     }
   }
   num_weights_ = static_cast<int>(total);
@@ -116,9 +117,8 @@ void Mlp::setStandardization(const Eigen::VectorXd& mean, const Eigen::VectorXd&
   if (!mean.allFinite()) throw InvalidParameter("Mlp standardisation mean must be finite");
   for (int i = 0; i < scale.size(); ++i) {
     if (!(std::isfinite(scale[i]) && scale[i] > 0)) {
-      std::ostringstream s;
-      s << "Mlp standardisation scale[" << i << "] = " << scale[i] << ": must be finite and > 0";
-      throw InvalidParameter(s.str());
+      failParameter("Mlp standardisation scale[" + std::to_string(i) + "]", formatValue(scale[i]),
+                    "must be finite and > 0");
     }
   }
   mean_ = mean;

@@ -5,6 +5,7 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::learning {
@@ -29,14 +30,9 @@ std::string neighborSearchName(NeighborSearch search) {
 }
 
 void NearestNeighborParams::validate() const {
-  if (k < 1 || k > 50) {
-    throw InvalidParameter("NearestNeighborParams.k = " + std::to_string(k) +
-                           ": must be in [1, 50]");
-  }
-  if (!(sigma_factor > 0 && std::isfinite(sigma_factor))) {
-    throw InvalidParameter("NearestNeighborParams.sigma_factor = " + std::to_string(sigma_factor) +
-                           ": must be finite and > 0");
-  }
+  requireRange("NearestNeighborParams", "k", k, 1, 50);
+  requireParameter(sigma_factor > 0 && std::isfinite(sigma_factor), "NearestNeighborParams",
+                   "sigma_factor", sigma_factor, "must be finite and > 0");
   exact.validate();
   index.validate();
 }

@@ -5,6 +5,7 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 
@@ -24,29 +25,22 @@ const char* toString(GainMode mode) {
 
 GainMode gainModeFromString(const std::string& text) {
   if (const auto mode = findNamed(kGainModeNames, text)) return *mode;
-  throw InvalidParameter("GainControlParams.mode = '" + text + "': must be " +
-                         listOfNames(kGainModeNames));
+  failParameter("GainControlParams.mode", "'" + text + "'",
+                "must be " + listOfNames(kGainModeNames));
 }
 
 void GainControlParams::validate() const {
-  auto fail = [](const std::string& field, const std::string& value, const char* rule) {
-    throw InvalidParameter("GainControlParams." + field + " = " + value + ": " + rule);
-  };
-  if (!(low_percentile >= 0 && low_percentile < 50)) {
-    fail("low_percentile", std::to_string(low_percentile), "must be in [0, 50)");
-  }
-  if (!(high_percentile > 50 && high_percentile <= 100)) {
-    fail("high_percentile", std::to_string(high_percentile), "must be in (50, 100]");
-  }
-  if (!(adaptation > 0 && adaptation <= 1)) {
-    fail("adaptation", std::to_string(adaptation), "must be in (0, 1]");
-  }
-  if (freeze_after_frames < 1) {
-    fail("freeze_after_frames", std::to_string(freeze_after_frames), "must be >= 1");
-  }
-  if (!(manual_low >= 0 && manual_high <= 65535 && manual_high > manual_low)) {
-    fail("manual_high", std::to_string(manual_high), "must exceed manual_low, within 0-65535");
-  }
+  const char* owner = "GainControlParams";
+  requireParameter(low_percentile >= 0 && low_percentile < 50, owner, "low_percentile",
+                   low_percentile, "must be in [0, 50)");
+  requireParameter(high_percentile > 50 && high_percentile <= 100, owner, "high_percentile",
+                   high_percentile, "must be in (50, 100]");
+  requireParameter(adaptation > 0 && adaptation <= 1, owner, "adaptation", adaptation,
+                   "must be in (0, 1]");
+  requireParameter(freeze_after_frames >= 1, owner, "freeze_after_frames", freeze_after_frames,
+                   "must be >= 1");
+  requireParameter(manual_low >= 0 && manual_high <= 65535 && manual_high > manual_low, owner,
+                   "manual_high", manual_high, "must exceed manual_low, within 0-65535");
 }
 
 GainControl::GainControl(const GainControlParams& params) {

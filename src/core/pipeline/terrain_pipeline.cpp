@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 
@@ -30,10 +31,8 @@ bool sameImage(const cv::Mat& a, const cv::Mat& b) {
 }
 
 void TerrainPipelineParams::validate() const {
-  if (!(max_frozen_s >= 0)) {
-    throw InvalidParameter("TerrainPipelineParams.max_frozen_s = " + std::to_string(max_frozen_s) +
-                           ": must be >= 0");
-  }
+  requireParameter(max_frozen_s >= 0, "TerrainPipelineParams", "max_frozen_s", max_frozen_s,
+                   "must be >= 0");
   segmentation.validate();
   gain.validate();
   tracking.validate();

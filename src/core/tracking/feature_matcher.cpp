@@ -5,18 +5,15 @@
 #include <limits>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain::tracking {
 
 void MatchingParams::validate() const {
-  if (!(search_radius_px > 0 && search_radius_px <= 2000)) {
-    throw InvalidParameter("MatchingParams.search_radius_px = " + std::to_string(search_radius_px) +
-                           ": must be in (0, 2000]");
-  }
-  if (!(max_descriptor_distance > 0 && max_descriptor_distance <= 2)) {
-    throw InvalidParameter("MatchingParams.max_descriptor_distance = " +
-                           std::to_string(max_descriptor_distance) + ": must be in (0, 2]");
-  }
+  requireParameter(search_radius_px > 0 && search_radius_px <= 2000, "MatchingParams",
+                   "search_radius_px", search_radius_px, "must be in (0, 2000]");
+  requireParameter(max_descriptor_distance > 0 && max_descriptor_distance <= 2, "MatchingParams",
+                   "max_descriptor_distance", max_descriptor_distance, "must be in (0, 2]");
 }
 
 FeatureMatcher::FeatureMatcher(const MatchingParams& params) {

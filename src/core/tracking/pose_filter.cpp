@@ -65,15 +65,12 @@ void PoseFilterParams::validate() const {
   } catch (const InvalidParameter& e) {
     throw InvalidParameter(std::string("PoseFilterParams.orientation: ") + e.what());
   }
-  if (!(gate_chi2 > 0.0))
-    throw InvalidParameter("PoseFilterParams.gate_chi2 = " + num(gate_chi2) +
-                           ": must be > 0 (+inf disables gating)");
-  if (!(max_dt > 0.0))
-    throw InvalidParameter("PoseFilterParams.max_dt = " + num(max_dt) +
-                           ": must be > 0 s (+inf disables the gap reset)");
-  if (warmup_updates < 0)
-    throw InvalidParameter("PoseFilterParams.warmup_updates = " + std::to_string(warmup_updates) +
-                           ": must be >= 0");
+  requireParameter(gate_chi2 > 0.0, "PoseFilterParams", "gate_chi2", gate_chi2,
+                   "must be > 0 (+inf disables gating)");
+  requireParameter(max_dt > 0.0, "PoseFilterParams", "max_dt", max_dt,
+                   "must be > 0 s (+inf disables the gap reset)");
+  requireParameter(warmup_updates >= 0, "PoseFilterParams", "warmup_updates", warmup_updates,
+                   "must be >= 0");
 }
 
 PoseFilter::PoseFilter(const PoseFilterParams& params)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -10,23 +9,13 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain {
 namespace tracking {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
-[[noreturn]] void failParam(const std::string& field, const std::string& value,
-                            const std::string& rule) {
-  throw InvalidParameter("RelativePoseParams: " + field + " = " + value + ": " + rule);
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -514,28 +503,23 @@ const char* toString(RobustEstimator estimator) {
 
 RobustEstimator robustEstimatorFromString(const std::string& text) {
   if (const auto estimator = findNamed(kRobustEstimatorNames, text)) return *estimator;
-  failParam("estimator", "\"" + text + "\"",
-            "must be one of " + listOfNames(kRobustEstimatorNames, "\"", ", "));
+  failParameter("RelativePoseParams.estimator", "\"" + text + "\"",
+                "must be one of " + listOfNames(kRobustEstimatorNames, "\"", ", "));
 }
 
 void RelativePoseParams::validate() const {
-  if (!std::isfinite(ransac_threshold_px) || ransac_threshold_px <= 0 ||
-      ransac_threshold_px > 100) {
-    failParam("ransac_threshold_px", num(ransac_threshold_px), "must be in (0, 100]");
-  }
-  if (!std::isfinite(confidence) || confidence <= 0 || confidence >= 1) {
-    failParam("confidence", num(confidence), "must be in (0, 1)");
-  }
-  if (max_iterations < 1 || max_iterations > 1000000) {
-    failParam("max_iterations", num(max_iterations), "must be in [1, 1000000]");
-  }
-  if (min_inliers < 8) failParam("min_inliers", num(min_inliers), "must be >= 8");
-  if (!std::isfinite(min_median_parallax_px) || min_median_parallax_px < 0) {
-    failParam("min_median_parallax_px", num(min_median_parallax_px), "must be finite and >= 0");
-  }
-  if (!std::isfinite(camera_height_m) || camera_height_m <= 0) {
-    failParam("camera_height_m", num(camera_height_m), "must be finite and > 0");
-  }
+  const char* owner = "RelativePoseParams";
+  requireParameter(
+      std::isfinite(ransac_threshold_px) && ransac_threshold_px > 0 && ransac_threshold_px <= 100,
+      owner, "ransac_threshold_px", ransac_threshold_px, "must be in (0, 100]");
+  requireParameter(std::isfinite(confidence) && confidence > 0 && confidence < 1, owner,
+                   "confidence", confidence, "must be in (0, 1)");
+  requireRange(owner, "max_iterations", max_iterations, 1, 1000000);
+  requireParameter(min_inliers >= 8, owner, "min_inliers", min_inliers, "must be >= 8");
+  requireParameter(std::isfinite(min_median_parallax_px) && min_median_parallax_px >= 0, owner,
+                   "min_median_parallax_px", min_median_parallax_px, "must be finite and >= 0");
+  requireParameter(std::isfinite(camera_height_m) && camera_height_m > 0, owner, "camera_height_m",
+                   camera_height_m, "must be finite and > 0");
 }
 
 RelativePoseEstimator::RelativePoseEstimator(const RelativePoseParams& params) : params_(params) {

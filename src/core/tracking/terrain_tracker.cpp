@@ -5,6 +5,7 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::tracking {
@@ -34,20 +35,18 @@ TrackingState trackingStateFromString(const std::string& text) {
 }
 
 void TrackingParams::validate() const {
-  auto fail = [](const char* field, double value, const char* rule) {
-    throw InvalidParameter(std::string("TrackingParams.") + field + " = " + std::to_string(value) +
-                           ": " + rule);
-  };
-  if (!(transfer_blend >= 0 && transfer_blend <= 1)) {
-    fail("transfer_blend", transfer_blend, "must be in [0, 1]");
-  }
-  if (lost_after_failures < 1) fail("lost_after_failures", lost_after_failures, "must be >= 1");
-  if (!(position_sigma_m > 0)) fail("position_sigma_m", position_sigma_m, "must be > 0");
-  if (!(position_sigma_rel >= 0)) fail("position_sigma_rel", position_sigma_rel, "must be >= 0");
-  if (!(rotation_sigma_deg > 0)) fail("rotation_sigma_deg", rotation_sigma_deg, "must be > 0");
-  if (!(reacquire_radius_px > 0)) {
-    fail("reacquire_radius_px", reacquire_radius_px, "must be > 0");
-  }
+  const char* owner = "TrackingParams";
+  requireRange(owner, "transfer_blend", transfer_blend, 0, 1);
+  requireParameter(lost_after_failures >= 1, owner, "lost_after_failures", lost_after_failures,
+                   "must be >= 1");
+  requireParameter(position_sigma_m > 0, owner, "position_sigma_m", position_sigma_m,
+                   "must be > 0");
+  requireParameter(position_sigma_rel >= 0, owner, "position_sigma_rel", position_sigma_rel,
+                   "must be >= 0");
+  requireParameter(rotation_sigma_deg > 0, owner, "rotation_sigma_deg", rotation_sigma_deg,
+                   "must be > 0");
+  requireParameter(reacquire_radius_px > 0, owner, "reacquire_radius_px", reacquire_radius_px,
+                   "must be > 0");
   matching.validate();
   geometry.validate();
   filter.validate();

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace fs = std::filesystem;
@@ -63,8 +64,8 @@ void readPoses(const std::string& path, const std::vector<std::string>& frames,
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
       throw FileFormatError(path + ":" + std::to_string(line_number) +
-                            ": quaternion is not of unit length (norm " +
-                            std::to_string(q.norm()) + ")");
+                            ": quaternion is not of unit length (norm " + std::to_string(q.norm()) +
+                            ")");
     }
     if (index >= frames.size()) {
       throw FileFormatError(path + ": has more poses than the " + std::to_string(frames.size()) +
@@ -200,7 +201,7 @@ void DatasetWriter::writePoses() const {
 }
 
 DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
-  if (frames < 1) throw InvalidParameter("frames = " + std::to_string(frames) + ": must be >= 1");
+  if (frames < 1) failParameter("frames", formatValue(frames), "must be >= 1");
   if (train < 0 || test < 0 || train + test > frames) {
     throw InvalidParameter("split of " + std::to_string(train) + " training and " +
                            std::to_string(test) + " test frames does not fit in " +
@@ -211,7 +212,8 @@ DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
   for (int i = 0; i < test; ++i) {
     const int f = std::min(frames - 1, static_cast<int>((i + 0.5) * frames / test));
     split.test.push_back(f);
-    for (int g = std::max(0, f - guard); g <= std::min(frames - 1, f + guard); ++g) blocked[g] = true;
+    for (int g = std::max(0, f - guard); g <= std::min(frames - 1, f + guard); ++g)
+      blocked[g] = true;
   }
   std::vector<int> free;
   for (int f = 0; f < frames; ++f) {

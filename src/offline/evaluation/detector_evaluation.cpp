@@ -10,6 +10,7 @@
 #include <opencv2/features2d.hpp>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 
@@ -34,8 +35,7 @@ bool inside(const cv::Point2d& q, cv::Size size) {
 RepeatabilityResult repeatability(const std::vector<cv::KeyPoint>& keypoints1,
                                   const std::vector<cv::KeyPoint>& keypoints2, const cv::Matx33d& H,
                                   cv::Size size1, cv::Size size2, double tol_px) {
-  if (!(tol_px > 0.0))
-    throw InvalidParameter("repeatability: tol_px = " + std::to_string(tol_px) + ": must be > 0");
+  if (!(tol_px > 0.0)) failParameter("repeatability: tol_px", formatValue(tol_px), "must be > 0");
   bool ok = false;
   const cv::Matx33d Hinv = H.inv(cv::DECOMP_LU, &ok);
   if (!ok || !(std::abs(cv::determinant(H)) > 1e-15))
@@ -92,8 +92,8 @@ namespace {
 std::vector<cv::DMatch> matchImpl(const cv::Mat& desc1, const cv::Mat& desc2, float max_distance,
                                   float ratio, const cv::Mat& mask) {
   if (!(ratio >= 0.0f && ratio <= 1.0f))
-    throw InvalidParameter("matchDescriptors: ratio = " + std::to_string(ratio) +
-                           ": must be in [0, 1] (0 or 1 = no ratio test)");
+    failParameter("matchDescriptors: ratio", formatValue(ratio),
+                  "must be in [0, 1] (0 or 1 = no ratio test)");
   std::vector<cv::DMatch> out;
   if (desc1.empty() || desc2.empty()) return out;
   if (desc1.type() != CV_32F || desc2.type() != CV_32F || desc1.cols != desc2.cols)

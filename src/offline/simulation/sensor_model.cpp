@@ -3,26 +3,29 @@
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
 namespace ir_terrain::simulation {
 
 void SensorParams::validate() const {
-  auto fail = [](const char* field, double value, const char* rule) {
-    throw InvalidParameter(std::string("SensorParams.") + field + " = " + std::to_string(value) +
-                           ": " + rule);
-  };
-  if (!(noise_sigma >= 0 && noise_sigma <= 100)) fail("noise_sigma", noise_sigma, "must be in [0, 100]");
-  if (!(vignetting >= 0 && vignetting < 1)) fail("vignetting", vignetting, "must be in [0, 1)");
-  if (!(gain_drift >= 0 && gain_drift < 1)) fail("gain_drift", gain_drift, "must be in [0, 1)");
-  if (!(gain_drift_period_s > 0)) fail("gain_drift_period_s", gain_drift_period_s, "must be > 0");
-  if (bit_depth != 8 && bit_depth != 16) fail("bit_depth", bit_depth, "must be 8 or 16");
-  if (!(raw_gain > 0 && raw_offset >= 0 && raw_offset + 255 * raw_gain <= 65535)) {
-    fail("raw_gain", raw_gain, "with raw_offset must map 0-255 into 0-65535");
-  }
+  const char* owner = "SensorParams";
+  requireRange(owner, "noise_sigma", noise_sigma, 0, 100);
+  requireParameter(vignetting >= 0 && vignetting < 1, owner, "vignetting", vignetting,
+                   "must be in [0, 1)");
+  requireParameter(gain_drift >= 0 && gain_drift < 1, owner, "gain_drift", gain_drift,
+                   "must be in [0, 1)");
+  requireParameter(gain_drift_period_s > 0, owner, "gain_drift_period_s", gain_drift_period_s,
+                   "must be > 0");
+  requireParameter(bit_depth == 8 || bit_depth == 16, owner, "bit_depth", bit_depth,
+                   "must be 8 or 16");
+  requireParameter(raw_gain > 0 && raw_offset >= 0 && raw_offset + 255 * raw_gain <= 65535, owner,
+                   "raw_gain", raw_gain, "with raw_offset must map 0-255 into 0-65535");
 }
 
-SensorModel::SensorModel(const SensorParams& params) : params_(params) { params_.validate(); }
+SensorModel::SensorModel(const SensorParams& params) : params_(params) {
+  params_.validate();
+}
 
 void SensorModel::expose(const cv::Mat& radiance, int frame_index, double seconds,
                          cv::Mat& image) const {

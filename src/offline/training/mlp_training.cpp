@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 namespace learning {
@@ -43,28 +44,18 @@ double seconds(std::chrono::steady_clock::time_point since) {
 }  // namespace
 
 void TrainingOptions::validate() const {
-  if (!(validation_fraction >= 0.0 && validation_fraction < 1.0)) {
-    throw InvalidParameter("TrainingOptions.validation_fraction = " + str(validation_fraction) +
-                           ": must be in [0, 1)");
-  }
-  if (max_epochs < 1) {
-    throw InvalidParameter("TrainingOptions.max_epochs = " + str(max_epochs) + ": must be >= 1");
-  }
-  if (patience < 0) {
-    throw InvalidParameter("TrainingOptions.patience = " + str(patience) +
-                           ": must be >= 0 (0 disables early stopping)");
-  }
-  if (!(target_mse >= 0.0)) {
-    throw InvalidParameter("TrainingOptions.target_mse = " + str(target_mse) + ": must be >= 0");
-  }
+  requireParameter(validation_fraction >= 0.0 && validation_fraction < 1.0, "TrainingOptions",
+                   "validation_fraction", validation_fraction, "must be in [0, 1)");
+  requireParameter(max_epochs >= 1, "TrainingOptions", "max_epochs", max_epochs, "must be >= 1");
+  requireParameter(patience >= 0, "TrainingOptions", "patience", patience,
+                   "must be >= 0 (0 disables early stopping)");
+  requireParameter(target_mse >= 0.0, "TrainingOptions", "target_mse", target_mse, "must be >= 0");
 }
 
 TrainValidationSplit splitTrainValidation(int n, double validation_fraction, std::uint32_t seed) {
-  if (n < 1) throw InvalidParameter("splitTrainValidation: n = " + str(n) + ": must be >= 1");
-  if (!(validation_fraction >= 0.0 && validation_fraction < 1.0)) {
-    throw InvalidParameter("TrainingOptions.validation_fraction = " + str(validation_fraction) +
-                           ": must be in [0, 1)");
-  }
+  if (n < 1) failParameter("splitTrainValidation: n", formatValue(n), "must be >= 1");
+  requireParameter(validation_fraction >= 0.0 && validation_fraction < 1.0, "TrainingOptions",
+                   "validation_fraction", validation_fraction, "must be in [0, 1)");
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   // A stream distinct from Mlp::initialize(seed).

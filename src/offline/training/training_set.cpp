@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/learning/descriptor_index.h"
 
 namespace ir_terrain::learning {
@@ -37,24 +38,15 @@ TrainingSet TrainingSet::subset(const std::vector<bool>& keep) const {
 
 void ExtractionParams::validate() const {
   features.validate();
-  if (!(min_label_purity >= 0 && min_label_purity <= 1)) {
-    throw InvalidParameter("ExtractionParams.min_label_purity = " +
-                           std::to_string(min_label_purity) + ": must be in [0, 1]");
-  }
-  if (!(support_radius_scale > 0 && support_radius_scale <= 20)) {
-    throw InvalidParameter("ExtractionParams.support_radius_scale = " +
-                           std::to_string(support_radius_scale) + ": must be in (0, 20]");
-  }
+  requireRange("ExtractionParams", "min_label_purity", min_label_purity, 0, 1);
+  requireParameter(support_radius_scale > 0 && support_radius_scale <= 20, "ExtractionParams",
+                   "support_radius_scale", support_radius_scale, "must be in (0, 20]");
 }
 
 void EditingParams::validate() const {
-  if (k < 1 || k > 50) {
-    throw InvalidParameter("EditingParams.k = " + std::to_string(k) + ": must be in [1, 50]");
-  }
-  if (min_agreeing < 0 || min_agreeing > k) {
-    throw InvalidParameter("EditingParams.min_agreeing = " + std::to_string(min_agreeing) +
-                           ": must be in [0, k]");
-  }
+  requireRange("EditingParams", "k", k, 1, 50);
+  requireParameter(min_agreeing >= 0 && min_agreeing <= k, "EditingParams", "min_agreeing",
+                   min_agreeing, "must be in [0, k]");
 }
 
 namespace {

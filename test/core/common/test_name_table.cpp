@@ -71,7 +71,7 @@ TEST(NameTable, RobustEstimatorsRoundTrip) {
     EXPECT_EQ(tracking::robustEstimatorFromString(toString(e)), e) << toString(e);
   }
   EXPECT_EQ(refusal(tracking::robustEstimatorFromString, "lmeds"),
-            "RelativePoseParams: estimator = \"lmeds\": must be one of \"ransac\", "
+            "RelativePoseParams.estimator = \"lmeds\": must be one of \"ransac\", "
             "\"usac_magsac\", \"usac_default\"");
 }
 
