@@ -18,8 +18,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "ir_terrain/offline/evaluation/detector_evaluation.h"
+#include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/features/usurf.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
 namespace {
 
@@ -40,7 +41,7 @@ cv::Mat describeReference(const IntegralImage& ii, const std::vector<cv::KeyPoin
   cv::Mat out(static_cast<int>(keypoints.size()), 4 * n * n, CV_32F, cv::Scalar(0));
   for (size_t p = 0; p < keypoints.size(); ++p) {
     const cv::KeyPoint& kp = keypoints[p];
-    const double s = 1.2 * kp.size / 9.0, d = 20.0 * s / m;
+    const double s = ir_terrain::surfScaleOfFilterSize<double>(kp.size), d = 20.0 * s / m;
     const int h =
         std::min(2 * std::max(1, static_cast<int>(std::lround(0.5 * v.haar_side_s * s))), max_side);
     const int half = h / 2;

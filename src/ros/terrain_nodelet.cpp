@@ -14,6 +14,7 @@
 #include "ir_terrain/TerrainStatus.h"
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/ros/image_conversion.h"
 #include "ir_terrain/visualization/label_overlay.h"
 
@@ -491,7 +492,7 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
       ir_terrain::TerrainFeature& f = msg.features[i];
       f.x = k.pt.x;
       f.y = k.pt.y;
-      f.scale = 1.2f * k.size / 9.0f;
+      f.scale = surfScaleOfFilterSize(k.size);
       f.response = k.response;
       f.laplacian_sign = static_cast<std::int8_t>(k.class_id);
       const float* m = result_.memberships.ptr<float>(static_cast<int>(i));

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/features/usurf.h"
 #include "ir_terrain/offline/visualization/contact_sheet.h"
 
@@ -53,7 +54,7 @@ int runFeatures(const Arguments& args) {
     cv::Mat canvas = toDisplayBgr(image);
     for (const auto& kp : keypoints) {
       // Radius 2.5 s: the inner part of the 20 s descriptor window; colour: Laplacian sign.
-      const float radius = 2.5f * 1.2f * kp.size / 9.0f;
+      const float radius = 2.5f * surfScaleOfFilterSize(kp.size);
       const cv::Scalar colour = kp.class_id > 0 ? cv::Scalar(255, 160, 0) : cv::Scalar(0, 200, 255);
       cv::circle(canvas, kp.pt, std::max(1, cvRound(radius)), colour, 1, cv::LINE_AA);
     }

@@ -7,6 +7,7 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
+#include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/learning/descriptor_index.h"
 
 namespace ir_terrain::learning {
@@ -93,7 +94,7 @@ void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& 
     const int label = labels.at<std::uint8_t>(y, x);
     if (label < 1 || label > kNumClasses) continue;
     if (params.min_label_purity > 0) {
-      const double scale = 1.2 * kp.size / 9.0;
+      const double scale = surfScaleOfFilterSize<double>(kp.size);
       if (labelPurity(integrals, label, kp.pt.x, kp.pt.y, params.support_radius_scale * scale) <
           params.min_label_purity) {
         continue;

@@ -6,9 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/fast_hessian.h"
+#include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/features/usurf.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
 namespace ir_terrain {
 namespace {
@@ -74,7 +75,7 @@ TEST(FastHessian, GaussianBlobCentreAndScale) {
       EXPECT_NEAR(kp.pt.x, cx, tol) << "sigma " << sigma << " step " << step;
       EXPECT_NEAR(kp.pt.y, cy, tol) << "sigma " << sigma << " step " << step;
       // s = 1.2 L / 9 is about 0.75 sigma for a Gaussian blob (see fast_hessian.h).
-      const double s = 1.2 * kp.size / 9.0;
+      const double s = surfScaleOfFilterSize<double>(kp.size);
       EXPECT_NEAR(s / sigma, 0.75, 0.1) << "sigma " << sigma << " step " << step << " s " << s;
       EXPECT_EQ(kp.class_id, -1) << "bright blob has a negative Laplacian";
       EXPECT_EQ(kp.angle, -1.0f);
