@@ -16,8 +16,6 @@ double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-}  // namespace
-
 // Result tokens unique across pipelines, so a result filled by another pipeline is never held.
 std::atomic<std::uint64_t> next_sequence{1};
 
@@ -29,6 +27,8 @@ bool sameImage(const cv::Mat& a, const cv::Mat& b) {
   }
   return true;
 }
+
+}  // namespace
 
 void TerrainPipelineParams::validate() const {
   requireParameter(max_frozen_s >= 0, "TerrainPipelineParams", "max_frozen_s", max_frozen_s,
