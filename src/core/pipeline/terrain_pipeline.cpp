@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/parameter_checks.h"
 
 namespace ir_terrain {
 
@@ -14,8 +15,6 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
-
-}  // namespace
 
 // Result tokens unique across pipelines, so a result filled by another pipeline is never held.
 std::atomic<std::uint64_t> next_sequence{1};
@@ -29,11 +28,11 @@ bool sameImage(const cv::Mat& a, const cv::Mat& b) {
   return true;
 }
 
+}  // namespace
+
 void TerrainPipelineParams::validate() const {
-  if (!(max_frozen_s >= 0)) {
-    throw InvalidParameter("TerrainPipelineParams.max_frozen_s = " + std::to_string(max_frozen_s) +
-                           ": must be >= 0");
-  }
+  requireParameter(max_frozen_s >= 0, "TerrainPipelineParams", "max_frozen_s", max_frozen_s,
+                   "must be >= 0");
   segmentation.validate();
   gain.validate();
   tracking.validate();
