@@ -30,6 +30,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   ros::NodeHandle nh, pnh("~");
   const int frames_per_pass = pnh.param("frames_per_pass", 60);
   const double timeout_s = pnh.param("timeout_s", 70.0);
+  const double rate = pnh.param("rate", 0.5);  // of the bag's playback
   std::mutex mutex;
   std::vector<std::pair<ros::Time, std::string>> statuses;  // stamp, tracking state
   int tf_old_data = 0;
@@ -112,7 +113,8 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
         return false;
       },
       timeout_s, "the bag played again and a whole pass answered after the restart"));
-  // One more diagnostics message, sent after that pass: its counters include every frame of it.
+  // Two more diagnostics messages, the second sent after that pass: its counters include every
+  // frame of it. The updater sends one a second of bag time, 1 / rate seconds of wall time.
   long diagnostics_at_end = 0;
   {
     std::lock_guard<std::mutex> lock(mutex);
@@ -123,7 +125,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
         std::lock_guard<std::mutex> lock(mutex);
         return diagnostics_received >= diagnostics_at_end + 2;
       },
-      10.0, "the diagnostics after the second pass"));
+      10.0 + 2.0 / rate, "the diagnostics after the second pass"));
   spinner.stop();
 
   std::lock_guard<std::mutex> lock(mutex);
