@@ -9,8 +9,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/offline/training/levenberg_marquardt_trainer.h"
 #include "ir_terrain/learning/mlp.h"
+#include "ir_terrain/offline/training/levenberg_marquardt_trainer.h"
 #include "ir_terrain/offline/training/rprop_trainer.h"
 
 namespace ir_terrain {
@@ -33,7 +33,7 @@ void syntheticSet(int n, Eigen::MatrixXd& X, Eigen::MatrixXd& T) {
 }
 
 void BM_MlpClassify1500(benchmark::State& state) {
-  Mlp mlp;
+  learning::Mlp mlp;
   mlp.initialize(1);
   cv::Mat descriptors(1500, 36, CV_32F), memberships;
   cv::randu(descriptors, 0.0f, 1.0f);
@@ -51,7 +51,7 @@ BENCHMARK(BM_MlpClassify1500)->Unit(benchmark::kMicrosecond);
 void BM_MlpGradient(benchmark::State& state) {
   Eigen::MatrixXd X, T;
   syntheticSet(static_cast<int>(state.range(0)), X, T);
-  Mlp mlp;
+  learning::Mlp mlp;
   mlp.initialize(1);
   mlp.fitStandardization(X);
   const Eigen::MatrixXd Xs = mlp.standardize(X);
@@ -64,14 +64,15 @@ BENCHMARK(BM_MlpGradient)->Arg(40000)->Unit(benchmark::kMillisecond);
 void BM_MlpRpropEpoch(benchmark::State& state) {
   Eigen::MatrixXd X, T;
   syntheticSet(static_cast<int>(state.range(0)), X, T);
-  TrainingOptions options;
+  offline::training::TrainingOptions options;
   options.validation_fraction = 0.0;
   options.max_epochs = 20;
   options.patience = 0;
   double per_epoch = 0;
   for (auto _ : state) {
-    Mlp mlp;
-    const TrainingReport report = RpropTrainer({}, options).train(mlp, X, T);
+    learning::Mlp mlp;
+    const offline::training::TrainingReport report =
+        offline::training::RpropTrainer({}, options).train(mlp, X, T);
     per_epoch = report.seconds / report.epochs.size();
   }
   state.counters["s_per_epoch"] = per_epoch;
@@ -83,17 +84,18 @@ BENCHMARK(BM_MlpRpropEpoch)->Arg(40000)->Unit(benchmark::kMillisecond)->Iteratio
 void BM_MlpLmNormalEquations(benchmark::State& state) {
   Eigen::MatrixXd X, T;
   syntheticSet(static_cast<int>(state.range(0)), X, T);
-  Mlp mlp;
+  learning::Mlp mlp;
   mlp.initialize(1);
   mlp.fitStandardization(X);
   const Eigen::MatrixXd Xs = mlp.standardize(X);
-  LevenbergMarquardtParams params;
+  offline::training::LevenbergMarquardtParams params;
   params.float_accumulation = state.range(1) != 0;
   params.factored = state.range(2) != 0;
   Eigen::MatrixXd H;
   Eigen::VectorXd g;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(LevenbergMarquardtTrainer::normalEquations(mlp, Xs, T, params, H, g));
+    benchmark::DoNotOptimize(
+        offline::training::LevenbergMarquardtTrainer::normalEquations(mlp, Xs, T, params, H, g));
   }
 }
 BENCHMARK(BM_MlpLmNormalEquations)
@@ -108,13 +110,14 @@ BENCHMARK(BM_MlpLmNormalEquations)
 void BM_MlpLmEpoch(benchmark::State& state) {
   Eigen::MatrixXd X, T;
   syntheticSet(static_cast<int>(state.range(0)), X, T);
-  TrainingOptions options;
+  offline::training::TrainingOptions options;
   options.validation_fraction = 0.0;
   options.max_epochs = 1;
   options.patience = 0;
   for (auto _ : state) {
-    Mlp mlp;
-    const TrainingReport report = LevenbergMarquardtTrainer({}, options).train(mlp, X, T);
+    learning::Mlp mlp;
+    const offline::training::TrainingReport report =
+        offline::training::LevenbergMarquardtTrainer({}, options).train(mlp, X, T);
     state.counters["s_per_epoch"] = report.epochs.front().seconds;
   }
 }

@@ -47,12 +47,12 @@ double orbMsPerFrame(const DriveStretch& s) {
 void BM_Pipeline(benchmark::State& state, const std::string& model_file) {
   const DriveStretch& s = driveStretch();
   const double orb_ms = orbMsPerFrame(s);
-  TerrainPipeline pipeline(std::make_shared<learning::TerrainModel>(
+  pipeline::TerrainPipeline pipeline(std::make_shared<learning::TerrainModel>(
       learning::loadModel(std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/" + model_file)));
-  FrameResult result;
+  pipeline::FrameResult result;
   size_t i = 0;
   double lap = 0;  // the stretch repeats with later stamps, so tracking never jumps back
-  StageTimes sum;
+  pipeline::StageTimes sum;
   for (auto _ : state) {
     const size_t k = i % s.images.size();
     if (i > 0 && k == 0) {

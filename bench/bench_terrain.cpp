@@ -26,9 +26,9 @@ using namespace ir_terrain;
 /// Frame 100 of the default drive, rendered once.
 const cv::Mat& driveFrame() {
   static const cv::Mat frame = [] {
-    simulation::DriveSimulation sim(simulation::DefaultDrive::params());
+    offline::simulation::DriveSimulation sim(offline::simulation::DefaultDrive::params());
     cv::Mat image, labels;
-    StampedPose pose;
+    common::StampedPose pose;
     sim.renderFrame(100, image, labels, pose);
     return image;
   }();
@@ -43,13 +43,13 @@ std::shared_ptr<const learning::TerrainModel> shippedModel(const std::string& fi
 /// 1,500 descriptors of the default drive, as classifiers see them.
 const cv::Mat& descriptors1500() {
   static const cv::Mat d = [] {
-    USurfParams p = shippedModel("mlp-lm.yml")->features;
+    features::USurfParams p = shippedModel("mlp-lm.yml")->features;
     // Enough cells and a low enough threshold for 1,500 features on one frame (the terrain
     // settings give 753, and 1,269 with these cells alone).
     p.selection.cell_size_px = 10;
     p.detector.hessian_threshold /= 4;
     p.selection.max_features = 1500;
-    USurf usurf(p);
+    features::USurf usurf(p);
     std::vector<cv::KeyPoint> kps;
     cv::Mat out;
     usurf.detectAndDescribe(driveFrame(), kps, out);
@@ -59,7 +59,7 @@ const cv::Mat& descriptors1500() {
 }
 
 void BM_UsurfTerrain(benchmark::State& state) {
-  USurf usurf(shippedModel("mlp-lm.yml")->features);
+  features::USurf usurf(shippedModel("mlp-lm.yml")->features);
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
   for (auto _ : state) {
@@ -100,23 +100,26 @@ BENCHMARK_CAPTURE(BM_Classify1500, mlp_lm, std::string("mlp-lm.yml"))
 
 /// The edited training set of the default drive's training frames, as `ir_terrain train` makes
 /// it (rendered and extracted once, about half a minute).
-const learning::TrainingSet& defaultDriveTrainingSet() {
-  static const learning::TrainingSet set = [] {
-    using simulation::DefaultDrive;
-    simulation::DriveSimulation sim(DefaultDrive::params());
-    const DriveSplit split = makeDriveSplit(DefaultDrive::kFrames, DefaultDrive::kTrainFrames,
-                                            DefaultDrive::kTestFrames, DefaultDrive::kGuardFrames);
-    learning::ExtractionParams extraction;
+const offline::training::TrainingSet& defaultDriveTrainingSet() {
+  static const offline::training::TrainingSet set = [] {
+    using offline::simulation::DefaultDrive;
+    offline::simulation::DriveSimulation sim(offline::simulation::DefaultDrive::params());
+    const offline::dataset::DriveSplit split = offline::dataset::makeDriveSplit(
+        offline::simulation::DefaultDrive::kFrames, offline::simulation::DefaultDrive::kTrainFrames,
+        offline::simulation::DefaultDrive::kTestFrames,
+        offline::simulation::DefaultDrive::kGuardFrames);
+    offline::training::ExtractionParams extraction;
     extraction.features = shippedModel("mlp-lm.yml")->features;
-    USurf usurf(extraction.features);
-    learning::TrainingSet raw;
+    features::USurf usurf(extraction.features);
+    offline::training::TrainingSet raw;
     for (size_t i = 0; i < split.train.size(); ++i) {
       cv::Mat image, labels;
-      StampedPose pose;
+      common::StampedPose pose;
       sim.renderFrame(split.train[i], image, labels, pose);
-      learning::extractLabelledFeatures(usurf, image, labels, extraction, static_cast<int>(i), raw);
+      offline::training::extractLabelledFeatures(usurf, image, labels, extraction,
+                                                 static_cast<int>(i), raw);
     }
-    return learning::editTrainingSet(raw, learning::EditingParams());
+    return offline::training::editTrainingSet(raw, offline::training::EditingParams());
   }();
   return set;
 }
@@ -130,13 +133,13 @@ std::shared_ptr<learning::TerrainClassifier> defaultDriveNn(learning::NeighborSe
       trained;
   auto& classifier = trained[{search, margin, row_budget}];
   if (!classifier) {
-    learning::ClassifierTrainingParams params;
+    offline::training::ClassifierTrainingParams params;
     params.classifier = learning::ClassifierKind::kNearestNeighbor;
     params.nn.search = search;
     params.nn.exact.row_budget = row_budget;
     params.condense = margin >= 0;
     params.condensing.margin = std::max(0.0, margin);
-    classifier = learning::trainClassifier(defaultDriveTrainingSet(), params);
+    classifier = offline::training::trainClassifier(defaultDriveTrainingSet(), params);
   }
   return classifier;
 }
@@ -155,37 +158,40 @@ void BM_ClassifyNn1500(benchmark::State& state, learning::NeighborSearch search,
       dynamic_cast<const learning::NearestNeighborClassifier&>(*classifier).descriptors().rows;
 }
 using learning::NeighborSearch;
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_all_edited, NeighborSearch::kFlann, -1.0,
-                  0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_all_edited,
+                  learning::NeighborSearch::kFlann, -1.0, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_all_edited, NeighborSearch::kExact, -1.0, 0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_all_edited, learning::NeighborSearch::kExact, -1.0, 0)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ClassifyNn1500, flann_4trees_64checks_condensed_margin_0_1,
-                  NeighborSearch::kFlann, 0.1, 0)
+                  learning::NeighborSearch::kFlann, 0.1, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_15, NeighborSearch::kExact, 0.15, 0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_15, learning::NeighborSearch::kExact,
+                  0.15, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1000_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
-                  1000)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1000_condensed_margin_0_1,
+                  learning::NeighborSearch::kExact, 0.1, 1000)
     ->Unit(benchmark::kMicrosecond);
 // The shipped model's settings (the defaults of `ir_terrain train`).
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1500_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
-                  1500)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_1500_condensed_margin_0_1,
+                  learning::NeighborSearch::kExact, 0.1, 1500)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_2000_condensed_margin_0_1, NeighborSearch::kExact, 0.1,
-                  2000)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, budget_2000_condensed_margin_0_1,
+                  learning::NeighborSearch::kExact, 0.1, 2000)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_1, NeighborSearch::kExact, 0.1, 0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_1, learning::NeighborSearch::kExact,
+                  0.1, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_05, NeighborSearch::kExact, 0.05, 0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_05, learning::NeighborSearch::kExact,
+                  0.05, 0)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_hart, NeighborSearch::kExact, 0.0, 0)
+BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_hart, learning::NeighborSearch::kExact, 0.0, 0)
     ->Unit(benchmark::kMicrosecond);
 
 void plantedFeatures(std::vector<cv::Point2f>& positions, cv::Mat& memberships) {
   cv::RNG rng(1);
   positions.resize(1500);
-  memberships.create(1500, kNumClasses, CV_32F);
+  memberships.create(1500, common::kNumClasses, CV_32F);
   for (auto& p : positions) p = {rng.uniform(0.f, 640.f), rng.uniform(0.f, 512.f)};
   rng.fill(memberships, cv::RNG::UNIFORM, 0.0, 1.0);
 }
@@ -194,10 +200,10 @@ void BM_Segment1500(benchmark::State& state) {
   std::vector<cv::Point2f> positions;
   cv::Mat memberships;
   plantedFeatures(positions, memberships);
-  SegmentationParams p;
+  segmentation::SegmentationParams p;
   p.grid_factor = static_cast<int>(state.range(0));
-  MembershipSegmenter segmenter(p);
-  Segmentation out;
+  segmentation::MembershipSegmenter segmenter(p);
+  segmentation::Segmentation out;
   for (auto _ : state) {
     segmenter.segment(positions, memberships, {640, 512}, out);
     benchmark::DoNotOptimize(out.labels.data);
@@ -209,18 +215,18 @@ void BM_SegmentDirect1500(benchmark::State& state) {
   std::vector<cv::Point2f> positions;
   cv::Mat memberships;
   plantedFeatures(positions, memberships);
-  Segmentation out;
+  segmentation::Segmentation out;
   for (auto _ : state) {
-    MembershipSegmenter::segmentDirect(positions, memberships, {640, 512}, SegmentationParams(),
-                                       out);
+    segmentation::MembershipSegmenter::segmentDirect(positions, memberships, {640, 512},
+                                                     segmentation::SegmentationParams(), out);
     benchmark::DoNotOptimize(out.labels.data);
   }
 }
 BENCHMARK(BM_SegmentDirect1500)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_TerrainFrame(benchmark::State& state, const std::string& file) {
-  TerrainPipeline pipeline(shippedModel(file));
-  FrameResult result;
+  pipeline::TerrainPipeline pipeline(shippedModel(file));
+  pipeline::FrameResult result;
   for (auto _ : state) {
     pipeline.process(driveFrame(), result);
     benchmark::DoNotOptimize(result.segmentation.labels.data);

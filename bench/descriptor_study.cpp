@@ -24,7 +24,7 @@
 
 namespace {
 
-using ir_terrain::IntegralImage;
+using ir_terrain::features::IntegralImage;
 
 struct Variant {
   const char* name;
@@ -34,14 +34,14 @@ struct Variant {
 
 // Reference U-SURF descriptor: N x N subregions of 5 x 5 samples over 20s, soft binning, Haar
 // boxes at the pixel corner nearest to each sample, clamped inside the image.
-cv::Mat describeReference(const IntegralImage& ii, const std::vector<cv::KeyPoint>& keypoints,
-                          int n, const Variant& v) {
+cv::Mat describeReference(const features::IntegralImage& ii,
+                          const std::vector<cv::KeyPoint>& keypoints, int n, const Variant& v) {
   const int m = 5 * n;
   const int max_side = std::min(ii.width(), ii.height()) & ~1;
   cv::Mat out(static_cast<int>(keypoints.size()), 4 * n * n, CV_32F, cv::Scalar(0));
   for (size_t p = 0; p < keypoints.size(); ++p) {
     const cv::KeyPoint& kp = keypoints[p];
-    const double s = ir_terrain::surfScaleOfFilterSize<double>(kp.size), d = 20.0 * s / m;
+    const double s = ir_terrain::features::surfScaleOfFilterSize<double>(kp.size), d = 20.0 * s / m;
     const int h =
         std::min(2 * std::max(1, static_cast<int>(std::lround(0.5 * v.haar_side_s * s))), max_side);
     const int half = h / 2;
@@ -91,8 +91,9 @@ struct Tally {
 
 void addMatches(Tally& t, const std::vector<cv::KeyPoint>& k1, const std::vector<cv::KeyPoint>& k2,
                 const cv::Mat& d1, const cv::Mat& d2, const cv::Matx33d& H) {
-  const ir_terrain::PrecisionResult r = ir_terrain::matchingPrecision(
-      k1, k2, ir_terrain::matchDescriptors(d1, d2, 1e9f, 0.8f), H, 3.0);
+  const ir_terrain::offline::evaluation::PrecisionResult r =
+      ir_terrain::offline::evaluation::matchingPrecision(
+          k1, k2, ir_terrain::offline::evaluation::matchDescriptors(d1, d2, 1e9f, 0.8f), H, 3.0);
   t.correct += r.correct;
   t.matches += r.matches;
 }
@@ -129,15 +130,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "graf1.png / graf3.png not found in %s\n", dir.c_str());
     return 1;
   }
-  const cv::Matx33d H13 = ir_terrain::loadHomography(dir + "/H1to3p.xml");
-  ir_terrain::USurfParams graffiti;
+  const cv::Matx33d H13 = ir_terrain::offline::evaluation::loadHomography(dir + "/H1to3p.xml");
+  ir_terrain::features::USurfParams graffiti;
   graffiti.selection.enabled = false;
-  ir_terrain::USurf detector(graffiti);
+  ir_terrain::features::USurf detector(graffiti);
   std::vector<cv::KeyPoint> k1, k3;
   cv::Mat lib1, lib3;
   detector.detectAndDescribe(g1, k1, lib1);
   detector.detectAndDescribe(g3, k3, lib3);
-  IntegralImage i1, i3;
+  features::IntegralImage i1, i3;
   i1.compute(g1);
   i3.compute(g3);
   const cv::Mat ref1 = describeReference(i1, k1, 3, variants[4]);
@@ -149,13 +150,13 @@ int main(int argc, char** argv) {
                          "fruits.jpg",       "aero1.jpg",  "leuvenA.jpg",      "messi5.jpg",
                          "starry_night.jpg", "board.jpg",  "box_in_scene.png", "left01.jpg"};
   const double angles[] = {0, 10, 17, 25};
-  ir_terrain::USurfParams warp_params;
+  ir_terrain::features::USurfParams warp_params;
   warp_params.selection.enabled = false;
   warp_params.selection.max_features = 1000;
   warp_params.detector.hessian_threshold = 0.0002f;
-  ir_terrain::USurf warp_detector(warp_params);
+  ir_terrain::features::USurf warp_detector(warp_params);
   struct WarpPair {
-    IntegralImage a, b;
+    features::IntegralImage a, b;
     std::vector<cv::KeyPoint> ka, kb;
     cv::Matx33d H;
     int angle;

@@ -14,20 +14,20 @@ namespace ir_terrain::bench {
 struct DriveStretch {
   std::vector<cv::Mat> images;
   std::vector<double> stamps;
-  CameraIntrinsics intrinsics;
+  common::CameraIntrinsics intrinsics;
 };
 
 /// Frames first .. first + count - 1 of the default drive, rendered at width x height with the
 /// default drive's 50 deg field of view.
 inline DriveStretch renderDriveStretch(int first, int count, int width = 640, int height = 512) {
-  simulation::SimulationParams params = simulation::DefaultDrive::params();
-  params.intrinsics = CameraIntrinsics::fromFieldOfView(width, height, 50.0);
-  simulation::DriveSimulation sim(params);
+  offline::simulation::SimulationParams params = offline::simulation::DefaultDrive::params();
+  params.intrinsics = common::CameraIntrinsics::fromFieldOfView(width, height, 50.0);
+  offline::simulation::DriveSimulation sim(params);
   DriveStretch s;
   s.intrinsics = sim.intrinsics();
   for (int i = first; i < first + count; ++i) {
     cv::Mat image, labels;
-    StampedPose pose;
+    common::StampedPose pose;
     sim.renderFrame(i, image, labels, pose);
     s.images.push_back(image);
     s.stamps.push_back(pose.stamp);

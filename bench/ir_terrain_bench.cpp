@@ -50,8 +50,9 @@ bool requireImage(benchmark::State& state, const cv::Mat& image) {
 
 // ---------------------------------------------------------------- features
 
-ir_terrain::USurfParams graffitiParams(int subregions) {
-  ir_terrain::USurfParams p;  // defaults: threshold for ~1500 points on graf1, plain selection
+ir_terrain::features::USurfParams graffitiParams(int subregions) {
+  ir_terrain::features::USurfParams
+      p;  // defaults: threshold for ~1500 points on graf1, plain selection
   p.selection.enabled = false;
   p.descriptor.subregions = subregions;
   return p;
@@ -60,7 +61,7 @@ ir_terrain::USurfParams graffitiParams(int subregions) {
 void BM_USurf_DetectDescribe(benchmark::State& state, int subregions) {
   const cv::Mat& image = graf1Gray();
   if (!requireImage(state, image)) return;
-  ir_terrain::USurf usurf(graffitiParams(subregions));
+  ir_terrain::features::USurf usurf(graffitiParams(subregions));
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   for (auto _ : state) {
@@ -73,7 +74,7 @@ void BM_USurf_DetectDescribe(benchmark::State& state, int subregions) {
 void BM_USurf_Detect(benchmark::State& state) {
   const cv::Mat& image = graf1Gray();
   if (!requireImage(state, image)) return;
-  ir_terrain::USurf usurf(graffitiParams(3));
+  ir_terrain::features::USurf usurf(graffitiParams(3));
   std::vector<cv::KeyPoint> keypoints;
   for (auto _ : state) {
     usurf.detect(image, keypoints);
@@ -85,10 +86,10 @@ void BM_USurf_Detect(benchmark::State& state) {
 void BM_USurf_Describe(benchmark::State& state, int subregions) {
   const cv::Mat& image = graf1Gray();
   if (!requireImage(state, image)) return;
-  ir_terrain::USurf usurf(graffitiParams(subregions));
+  ir_terrain::features::USurf usurf(graffitiParams(subregions));
   std::vector<cv::KeyPoint> keypoints;
   usurf.detect(image, keypoints);
-  ir_terrain::USurfDescriptor descriptor(usurf.params().descriptor);
+  ir_terrain::features::USurfDescriptor descriptor(usurf.params().descriptor);
   cv::Mat descriptors;
   for (auto _ : state) {
     descriptor.describe(usurf.integralImage(), keypoints, descriptors);

@@ -29,18 +29,19 @@ int main(int argc, char** argv) {
   std::vector<sensor_msgs::ImagePtr> images;
   sensor_msgs::CameraInfo info;
   try {
-    const ir_terrain::Dataset dataset = ir_terrain::Dataset::open(dir);
+    const ir_terrain::offline::dataset::Dataset dataset =
+        ir_terrain::offline::dataset::Dataset::open(dir);
     for (const std::string& name : dataset.frames()) {
       images.push_back(
           cv_bridge::CvImage(std_msgs::Header(), "mono8", dataset.image(name)).toImageMsg());
       if (images.size() >= 240) break;
     }
-    if (!dataset.intrinsics()) throw ir_terrain::InvalidInput("no camera.yaml");
-    const ir_terrain::CameraIntrinsics& k = *dataset.intrinsics();
+    if (!dataset.intrinsics()) throw ir_terrain::common::InvalidInput("no camera.yaml");
+    const ir_terrain::common::CameraIntrinsics& k = *dataset.intrinsics();
     info.width = k.width;
     info.height = k.height;
     info.K = {k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1};
-  } catch (const ir_terrain::Error& e) {
+  } catch (const ir_terrain::common::Error& e) {
     std::fprintf(stderr, "ir_terrain_latency_probe: ~dataset '%s': %s\n", dir.c_str(), e.what());
     return 1;
   }

@@ -35,8 +35,8 @@ std::pair<double, double> timePipeline(const DriveStretch& s, const learning::Te
                                        int cell_size_px) {
   auto model = std::make_shared<learning::TerrainModel>(base);
   if (cell_size_px > 0) model->features.selection.cell_size_px = cell_size_px;
-  TerrainPipeline pipeline(model);
-  FrameResult result;
+  pipeline::TerrainPipeline pipeline(model);
+  pipeline::FrameResult result;
   std::vector<double> ms;
   double features = 0;
   for (size_t i = 0; i < s.images.size(); ++i) {

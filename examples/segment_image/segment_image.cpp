@@ -12,9 +12,10 @@ int main(int argc, char** argv) {
   if (argc != 4) return 2;
   auto model = std::make_shared<const ir_terrain::learning::TerrainModel>(
       ir_terrain::learning::loadModel(argv[1]));
-  ir_terrain::TerrainPipeline pipeline(model);
-  ir_terrain::FrameResult result;
+  ir_terrain::pipeline::TerrainPipeline pipeline(model);
+  ir_terrain::pipeline::FrameResult result;
   pipeline.process(cv::imread(argv[2], cv::IMREAD_ANYDEPTH), result);
   const cv::Mat& labels = result.segmentation.labels;  // 0 unknown, 1 grass, 2 trees, 3 road
-  return cv::imwrite(argv[3], ir_terrain::overlayLabels(result.image8, labels)) ? 0 : 1;
+  const cv::Mat overlay = ir_terrain::visualization::overlayLabels(result.image8, labels);
+  return cv::imwrite(argv[3], overlay) ? 0 : 1;
 }

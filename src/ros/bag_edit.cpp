@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
   } catch (const rosbag::BagException& e) {
     std::fprintf(stderr, "ir_terrain_bag_edit: %s\n", e.what());
     return 1;
-  } catch (const ir_terrain::Error& e) {
+  } catch (const ir_terrain::common::Error& e) {
     std::fprintf(stderr, "ir_terrain_bag_edit: %s\n", e.what());
     return 1;
   }

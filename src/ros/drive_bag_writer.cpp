@@ -14,13 +14,13 @@
 
 namespace ir_terrain::ros_io {
 
-DriveBagWriter::DriveBagWriter(const std::string& path, const CameraIntrinsics& intrinsics,
+DriveBagWriter::DriveBagWriter(const std::string& path, const common::CameraIntrinsics& intrinsics,
                                const DriveBagTopics& topics)
     : bag_(std::make_unique<rosbag::Bag>()), intrinsics_(intrinsics), topics_(topics) {
   try {
     bag_->open(path, rosbag::bagmode::Write);
   } catch (const rosbag::BagException& e) {
-    throw FileFormatError(path + ": cannot write the bag (" + e.what() + ")");
+    throw common::FileFormatError(path + ": cannot write the bag (" + e.what() + ")");
   }
 }
 
@@ -28,7 +28,7 @@ DriveBagWriter::~DriveBagWriter() {
   bag_->close();
 }
 
-void DriveBagWriter::write(const cv::Mat& image, const StampedPose& pose) {
+void DriveBagWriter::write(const cv::Mat& image, const common::StampedPose& pose) {
   const ros::Time stamp(pose.stamp);
   std_msgs::Header header;
   header.seq = seq_++;

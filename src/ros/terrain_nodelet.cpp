@@ -22,15 +22,15 @@ namespace ir_terrain::ros_io {
 
 namespace enc = sensor_msgs::image_encodings;
 
-TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh) const {
-  TerrainPipelineParams p;
+pipeline::TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh) const {
+  pipeline::TerrainPipelineParams p;
   pnh.param("radius_px", p.segmentation.radius_px, p.segmentation.radius_px);
   pnh.param("sigma_px", p.segmentation.sigma_px, p.segmentation.sigma_px);
   pnh.param("threshold", p.segmentation.threshold, p.segmentation.threshold);
   pnh.param("grid_factor", p.segmentation.grid_factor, p.segmentation.grid_factor);
   std::string gain_mode = toString(p.gain.mode);
   pnh.param("gain_mode", gain_mode, gain_mode);
-  p.gain.mode = gainModeFromString(gain_mode);
+  p.gain.mode = pipeline::gainModeFromString(gain_mode);
   pnh.param("gain_low_percentile", p.gain.low_percentile, p.gain.low_percentile);
   pnh.param("gain_high_percentile", p.gain.high_percentile, p.gain.high_percentile);
   pnh.param("gain_adaptation", p.gain.adaptation, p.gain.adaptation);
@@ -77,11 +77,11 @@ void TerrainNodelet::onInit() {
   pnh.param("max_stamp_regression", max_stamp_regression_, max_stamp_regression_);
   try {
     auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(model_path));
-    pipeline_ = std::make_unique<TerrainPipeline>(model, readParams(pnh));
+    pipeline_ = std::make_unique<pipeline::TerrainPipeline>(model, readParams(pnh));
     NODELET_INFO("ir_terrain: model '%s' (%s) loaded from %s", model->name.c_str(),
                  model->type().c_str(), model_path.c_str());
     model_path_ = model_path;
-  } catch (const Error& e) {
+  } catch (const common::Error& e) {
     // Configuration error: say so once, loudly, and stay up without subscribing.
     NODELET_ERROR("ir_terrain: cannot start the terrain pipeline: %s (parameter ~model = '%s')",
                   e.what(), model_path.c_str());
@@ -151,7 +151,7 @@ void TerrainNodelet::onInit() {
   color_pub_ = it_->advertise("labels_color", 1, image_connect, image_connect);
   confidence_pub_ = it_->advertise("confidence", 1, image_connect, image_connect);
   // The features' settings start as the model's, unless the parameters say otherwise.
-  const USurfParams& features = pipeline_->model().features;
+  const features::USurfParams& features = pipeline_->model().features;
   if (!pnh.hasParam("hessian_threshold")) {
     pnh.setParam("hessian_threshold", static_cast<double>(features.detector.hessian_threshold));
   }
@@ -174,7 +174,7 @@ bool TerrainNodelet::reloadModel(const std::string& path, std::string* message) 
     *message = "model '" + model->name + "' (" + model->type() + ") loaded from " + path;
     NODELET_INFO("ir_terrain: %s", message->c_str());
     return true;
-  } catch (const Error& e) {
+  } catch (const common::Error& e) {
     *message = std::string("model not changed (still ") + model_path_ + "): " + e.what();
     NODELET_ERROR("ir_terrain: %s", message->c_str());
     return false;
@@ -197,7 +197,7 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
   }
   config.model = model_path_;  // the model in use: a refused path reverts
   std::lock_guard<std::mutex> lock(mutex_);
-  TerrainPipelineParams p = pipeline_->params();
+  pipeline::TerrainPipelineParams p = pipeline_->params();
   p.segmentation.radius_px = config.radius_px;
   p.segmentation.sigma_px = config.sigma_px;
   p.segmentation.threshold = config.threshold;
@@ -212,12 +212,12 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
   p.gain.adaptation = config.gain_adaptation;
   p.gain.manual_low = config.gain_manual_low;
   p.gain.manual_high = config.gain_manual_high;
-  USurfParams features = pipeline_->model().features;
+  features::USurfParams features = pipeline_->model().features;
   features.detector.hessian_threshold = static_cast<float>(config.hessian_threshold);
   features.selection.cell_size_px = config.cell_size_px;
   try {
     // In the try: a mode name that is not one refuses the reconfiguration like a bad value.
-    p.gain.mode = gainModeFromString(config.gain_mode);
+    p.gain.mode = pipeline::gainModeFromString(config.gain_mode);
     pipeline_->setParams(p);
     pipeline_->setFeatureParams(features);
     use_tracking_ = p.tracking.enabled;
@@ -226,7 +226,7 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
         "tracking %s)",
         config.hessian_threshold, config.cell_size_px, config.radius_px, config.threshold,
         use_tracking_ ? "on" : "off");
-  } catch (const Error& e) {
+  } catch (const common::Error& e) {
     NODELET_ERROR("ir_terrain: reconfiguration refused, keeping the previous settings: %s",
                   e.what());
   }
@@ -272,8 +272,8 @@ void TerrainNodelet::updateSubscriptionLocked() {
 
 namespace {
 
-CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
-  CameraIntrinsics k;
+common::CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
+  common::CameraIntrinsics k;
   k.width = static_cast<int>(info.width);
   k.height = static_cast<int>(info.height);
   k.fx = info.K[0];
@@ -282,8 +282,8 @@ CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
   k.cy = info.K[5];
   try {
     k.validate();
-  } catch (const InvalidParameter& e) {
-    throw InvalidInput(std::string("camera_info: ") + e.what());
+  } catch (const common::InvalidParameter& e) {
+    throw common::InvalidInput(std::string("camera_info: ") + e.what());
   }
   return k;
 }
@@ -426,16 +426,16 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
   try {
     const cv::Mat frame = decode();
     // Bad intrinsics stop the tracking of this frame, not its labels.
-    CameraIntrinsics intrinsics;
+    common::CameraIntrinsics intrinsics;
     if (track) {
       try {
         intrinsics = intrinsicsOf(info);
         if (intrinsics.width != frame.cols || intrinsics.height != frame.rows) {
-          throw InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
-                             std::to_string(intrinsics.height) + ", the image " +
-                             std::to_string(frame.cols) + "x" + std::to_string(frame.rows));
+          throw common::InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
+                                     std::to_string(intrinsics.height) + ", the image " +
+                                     std::to_string(frame.cols) + "x" + std::to_string(frame.rows));
         }
-      } catch (const Error& e) {
+      } catch (const common::Error& e) {
         track = false;
         ++bad_camera_info_;
         reportProblem(std::string(e.what()) + ": frame labelled, not tracked", &header);
@@ -466,10 +466,11 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
         cv_bridge::CvImage(header, enc::MONO8, result_.segmentation.labels).toImageMsg());
   }
   if (color_pub_.getNumSubscribers() > 0) {
-    color_pub_.publish(cv_bridge::CvImage(header, enc::BGR8,
-                                          overlayLabels(result_.image8, result_.segmentation.labels,
+    color_pub_.publish(
+        cv_bridge::CvImage(header, enc::BGR8,
+                           visualization::overlayLabels(result_.image8, result_.segmentation.labels,
                                                         overlay_alpha_))
-                           .toImageMsg());
+            .toImageMsg());
   }
   if (confidence_pub_.getNumSubscribers() > 0) {
     cv::Mat confidence8;
@@ -485,18 +486,18 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
   if (features_pub_.getNumSubscribers() > 0) {
     ir_terrain::TerrainFeatures msg;
     msg.header = header;
-    msg.class_names.assign(terrainClassNames().begin(), terrainClassNames().end());
+    msg.class_names.assign(common::terrainClassNames().begin(), common::terrainClassNames().end());
     msg.features.resize(result_.keypoints.size());
     for (size_t i = 0; i < result_.keypoints.size(); ++i) {
       const cv::KeyPoint& k = result_.keypoints[i];
       ir_terrain::TerrainFeature& f = msg.features[i];
       f.x = k.pt.x;
       f.y = k.pt.y;
-      f.scale = surfScaleOfFilterSize(k.size);
+      f.scale = features::surfScaleOfFilterSize(k.size);
       f.response = k.response;
       f.laplacian_sign = static_cast<std::int8_t>(k.class_id);
       const float* m = result_.memberships.ptr<float>(static_cast<int>(i));
-      f.membership.assign(m, m + kNumClasses);
+      f.membership.assign(m, m + common::kNumClasses);
       f.track_id = i < t.track_id.size() ? t.track_id[i] : -1;
       f.age = i < t.age.size() ? t.age[i] : 0;
     }
@@ -511,7 +512,7 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
     status.inliers = static_cast<std::uint32_t>(t.inliers);
     status.tracking_state = toString(t.state);
     status.failure = t.failure;
-    const StageTimes& times = result_.times;
+    const pipeline::StageTimes& times = result_.times;
     status.gain_ms = times.gain_ms;
     status.features_ms = times.features_ms;
     status.match_ms = times.match_ms;

@@ -30,34 +30,35 @@ int runAnalyze(const Arguments& args) {
     std::fputs(p.usage().c_str(), stdout);
     return 0;
   }
-  learning::ExtractionParams extraction;
-  learning::EditingParams editing;
+  offline::training::ExtractionParams extraction;
+  offline::training::EditingParams editing;
   readTrainingSetOptions(p, &extraction, &editing);
-  learning::SeparationParams separation;
+  offline::training::SeparationParams separation;
   separation.max_samples_per_class = p.getInt("samples");
   if (separation.max_samples_per_class < 0) {
     throw UsageError("ir_terrain analyze: --samples = " + p.get("samples") + ": must be >= 0");
   }
 
-  const Dataset dataset = Dataset::open(p.get("dataset"));
+  const offline::dataset::Dataset dataset = offline::dataset::Dataset::open(p.get("dataset"));
   const auto frames = dataset.split(p.get("split"));
   ProgressBar bar("features", static_cast<int>(frames.size()));
-  learning::TrainingSet set = learning::extractTrainingSet(
+  offline::training::TrainingSet set = offline::training::extractTrainingSet(
       dataset, frames, extraction, [&](int done, int) { bar.update(done); });
   bar.finish();
-  if (editing.k > 0) set = learning::editTrainingSet(set, editing);
-  const learning::SeparationAnalysis analysis = learning::analyzeSeparation(set, separation);
+  if (editing.k > 0) set = offline::training::editTrainingSet(set, editing);
+  const offline::training::SeparationAnalysis analysis =
+      offline::training::analyzeSeparation(set, separation);
 
   const std::filesystem::path out = p.get("out");
   std::filesystem::create_directories(out);
-  const std::string text = learning::formatSeparationTables(analysis);
+  const std::string text = offline::training::formatSeparationTables(analysis);
   std::fputs(text.c_str(), stdout);
   std::ofstream(out / "separation.txt") << text;
-  std::ofstream(out / "separation.csv") << learning::separationCsv(analysis);
+  std::ofstream(out / "separation.csv") << offline::training::separationCsv(analysis);
   for (size_t i = 0; i < analysis.tables.size(); ++i) {
     const auto png = out / ("pca_" + analysis.tables[i].subset + ".png");
-    if (!cv::imwrite(png.string(), learning::drawPcaScatter(analysis, i, set.labels))) {
-      throw FileFormatError(png.string() + ": cannot be written");
+    if (!cv::imwrite(png.string(), offline::training::drawPcaScatter(analysis, i, set.labels))) {
+      throw common::FileFormatError(png.string() + ": cannot be written");
     }
   }
   std::printf("analyze: tables and plots in %s\n", out.string().c_str());

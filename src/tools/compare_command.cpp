@@ -14,8 +14,8 @@
 #include "commands.h"
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/usurf.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
 namespace ir_terrain::tools {
 
@@ -34,7 +34,7 @@ struct Row {
 
 cv::Mat readGray(const std::string& path) {
   cv::Mat image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (image.empty()) throw InvalidInput(path + ": missing or not a readable image");
+  if (image.empty()) throw common::InvalidInput(path + ": missing or not a readable image");
   if (image.channels() == 3) cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
   if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2GRAY);
   return image;
@@ -86,7 +86,8 @@ int runCompare(const Arguments& args) {
   p.addOption("orb-max-distance", "ORB: largest Hamming distance of a match", "256");
   p.addOption("ransac-threshold", "RANSAC: largest epipolar distance of an inlier, px", "1.0");
   p.addOption("orb-features", "features ORB and SIFT keep", "1500");
-  USurfParams defaults;  // plain mode at the threshold that gives about 1500 points on graf1
+  features::USurfParams
+      defaults;  // plain mode at the threshold that gives about 1500 points on graf1
   defaults.selection.enabled = false;
   addFeatureOptions(p, defaults);
   if (!p.parse(args)) {
@@ -105,17 +106,18 @@ int runCompare(const Arguments& args) {
   const int n_features = p.getInt("orb-features");
   if (n_features < 1) throw UsageError("ir_terrain compare: --orb-features must be >= 1");
   const bool with_h = p.has("H");
-  const cv::Matx33d H = with_h ? loadHomography(p.get("H")) : cv::Matx33d::eye();
+  const cv::Matx33d H =
+      with_h ? offline::evaluation::loadHomography(p.get("H")) : cv::Matx33d::eye();
 
-  USurfParams usurf36 = readFeatureOptions(p);
-  USurfParams usurf64 = usurf36;
+  features::USurfParams usurf36 = readFeatureOptions(p);
+  features::USurfParams usurf64 = usurf36;
   usurf64.descriptor.subregions = 4;
   usurf36.descriptor.subregions = 3;
 
   using DetectFn = std::function<Detected(const cv::Mat&)>;
-  auto usurfFn = [](const USurfParams& params) {
+  auto usurfFn = [](const features::USurfParams& params) {
     return [params](const cv::Mat& image) {
-      USurf usurf(params);
+      features::USurf usurf(params);
       Detected d;
       usurf.detectAndDescribe(image, d.keypoints, d.descriptors);
       return d;
@@ -148,7 +150,8 @@ int runCompare(const Arguments& args) {
     row.features2 = static_cast<int>(b.keypoints.size());
     const std::vector<cv::DMatch> matches =
         name == "ORB" ? matchHamming(a.descriptors, b.descriptors, orb_max, ratio)
-                      : matchDescriptors(a.descriptors, b.descriptors, max_distance, ratio);
+                      : offline::evaluation::matchDescriptors(a.descriptors, b.descriptors,
+                                                              max_distance, ratio);
     row.matches = static_cast<int>(matches.size());
     if (matches.size() >= 8) {
       std::vector<cv::Point2f> p1, p2;
@@ -163,9 +166,12 @@ int runCompare(const Arguments& args) {
     }
     row.ratio = row.inliers / (0.5 * (row.features1 + row.features2) + 1e-12);
     if (with_h) {
-      row.repeatability =
-          repeatability(a.keypoints, b.keypoints, H, img1.size(), img2.size(), 2.5).repeatability;
-      row.precision = matchingPrecision(a.keypoints, b.keypoints, matches, H, 3.0).precision;
+      row.repeatability = offline::evaluation::repeatability(a.keypoints, b.keypoints, H,
+                                                             img1.size(), img2.size(), 2.5)
+                              .repeatability;
+      row.precision =
+          offline::evaluation::matchingPrecision(a.keypoints, b.keypoints, matches, H, 3.0)
+              .precision;
     }
     rows.push_back(row);
   }

@@ -25,8 +25,8 @@ namespace ir_terrain::tools {
 namespace {
 
 struct SplitResult {
-  ErrorStatistics stats;
-  ConfusionMatrix confusion;
+  offline::evaluation::ErrorStatistics stats;
+  offline::evaluation::ConfusionMatrix confusion;
   double ms_per_frame = 0;
 };
 
@@ -49,7 +49,7 @@ int runEvaluate(const Arguments& args) {
   p.addRepeated("model", "model file (repeatable)");
   p.addRepeated("split", "train, test or a list file (repeatable; default: train and test)");
   p.addOption("out", "output folder", "");
-  SegmentationParams defaults;
+  segmentation::SegmentationParams defaults;
   p.addOption("radius", "segmentation radius r in pixels", std::to_string(defaults.radius_px));
   p.addOption("sigma", "segmentation Gaussian sigma in pixels", std::to_string(defaults.sigma_px));
   p.addOption("threshold", "segmentation threshold t on the winning membership",
@@ -77,7 +77,7 @@ int runEvaluate(const Arguments& args) {
   if (model_files.empty()) throw UsageError("ir_terrain evaluate: --model is required");
   std::vector<std::string> splits = p.getAll("split");
   if (splits.empty()) splits = {"train", "test"};
-  TerrainPipelineParams params;
+  pipeline::TerrainPipelineParams params;
   params.segmentation.radius_px = p.getDouble("radius");
   params.segmentation.sigma_px = p.getDouble("sigma");
   params.segmentation.threshold = p.getDouble("threshold");
@@ -88,11 +88,11 @@ int runEvaluate(const Arguments& args) {
   try {
     params.tracking.geometry.estimator = tracking::robustEstimatorFromString(p.get("estimator"));
     params.validate();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain evaluate: ") + e.what());
   }
 
-  const Dataset dataset = Dataset::open(p.get("dataset"));
+  const offline::dataset::Dataset dataset = offline::dataset::Dataset::open(p.get("dataset"));
   const fs::path out = p.get("out");
   fs::create_directories(out);
   std::vector<std::pair<std::string, std::shared_ptr<const learning::TerrainModel>>> models;
@@ -110,22 +110,23 @@ int runEvaluate(const Arguments& args) {
         2 * static_cast<int>(max_frames > 0 ? std::min<size_t>(max_frames, dataset.frames().size())
                                             : dataset.frames().size());
     ProgressBar bar("tracking", total);
-    const TrackingEvaluation e =
-        evaluateTracking(dataset, models.front().second, params, max_frames,
-                         [&](int done, int) { bar.update(done); });
+    const offline::evaluation::TrackingEvaluation e =
+        offline::evaluation::evaluateTracking(dataset, models.front().second, params, max_frames,
+                                              [&](int done, int) { bar.update(done); });
     bar.finish();
-    const std::string text = trackingText(e);
+    const std::string text = offline::evaluation::trackingText(e);
     std::fputs(text.c_str(), stdout);
     std::ofstream(out / "tracking.txt") << text;
-    std::ofstream(out / "tracking.json") << trackingJson(e);
+    std::ofstream(out / "tracking.json") << offline::evaluation::trackingJson(e);
     cv::imwrite((out / "tracking_blinking.png").string(),
-                plotSeries({e.blink_off_series, e.blink_on_series}, {"tracking off", "tracking on"},
-                           "blinking: share of stable pixels whose label changed", "share"));
+                offline::evaluation::plotSeries(
+                    {e.blink_off_series, e.blink_on_series}, {"tracking off", "tracking on"},
+                    "blinking: share of stable pixels whose label changed", "share"));
     cv::imwrite(
         (out / "tracking_prediction.png").string(),
-        plotSeries({e.baseline_px_series, e.px_err_series},
-                   {"previous position", "predicted position"},
-                   "median distance of matched features from where they were expected", "px"));
+        offline::evaluation::plotSeries(
+            {e.baseline_px_series, e.px_err_series}, {"previous position", "predicted position"},
+            "median distance of matched features from where they were expected", "px"));
     std::printf("evaluate: tracking results in %s (tracking.json, tracking.txt, *.png)\n",
                 out.string().c_str());
     return 0;
@@ -133,16 +134,16 @@ int runEvaluate(const Arguments& args) {
 
   std::map<std::string, std::map<std::string, SplitResult>> results;
   for (const auto& [key, model] : models) {
-    TerrainPipeline pipeline(model, params);
+    pipeline::TerrainPipeline pipeline(model, params);
     for (const auto& split : splits) {
       const std::vector<std::string> frames = dataset.split(split);
       const fs::path dir = out / key / fs::path(split).stem();
       if (!p.getFlag("no-frames")) fs::create_directories(dir / "frames");
       fs::create_directories(dir);
       ProgressBar bar(key + " " + split, static_cast<int>(frames.size()));
-      std::vector<ImageScore> scores;
+      std::vector<offline::evaluation::ImageScore> scores;
       SplitResult& result = results[key][split];
-      FrameResult frame_result;
+      pipeline::FrameResult frame_result;
       double total_ms = 0;
       std::ofstream per_frame(dir / "per_frame.csv");
       per_frame << "frame,error,coverage,covered_error,features\n";
@@ -151,7 +152,8 @@ int runEvaluate(const Arguments& args) {
         const cv::Mat truth = dataset.labels(frames[i]);
         pipeline.process(image, frame_result);
         total_ms += frame_result.times.total();
-        ImageScore score = scoreSegmentation(truth, frame_result.segmentation.labels);
+        offline::evaluation::ImageScore score =
+            offline::evaluation::scoreSegmentation(truth, frame_result.segmentation.labels);
         score.frame = frames[i];
         scores.push_back(score);
         result.confusion.addImages(truth, frame_result.segmentation.labels);
@@ -162,15 +164,15 @@ int runEvaluate(const Arguments& args) {
           std::snprintf(caption, sizeof(caption), "%s  error %.1f%%", frames[i].c_str(),
                         100 * score.error);
           cv::imwrite((dir / "frames" / (frames[i] + ".png")).string(),
-                      drawSegmentationComparison(frame_result.image8, truth,
-                                                 frame_result.segmentation.labels, caption));
+                      offline::evaluation::drawSegmentationComparison(
+                          frame_result.image8, truth, frame_result.segmentation.labels, caption));
         }
         char note[48];
         std::snprintf(note, sizeof(note), "error %.1f%%", 100 * score.error);
         bar.update(static_cast<int>(i) + 1, note);
       }
       bar.finish();
-      result.stats = summarizeScores(scores);
+      result.stats = offline::evaluation::summarizeScores(scores);
       result.ms_per_frame = total_ms / std::max<size_t>(1, frames.size());
       std::ofstream(dir / "confusion.txt") << result.confusion.format();
       cv::imwrite((dir / "confusion.png").string(),

@@ -16,8 +16,8 @@ std::string str(double v) {
 
 }  // namespace
 
-USurfParams terrainFeatureDefaults() {
-  USurfParams p;
+features::USurfParams terrainFeatureDefaults() {
+  features::USurfParams p;
   p.detector.hessian_threshold = 0.00003f;
   p.detector.octaves = 4;
   p.selection.enabled = true;
@@ -26,7 +26,7 @@ USurfParams terrainFeatureDefaults() {
   return p;
 }
 
-void addFeatureOptions(ArgumentParser& p, const USurfParams& d) {
+void addFeatureOptions(ArgumentParser& p, const features::USurfParams& d) {
   p.addOption("hessian-threshold", "Fast-Hessian threshold on det(H) (intensities in [0, 1])",
               str(d.detector.hessian_threshold));
   p.addOption("octaves", "octaves of the Fast-Hessian scale space", str(d.detector.octaves));
@@ -45,8 +45,8 @@ void addFeatureOptions(ArgumentParser& p, const USurfParams& d) {
               str(d.descriptor.subregions));
 }
 
-USurfParams readFeatureOptions(const ArgumentParser& p) {
-  USurfParams f;
+features::USurfParams readFeatureOptions(const ArgumentParser& p) {
+  features::USurfParams f;
   f.detector.hessian_threshold = static_cast<float>(p.getDouble("hessian-threshold"));
   f.detector.octaves = p.getInt("octaves");
   f.detector.layers_per_octave = p.getInt("layers");
@@ -61,14 +61,14 @@ USurfParams readFeatureOptions(const ArgumentParser& p) {
   f.descriptor.subregions = p.getInt("subregions");
   try {
     f.validate();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("invalid feature option: ") + e.what());
   }
   return f;
 }
 
 void addTrainingSetOptions(ArgumentParser& p) {
-  const learning::EditingParams editing;
+  const offline::training::EditingParams editing;
   p.addOption("min-purity", "drop features whose support holds less of their class (0 = keep)",
               "0.0");
   p.addOption("edit-k", "editing: neighbours looked at (0 = no editing)", str(editing.k));
@@ -76,8 +76,9 @@ void addTrainingSetOptions(ArgumentParser& p) {
               str(editing.min_agreeing));
 }
 
-void readTrainingSetOptions(const ArgumentParser& p, learning::ExtractionParams* extraction,
-                            learning::EditingParams* editing) {
+void readTrainingSetOptions(const ArgumentParser& p,
+                            offline::training::ExtractionParams* extraction,
+                            offline::training::EditingParams* editing) {
   extraction->features = readFeatureOptions(p);
   extraction->min_label_purity = p.getDouble("min-purity");
   editing->k = p.getInt("edit-k");
@@ -85,7 +86,7 @@ void readTrainingSetOptions(const ArgumentParser& p, learning::ExtractionParams*
   try {
     extraction->validate();
     if (editing->k > 0) editing->validate();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("invalid training-set option: ") + e.what());
   }
 }

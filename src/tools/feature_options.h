@@ -10,21 +10,22 @@ namespace ir_terrain::tools {
 
 /// Declares --hessian-threshold, --octaves, --layers, --sampling-step, --cell-size,
 /// --max-features, --grid and --subregions with the given defaults.
-void addFeatureOptions(ArgumentParser& parser, const USurfParams& defaults);
+void addFeatureOptions(ArgumentParser& parser, const features::USurfParams& defaults);
 
 /// Reads them back; throws UsageError naming the option for an invalid value.
-USurfParams readFeatureOptions(const ArgumentParser& parser);
+features::USurfParams readFeatureOptions(const ArgumentParser& parser);
 
 /// Declares --min-purity, --edit-k and --edit-min-agreeing: how a training set is labelled and
 /// edited (train and analyze build it the same way).
 void addTrainingSetOptions(ArgumentParser& parser);
 
 /// Reads the feature and training-set options; throws UsageError naming the option.
-void readTrainingSetOptions(const ArgumentParser& parser, learning::ExtractionParams* extraction,
-                            learning::EditingParams* editing);
+void readTrainingSetOptions(const ArgumentParser& parser,
+                            offline::training::ExtractionParams* extraction,
+                            offline::training::EditingParams* editing);
 
 /// The settings the method uses on IR terrain: a low threshold, then the strongest point of
 /// each 16 px cell.
-USurfParams terrainFeatureDefaults();
+features::USurfParams terrainFeatureDefaults();
 
 }  // namespace ir_terrain::tools

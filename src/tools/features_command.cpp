@@ -29,12 +29,12 @@ int runFeatures(const Arguments& args) {
     std::fputs(p.usage().c_str(), stdout);
     return 0;
   }
-  const USurfParams params = readFeatureOptions(p);
+  const features::USurfParams params = readFeatureOptions(p);
   const std::string path = p.get("image");
   const cv::Mat image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (image.empty()) throw InvalidInput(path + ": missing or not a readable image");
+  if (image.empty()) throw common::InvalidInput(path + ": missing or not a readable image");
 
-  USurf usurf(params);
+  features::USurf usurf(params);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   const auto start = std::chrono::steady_clock::now();
@@ -45,21 +45,21 @@ int runFeatures(const Arguments& args) {
               descriptors.cols, ms, image.cols, image.rows);
   if (p.has("out")) {
     cv::FileStorage fs(p.get("out"), cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw FileFormatError(p.get("out") + ": cannot be written");
+    if (!fs.isOpened()) throw common::FileFormatError(p.get("out") + ": cannot be written");
     cv::write(fs, "keypoints", keypoints);
     fs << "descriptors" << descriptors;
     std::printf("features: wrote %s\n", p.get("out").c_str());
   }
   if (p.has("draw")) {
-    cv::Mat canvas = toDisplayBgr(image);
+    cv::Mat canvas = visualization::toDisplayBgr(image);
     for (const auto& kp : keypoints) {
       // Radius 2.5 s: the inner part of the 20 s descriptor window; colour: Laplacian sign.
-      const float radius = 2.5f * surfScaleOfFilterSize(kp.size);
+      const float radius = 2.5f * features::surfScaleOfFilterSize(kp.size);
       const cv::Scalar colour = kp.class_id > 0 ? cv::Scalar(255, 160, 0) : cv::Scalar(0, 200, 255);
       cv::circle(canvas, kp.pt, std::max(1, cvRound(radius)), colour, 1, cv::LINE_AA);
     }
     if (!cv::imwrite(p.get("draw"), canvas))
-      throw FileFormatError(p.get("draw") + ": cannot be written");
+      throw common::FileFormatError(p.get("draw") + ": cannot be written");
     std::printf("features: drew %s\n", p.get("draw").c_str());
   }
   return 0;

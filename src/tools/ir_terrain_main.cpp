@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   } catch (const ir_terrain::tools::UsageError& e) {
     std::fprintf(stderr, "%s\n(see: ir_terrain %s --help)\n", e.what(), argv[1]);
     return 2;
-  } catch (const ir_terrain::Error& e) {
+  } catch (const ir_terrain::common::Error& e) {
     std::fprintf(stderr, "ir_terrain %s: %s\n", argv[1], e.what());
     return 1;
   } catch (const std::exception& e) {

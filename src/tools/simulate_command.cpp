@@ -37,10 +37,11 @@ int runSimulate(const Arguments& args) {
                    "Renders an IR drive along a track through grass and trees, with exact ground\n"
                    "truth: images/, labels/, camera.yaml, poses.txt, train.txt, test.txt.");
   p.addOption("out", "dataset folder to write", "");
-  using simulation::DefaultDrive;
-  p.addOption("frames", "number of frames", std::to_string(DefaultDrive::kFrames));
+  using offline::simulation::DefaultDrive;
+  p.addOption("frames", "number of frames",
+              std::to_string(offline::simulation::DefaultDrive::kFrames));
   p.addOption("seed", "seed of the world, the drive and the noise",
-              std::to_string(DefaultDrive::kSeed));
+              std::to_string(offline::simulation::DefaultDrive::kSeed));
   p.addOption("width", "image width in pixels", "640");
   p.addOption("height", "image height in pixels", "512");
   p.addOption("hfov", "horizontal field of view in degrees", "50");
@@ -56,11 +57,11 @@ int runSimulate(const Arguments& args) {
   p.addRepeated("texture", "CLASS=PNG: tile a grayscale image over class grass, trees or road");
   p.addOption("texture-tile", "metres covered by the width of a --texture image", "2");
   p.addOption("train", "frames in the default training split",
-              std::to_string(DefaultDrive::kTrainFrames));
+              std::to_string(offline::simulation::DefaultDrive::kTrainFrames));
   p.addOption("test", "frames in the default test split",
-              std::to_string(DefaultDrive::kTestFrames));
+              std::to_string(offline::simulation::DefaultDrive::kTestFrames));
   p.addOption("guard", "frames kept out of training on each side of a test frame",
-              std::to_string(DefaultDrive::kGuardFrames));
+              std::to_string(offline::simulation::DefaultDrive::kGuardFrames));
 #ifdef IR_TERRAIN_WITH_ROSBAG
   p.addOption("bag", "also write a rosbag with /ir/image_raw, /ir/camera_info and /tf", "", true);
 #else
@@ -95,11 +96,11 @@ int runSimulate(const Arguments& args) {
                      ": must be 8 or 16");
   }
 
-  simulation::SimulationParams params;
+  offline::simulation::SimulationParams params;
   if (p.has("camera")) {
     try {
-      params.intrinsics = readCameraYaml(p.get("camera"));
-    } catch (const Error& e) {
+      params.intrinsics = common::readCameraYaml(p.get("camera"));
+    } catch (const common::Error& e) {
       throw UsageError(std::string("ir_terrain simulate: --camera: ") + e.what());
     }
   } else {
@@ -113,7 +114,8 @@ int runSimulate(const Arguments& args) {
                        ": must be in [16, 8192]");
     }
     requireRange(p, "hfov", 5, 170);
-    params.intrinsics = CameraIntrinsics::fromFieldOfView(width, height, p.getDouble("hfov"));
+    params.intrinsics =
+        common::CameraIntrinsics::fromFieldOfView(width, height, p.getDouble("hfov"));
   }
   params.setSeed(static_cast<std::uint32_t>(seed));
   params.drive.fps = p.getDouble("fps");
@@ -131,10 +133,10 @@ int runSimulate(const Arguments& args) {
       throw UsageError("ir_terrain simulate: --texture = '" + spec + "': expected CLASS=PNG");
     }
     const std::string name = spec.substr(0, eq), file = spec.substr(eq + 1);
-    TerrainClass cls;
+    common::TerrainClass cls;
     try {
-      cls = terrainClassFromName(name);
-    } catch (const InvalidParameter& e) {
+      cls = common::terrainClassFromName(name);
+    } catch (const common::InvalidParameter& e) {
       throw UsageError(std::string("ir_terrain simulate: --texture: ") + e.what());
     }
     if (!std::filesystem::exists(file)) {
@@ -145,17 +147,17 @@ int runSimulate(const Arguments& args) {
   }
   params.fitWorldToDrive(frames);
   const int train = p.getInt("train"), test = p.getInt("test");
-  DriveSplit split;
+  offline::dataset::DriveSplit split;
   try {
-    split = makeDriveSplit(frames, train, test, std::max(0, p.getInt("guard")));
-  } catch (const InvalidParameter& e) {
+    split = offline::dataset::makeDriveSplit(frames, train, test, std::max(0, p.getInt("guard")));
+  } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain simulate: --train/--test: ") + e.what());
   }
   if (const int threads = p.getInt("threads"); threads > 0) cv::setNumThreads(threads);
 
-  simulation::DriveSimulation sim(params);
+  offline::simulation::DriveSimulation sim(params);
   const std::string out = p.get("out");
-  DatasetWriter writer(out, params.intrinsics);
+  offline::dataset::DatasetWriter writer(out, params.intrinsics);
 #ifdef IR_TERRAIN_WITH_ROSBAG
   std::unique_ptr<ros_io::DriveBagWriter> bag;
   if (p.has("bag")) bag = std::make_unique<ros_io::DriveBagWriter>(p.get("bag"), params.intrinsics);
@@ -173,7 +175,7 @@ int runSimulate(const Arguments& args) {
   ProgressBar progress("simulate", frames);
   const auto start = std::chrono::steady_clock::now();
   cv::Mat image, labels;
-  StampedPose pose;
+  common::StampedPose pose;
   for (int i = 0; i < frames; ++i) {
     sim.renderFrame(i, image, labels, pose);
     writer.addFrame(i, image, labels, pose);
@@ -184,7 +186,7 @@ int runSimulate(const Arguments& args) {
     if (i % step == 0 && static_cast<int>(sheet_images.size()) < sheet_frames) {
       sheet_images.push_back(image.clone());
       sheet_labels.push_back(labels.clone());
-      captions.push_back("frame " + frameName(i));
+      captions.push_back("frame " + offline::dataset::frameName(i));
     }
     progress.update(i + 1);
   }
@@ -204,9 +206,10 @@ int runSimulate(const Arguments& args) {
               split.train.size(), split.test.size());
   if (p.has("bag")) std::printf("simulate: bag %s\n", p.get("bag").c_str());
   if (p.has("contact-sheet")) {
-    const cv::Mat sheet = makeContactSheet(sheet_images, sheet_labels, captions, 2, 640);
+    const cv::Mat sheet =
+        offline::visualization::makeContactSheet(sheet_images, sheet_labels, captions, 2, 640);
     if (!cv::imwrite(p.get("contact-sheet"), sheet)) {
-      throw FileFormatError(p.get("contact-sheet") + ": cannot write the contact sheet");
+      throw common::FileFormatError(p.get("contact-sheet") + ": cannot write the contact sheet");
     }
     std::printf("simulate: contact sheet %s\n", p.get("contact-sheet").c_str());
   }

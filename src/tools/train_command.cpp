@@ -38,11 +38,11 @@ std::vector<int> parseLayers(const std::string& text) {
   return layers;
 }
 
-std::string perClass(const std::array<int, kNumClasses>& counts) {
+std::string perClass(const std::array<int, common::kNumClasses>& counts) {
   std::ostringstream out;
   int total = 0;
-  for (int c = 0; c < kNumClasses; ++c) {
-    out << (c ? ", " : "") << terrainClassNames()[c] << " " << counts[c];
+  for (int c = 0; c < common::kNumClasses; ++c) {
+    out << (c ? ", " : "") << common::terrainClassNames()[c] << " " << counts[c];
     total += counts[c];
   }
   return std::to_string(total) + " (" + out.str() + ")";
@@ -68,11 +68,11 @@ int runTrain(const Arguments& args) {
   p.addOption("sigma-factor", "nn: strength width in typical nearest-neighbour distances", "1.5");
   p.addFlag("no-condense", "nn: keep every edited feature instead of condensed prototypes");
   p.addOption("condense-margin", "nn: condensing keeps a feature unless (1 + M) d_own < d_other",
-              formatValue(learning::CondensingParams().margin));
+              common::formatValue(offline::training::CondensingParams().margin));
   p.addOption("nn-search", "nn: exact, or flann (randomised k-d trees, approximate)", "exact");
   p.addOption("nn-row-budget",
               "nn: rows the exact search bounds per query before it answers (0 = exact)",
-              formatValue(learning::NearestNeighborParams().exact.row_budget));
+              common::formatValue(learning::NearestNeighborParams().exact.row_budget));
   p.addOption("hidden", "mlp: hidden layer sizes", "40,20");
   p.addOption("max-epochs", "mlp: epoch limit (default: 300 for rprop, 60 for lm)", "", true);
   p.addOption("patience", "mlp: stop after this many epochs without validation gain", "", true);
@@ -84,16 +84,16 @@ int runTrain(const Arguments& args) {
     return 0;
   }
 
-  learning::ClassifierTrainingParams tp;
+  offline::training::ClassifierTrainingParams tp;
   const std::string classifier_name = p.get("classifier");
-  if (const auto kind = findNamed(learning::kClassifierKindNames, classifier_name)) {
+  if (const auto kind = common::findNamed(learning::kClassifierKindNames, classifier_name)) {
     tp.classifier = *kind;
   } else {
     throw UsageError("ir_terrain train: --classifier = '" + classifier_name + "': expected " +
-                     listOfNames(learning::kClassifierKindNames));
+                     common::listOfNames(learning::kClassifierKindNames));
   }
-  learning::ExtractionParams extraction;
-  learning::EditingParams editing;
+  offline::training::ExtractionParams extraction;
+  offline::training::EditingParams editing;
   readTrainingSetOptions(p, &extraction, &editing);
   tp.nn.k = p.getInt("nn-k");
   tp.nn.sigma_factor = p.getDouble("sigma-factor");
@@ -101,7 +101,7 @@ int runTrain(const Arguments& args) {
   tp.condensing.margin = p.getDouble("condense-margin");
   try {
     tp.nn.search = learning::neighborSearchFromName(p.get("nn-search"));
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain train: --nn-search: ") + e.what());
   }
   tp.nn.exact.row_budget = p.getInt("nn-row-budget");
@@ -113,17 +113,18 @@ int runTrain(const Arguments& args) {
   tp.options.seed = static_cast<std::uint32_t>(p.getInt("seed"));
   try {
     tp.validate();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain train: ") + e.what());
   }
 
-  const Dataset dataset = Dataset::open(p.get("dataset"));
+  const offline::dataset::Dataset dataset = offline::dataset::Dataset::open(p.get("dataset"));
   const std::vector<std::string> frames = dataset.split(p.get("split"));
   ProgressBar extract_bar("features", static_cast<int>(frames.size()));
-  learning::TrainingSet set = learning::extractTrainingSet(
+  offline::training::TrainingSet set = offline::training::extractTrainingSet(
       dataset, frames, extraction, [&](int done, int) { extract_bar.update(done); });
   extract_bar.finish();
-  if (set.size() == 0) throw InvalidInput("no labelled feature found in the training frames");
+  if (set.size() == 0)
+    throw common::InvalidInput("no labelled feature found in the training frames");
   std::printf("train: %zu frames, %s features\n", frames.size(),
               perClass(set.countPerClass()).c_str());
 
@@ -134,8 +135,8 @@ int runTrain(const Arguments& args) {
   summary.extracted = set.countPerClass();
   summary.min_label_purity = extraction.min_label_purity;
   if (editing.k > 0) {
-    learning::EditingReport report;
-    set = learning::editTrainingSet(set, editing, &report);
+    offline::training::EditingReport report;
+    set = offline::training::editTrainingSet(set, editing, &report);
     summary.editing_k = editing.k;
     summary.editing_min_agreeing = editing.min_agreeing;
     std::printf("train: editing (k = %d, min agreeing = %d) kept %s\n", editing.k,
@@ -148,11 +149,11 @@ int runTrain(const Arguments& args) {
   if (tp.classifier != learning::ClassifierKind::kNearestNeighbor) {
     epoch_bar = std::make_unique<ProgressBar>(toString(tp.classifier), tp.options.max_epochs);
   }
-  learning::TrainingReport report;
-  learning::CondensingReport condensing;
-  auto classifier = learning::trainClassifier(
+  offline::training::TrainingReport report;
+  offline::training::CondensingReport condensing;
+  auto classifier = offline::training::trainClassifier(
       set, tp,
-      [&](const learning::EpochRecord& e) {
+      [&](const offline::training::EpochRecord& e) {
         char note[96];
         std::snprintf(note, sizeof(note), "train mse %.4f  val mse %.4f", e.train_mse,
                       e.validation_mse);
@@ -173,14 +174,16 @@ int runTrain(const Arguments& args) {
     std::vector<std::string> held_out;
     try {
       held_out = dataset.split(p.get("report-split"));
-    } catch (const FileFormatError& e) {
+    } catch (const common::FileFormatError& e) {
       held_out_report = std::string("train: no held-out accuracy (") + e.what() + ")\n";
     }
     if (!held_out.empty()) {
-      learning::ExtractionParams plain = extraction;
+      offline::training::ExtractionParams plain = extraction;
       plain.min_label_purity = 0;  // judge on every labelled feature, as segmentation sees them
-      const learning::TrainingSet test = learning::extractTrainingSet(dataset, held_out, plain);
-      const ConfusionMatrix confusion = learning::scoreFeatures(*classifier, test);
+      const offline::training::TrainingSet test =
+          offline::training::extractTrainingSet(dataset, held_out, plain);
+      const offline::evaluation::ConfusionMatrix confusion =
+          offline::training::scoreFeatures(*classifier, test);
       summary.held_out_split = p.get("report-split");
       summary.held_out_accuracy = confusion.accuracy();
       char line[160];

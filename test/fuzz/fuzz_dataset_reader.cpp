@@ -86,7 +86,8 @@ void writeDataset(const fs::path& dir, std::string_view input) {
 }
 
 void readEverything(const std::string& dir) {
-  const ir_terrain::Dataset dataset = ir_terrain::Dataset::open(dir);
+  const ir_terrain::offline::dataset::Dataset dataset =
+      ir_terrain::offline::dataset::Dataset::open(dir);
   if (dataset.frames().empty()) brokenPromise("opened a dataset without frames");
   if (dataset.intrinsics()) dataset.intrinsics()->validate();
   for (const char* split : {"train", "test"}) {
@@ -97,7 +98,7 @@ void readEverything(const std::string& dir) {
           brokenPromise(std::string(split) + " lists '" + name + "', which has no image");
         }
       }
-    } catch (const ir_terrain::FileFormatError&) {
+    } catch (const ir_terrain::common::FileFormatError&) {
     }
   }
   for (const auto& name : dataset.frames()) {
@@ -110,7 +111,7 @@ void readEverything(const std::string& dir) {
     cv::Mat image;
     try {
       image = dataset.image(name);
-    } catch (const ir_terrain::FileFormatError&) {
+    } catch (const ir_terrain::common::FileFormatError&) {
       continue;
     }
     if (image.empty() || (image.type() != CV_8UC1 && image.type() != CV_16UC1)) {
@@ -123,10 +124,10 @@ void readEverything(const std::string& dir) {
         cv::minMaxLoc(labels, nullptr, &max_label);
       }
       if (labels.type() != CV_8UC1 || labels.size() != image.size() ||
-          max_label > ir_terrain::kNumClasses) {
+          max_label > ir_terrain::common::kNumClasses) {
         brokenPromise("labels of " + name + " do not match the image or hold unknown values");
       }
-    } catch (const ir_terrain::FileFormatError&) {
+    } catch (const ir_terrain::common::FileFormatError&) {
     }
   }
 }
@@ -142,7 +143,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   writeDataset(scratch.path, std::string_view(reinterpret_cast<const char*>(data), size));
   try {
     readEverything(scratch.path.string());
-  } catch (const ir_terrain::FileFormatError&) {
+  } catch (const ir_terrain::common::FileFormatError&) {
     // Refused with a message naming the file: the expected outcome for most inputs.
   }
   return 0;

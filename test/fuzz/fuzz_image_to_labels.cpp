@@ -32,26 +32,26 @@ using ir_terrain::learning::TerrainModel;
 constexpr int kMaxPixels = 160 * 160;
 constexpr int kMaxRawSide = 96;
 
-std::shared_ptr<const TerrainModel> shippedModel(const std::string& name) {
-  return std::make_shared<const TerrainModel>(ir_terrain::learning::loadModel(
+std::shared_ptr<const learning::TerrainModel> shippedModel(const std::string& name) {
+  return std::make_shared<const learning::TerrainModel>(ir_terrain::learning::loadModel(
       std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/" + name));
 }
 
-std::shared_ptr<const TerrainModel> smallNearestNeighborModel() {
+std::shared_ptr<const learning::TerrainModel> smallNearestNeighborModel() {
   cv::Mat descriptors(90, 36, CV_32F);
   cv::RNG rng(3);
   rng.fill(descriptors, cv::RNG::UNIFORM, -0.5, 0.5);
   std::vector<int> labels(descriptors.rows);
-  for (int i = 0; i < descriptors.rows; ++i) labels[i] = 1 + i % ir_terrain::kNumClasses;
+  for (int i = 0; i < descriptors.rows; ++i) labels[i] = 1 + i % ir_terrain::common::kNumClasses;
   auto nn = std::make_shared<ir_terrain::learning::NearestNeighborClassifier>();
   nn->train(descriptors, labels);
-  auto model = std::make_shared<TerrainModel>();
+  auto model = std::make_shared<learning::TerrainModel>();
   model->classifier = nn;
   return model;
 }
 
-const std::shared_ptr<const TerrainModel>& model(int choice) {
-  static const std::shared_ptr<const TerrainModel> models[] = {
+const std::shared_ptr<const learning::TerrainModel>& model(int choice) {
+  static const std::shared_ptr<const learning::TerrainModel> models[] = {
       shippedModel("mlp-lm.yml"), shippedModel("mlp-rprop.yml"), smallNearestNeighborModel()};
   return models[choice % 3];
 }
@@ -62,14 +62,14 @@ const std::shared_ptr<const TerrainModel>& model(int choice) {
   std::abort();
 }
 
-void checkResult(const cv::Mat& image, const ir_terrain::FrameResult& r) {
-  const ir_terrain::Segmentation& s = r.segmentation;
+void checkResult(const cv::Mat& image, const ir_terrain::pipeline::FrameResult& r) {
+  const ir_terrain::segmentation::Segmentation& s = r.segmentation;
   if (s.labels.type() != CV_8UC1 || s.labels.size() != image.size()) {
     brokenPromise("label image of another size or type", image);
   }
   double max_label = 0;
   cv::minMaxLoc(s.labels, nullptr, &max_label);
-  if (max_label > ir_terrain::kNumClasses) brokenPromise("unknown label value", image);
+  if (max_label > ir_terrain::common::kNumClasses) brokenPromise("unknown label value", image);
   if (s.confidence.type() != CV_32FC1 || s.confidence.size() != image.size() ||
       !cv::checkRange(s.confidence, true, nullptr, 0.0, 1.0001)) {
     brokenPromise("confidence of another size or outside [0, 1]", image);
@@ -111,12 +111,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   if (image.total() > static_cast<size_t>(kMaxPixels)) return 0;
   const bool supported = !image.empty() && (image.type() == CV_8UC1 || image.type() == CV_16UC1);
 
-  ir_terrain::TerrainPipelineParams params;
+  ir_terrain::pipeline::TerrainPipelineParams params;
   params.tracking.enabled = true;
-  ir_terrain::TerrainPipeline pipeline(model(flags & 3), params);
-  ir_terrain::FrameResult result;
+  ir_terrain::pipeline::TerrainPipeline pipeline(model(flags & 3), params);
+  ir_terrain::pipeline::FrameResult result;
   const bool tracking = flags & 4;
-  const auto intrinsics = ir_terrain::CameraIntrinsics::fromFieldOfView(
+  const auto intrinsics = ir_terrain::common::CameraIntrinsics::fromFieldOfView(
       std::max(image.cols, 1), std::max(image.rows, 1), 50.0);
   try {
     if (tracking) {
@@ -124,7 +124,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
     } else {
       pipeline.process(image, result);
     }
-  } catch (const ir_terrain::InvalidInput& e) {
+  } catch (const ir_terrain::common::InvalidInput& e) {
     if (supported) brokenPromise(std::string("refused: ") + e.what(), image);
     return 0;
   }

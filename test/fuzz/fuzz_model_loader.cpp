@@ -46,7 +46,7 @@ void checkClassifies(const ir_terrain::learning::TerrainModel& model) {
   cv::Mat descriptors(3, size, CV_32F), memberships;
   cv::randu(descriptors, -1.0, 1.0);
   model.classifier->classify(descriptors, memberships);
-  if (memberships.rows != 3 || memberships.cols != ir_terrain::kNumClasses ||
+  if (memberships.rows != 3 || memberships.cols != ir_terrain::common::kNumClasses ||
       memberships.type() != CV_32F || !cv::checkRange(memberships, true, nullptr, 0.0, 1.0001)) {
     std::fprintf(stderr, "loaded model gives memberships outside [0, 1]\n");
     std::abort();
@@ -62,7 +62,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   }
   try {
     checkClassifies(ir_terrain::learning::loadModel(modelPath()));
-  } catch (const ir_terrain::FileFormatError&) {
+  } catch (const ir_terrain::common::FileFormatError&) {
     // Refused with a message: the expected outcome for almost every input.
   }
   return 0;

@@ -52,7 +52,8 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     }
   }
   const double max_mean_error = pnh.param("max_mean_error", 0.35);
-  const ir_terrain::Dataset dataset = ir_terrain::Dataset::open(dataset_dir);
+  const ir_terrain::offline::dataset::Dataset dataset =
+      ir_terrain::offline::dataset::Dataset::open(dataset_dir);
   // Frame of each stamp, from poses.txt.
   std::map<long, std::string> frame_of_stamp;
   for (const auto& name : dataset.frames()) {
@@ -144,7 +145,7 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     double max_label = 0;
     cv::minMaxLoc(predicted, nullptr, &max_label);
     EXPECT_LE(max_label, 3.0);
-    error_sum += ir_terrain::scoreSegmentation(truth, predicted).error;
+    error_sum += ir_terrain::offline::evaluation::scoreSegmentation(truth, predicted).error;
     EXPECT_EQ(colours.at(frame)->encoding, "bgr8");
     EXPECT_EQ(confidences.at(frame)->header.stamp, msg->header.stamp);
   }

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 struct CameraIntrinsics {
   int width = 640;
@@ -43,4 +43,4 @@ void writeCameraYaml(const std::string& path, const CameraIntrinsics& intrinsics
 /// Reads a ROS camera_info YAML; throws FileFormatError naming the file and the field.
 CameraIntrinsics readCameraYaml(const std::string& path);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 /// Base of every error the core library throws.
 class Error : public std::runtime_error {
@@ -31,4 +31,4 @@ class InvalidInput : public Error {
   using Error::Error;
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

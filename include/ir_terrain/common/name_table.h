@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 template <typename Enum>
 struct NamedValue {
@@ -50,4 +50,4 @@ std::string listOfNames(const NameTable<Enum, N>& table, const char* quote = "",
   return list;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

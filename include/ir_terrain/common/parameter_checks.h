@@ -3,7 +3,7 @@
 
 #include <string>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 /// A number as a person typed it (up to 10 significant digits, no trailing zeros).
 std::string formatValue(double value);
@@ -22,4 +22,4 @@ void requireRange(const char* owner, const char* field, double value, double lo,
 [[noreturn]] void failParameter(const std::string& name, const std::string& value,
                                 const std::string& rule);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -4,11 +4,11 @@
 
 #include <Eigen/Geometry>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 struct StampedPose {
   double stamp = 0.0;  ///< seconds (ROS time as a double)
   Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 enum class TerrainClass : std::uint8_t {
   kUnknown = 0,  ///< sky, unlabelled, or no confident prediction
@@ -29,4 +29,4 @@ TerrainClass terrainClassFromName(const std::string& name);
 /// BGR colour of a label for overlays and label maps (unknown is black).
 cv::Vec3b terrainClassColor(std::uint8_t label);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -55,7 +55,7 @@
 
 #include "ir_terrain/features/integral_image.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 struct FastHessianParams {
   /// Minimum det(H) (intensities in [0, 1], responses divided by L^2); >= 0.
@@ -104,4 +104,4 @@ class FastHessianDetector {
   std::vector<uint8_t> lazy_ready_;  // computed blocks of the lazily computed layers
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -15,7 +15,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 struct GridSelectionParams {
   bool enabled = true;
@@ -39,4 +39,4 @@ void selectFeatures(const GridSelectionParams& params, cv::Size image_size,
 void selectStrongestPerCell(int cell_size_px, cv::Size image_size,
                             std::vector<cv::KeyPoint>& keypoints, std::vector<int>& scratch);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -21,7 +21,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 class IntegralImage {
  public:
@@ -86,4 +86,4 @@ inline const int64_t* IntegralImage::table<int64_t>() const {
   return data64();
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

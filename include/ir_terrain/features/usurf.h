@@ -23,7 +23,7 @@
 #include "ir_terrain/features/integral_image.h"
 #include "ir_terrain/features/usurf_descriptor.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 struct USurfParams {
   FastHessianParams detector;
@@ -62,4 +62,4 @@ class USurf {
   std::vector<int> selection_scratch_;
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -43,7 +43,7 @@
 
 #include "ir_terrain/features/integral_image.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 /// Pooling weights of the sample rows (implementation detail of USurfDescriptor): sample row l
 /// goes to subregion rows first[l] (weight w0[l]) and second[l] (weight w1[l], 0 if none).
@@ -96,4 +96,4 @@ class USurfDescriptor {
   std::vector<int> order_;  // visiting order (work buffer)
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -21,8 +21,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::learning {
 
 /// Reusable buffers of the float forward pass; one per thread that calls Mlp::predict.
 struct PredictWorkspace {
@@ -127,5 +126,4 @@ class Mlp {
   mutable PredictWorkspace workspace_;
 };
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::learning

@@ -16,7 +16,7 @@ enum class ClassifierKind { kNearestNeighbor, kMlpRprop, kMlpLm };
 
 /// Their names in model files (field `type`) and on the command line (--classifier). In the
 /// header, so that those edges can word their own messages with the accepted names.
-inline constexpr NameTable<ClassifierKind, 3> kClassifierKindNames = {{
+inline constexpr common::NameTable<ClassifierKind, 3> kClassifierKindNames = {{
     {ClassifierKind::kNearestNeighbor, "nn"},
     {ClassifierKind::kMlpRprop, "mlp-rprop"},
     {ClassifierKind::kMlpLm, "mlp-lm"},

@@ -43,10 +43,10 @@ struct TrainingSummary {
   std::string dataset;
   std::string split;
   int frames = 0;
-  std::array<int, kNumClasses> extracted{};  ///< features per class before editing
-  std::array<int, kNumClasses> kept{};       ///< after editing
-  double condensing_margin = -1;             ///< nn: margin of condensing; -1 if not condensed
-  double seconds = 0;                        ///< training time (extraction excluded)
+  std::array<int, common::kNumClasses> extracted{};  ///< features per class before editing
+  std::array<int, common::kNumClasses> kept{};       ///< after editing
+  double condensing_margin = -1;  ///< nn: margin of condensing; -1 if not condensed
+  double seconds = 0;             ///< training time (extraction excluded)
   double min_label_purity = 0;
   int editing_k = 0;
   int editing_min_agreeing = 0;
@@ -57,7 +57,7 @@ struct TrainingSummary {
 
 struct TerrainModel {
   std::string name;
-  USurfParams features;
+  features::USurfParams features;
   TrainingSummary training;
   std::shared_ptr<TerrainClassifier> classifier;
 

@@ -15,7 +15,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 
 enum class GainMode { kAdaptive, kFixed, kManual };
 
@@ -57,4 +57,4 @@ class GainControl {
   std::vector<int> histogram_;
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

@@ -18,10 +18,10 @@
 #include "ir_terrain/segmentation/membership_segmenter.h"
 #include "ir_terrain/tracking/terrain_tracker.h"
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 
 struct TerrainPipelineParams {
-  SegmentationParams segmentation;
+  segmentation::SegmentationParams segmentation;
   GainControlParams gain;
   tracking::TrackingParams tracking;
   /// A frame bit-identical to the last one (a thermal camera's flat-field correction freezes
@@ -48,7 +48,7 @@ struct FrameResult {
   cv::Mat descriptors;  ///< CV_32F, one row per keypoint
   cv::Mat memberships;  ///< CV_32F, keypoints x kNumClasses
   int classified = 0;   ///< features the classifier ran on (the others kept a tracked membership)
-  Segmentation segmentation;
+  segmentation::Segmentation segmentation;
   tracking::TrackingFrame tracking;  ///< state "off" without tracking
   StageTimes times;
   /// The frame repeated the last one (hold_frozen_frames): everything but the pose was kept.
@@ -68,7 +68,7 @@ class TerrainPipeline {
   /// every frame: its buffers are reused, and a frozen frame keeps it (see hold_frozen_frames).
   void process(const cv::Mat& image, FrameResult& out);
   /// Processes one frame with tracking (when params.tracking.enabled): `stamp` in seconds.
-  void process(const cv::Mat& image, double stamp, const CameraIntrinsics& intrinsics,
+  void process(const cv::Mat& image, double stamp, const common::CameraIntrinsics& intrinsics,
                FrameResult& out);
   /// Forgets the tracked features and the pose (a new odom frame starts with the next frame).
   void resetTracking() {
@@ -80,7 +80,7 @@ class TerrainPipeline {
   void setParams(const TerrainPipelineParams& params);
   /// Changes the feature detector's settings between frames (threshold, cell size); the
   /// descriptor layout must stay the model's.
-  void setFeatureParams(const USurfParams& params);
+  void setFeatureParams(const features::USurfParams& params);
 
   /// Replaces the model between frames (its feature settings too). Tracking goes on unless
   /// the descriptor layout changed. Throws InvalidInput for a null model; `*this` unchanged.
@@ -93,8 +93,8 @@ class TerrainPipeline {
   std::shared_ptr<const learning::TerrainModel> model_;
   TerrainPipelineParams params_;
   GainControl gain_;
-  USurf usurf_;
-  MembershipSegmenter segmenter_;
+  features::USurf usurf_;
+  segmentation::MembershipSegmenter segmenter_;
   tracking::TerrainTracker tracker_;
   std::vector<cv::Point2f> positions_;
   std::vector<int> unmatched_;
@@ -107,8 +107,8 @@ class TerrainPipeline {
   double last_stamp_ = 0;
   double freeze_start_ = 0;  // stamp of the last frame that differed from its predecessor
 
-  void run(const cv::Mat& image, const double* stamp, const CameraIntrinsics* intrinsics,
+  void run(const cv::Mat& image, const double* stamp, const common::CameraIntrinsics* intrinsics,
            FrameResult& out);
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

@@ -28,16 +28,16 @@ struct DriveBagTopics {
 
 class DriveBagWriter {
  public:
-  DriveBagWriter(const std::string& path, const CameraIntrinsics& intrinsics,
+  DriveBagWriter(const std::string& path, const common::CameraIntrinsics& intrinsics,
                  const DriveBagTopics& topics = {});
   ~DriveBagWriter();
 
   /// Writes one frame (CV_8UC1 as mono8, CV_16UC1 as mono16) with its camera_info and tf.
-  void write(const cv::Mat& image, const StampedPose& pose);
+  void write(const cv::Mat& image, const common::StampedPose& pose);
 
  private:
   std::unique_ptr<rosbag::Bag> bag_;
-  CameraIntrinsics intrinsics_;
+  common::CameraIntrinsics intrinsics_;
   DriveBagTopics topics_;
   unsigned seq_ = 0;
 };

@@ -64,7 +64,7 @@ class TerrainNodelet : public nodelet::Nodelet {
                     const sensor_msgs::CameraInfo& info);
   // Checks the frame's stamp against the last one: false for a stale frame (dropped).
   bool admitStamp(const ros::Time& stamp);
-  TerrainPipelineParams readParams(ros::NodeHandle& pnh) const;
+  pipeline::TerrainPipelineParams readParams(ros::NodeHandle& pnh) const;
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraSubscriber camera_sub_;
@@ -79,8 +79,8 @@ class TerrainNodelet : public nodelet::Nodelet {
   image_transport::Publisher labels_pub_, color_pub_, confidence_pub_;
   ros::Publisher odometry_pub_, predicted_pub_, points_pub_, features_pub_, status_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
-  std::unique_ptr<TerrainPipeline> pipeline_;
-  FrameResult result_;
+  std::unique_ptr<pipeline::TerrainPipeline> pipeline_;
+  pipeline::FrameResult result_;
   double overlay_alpha_ = 0.45;
   bool use_tracking_ = true;
   bool publish_tf_ = true;

@@ -20,7 +20,7 @@
 
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain {
+namespace ir_terrain::segmentation {
 
 struct SegmentationParams {
   double radius_px = 40.0;  ///< r: features farther than this do not count, > 0
@@ -61,4 +61,4 @@ class MembershipSegmenter {
   std::vector<float> wx_;
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::segmentation

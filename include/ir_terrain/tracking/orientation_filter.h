@@ -35,8 +35,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 struct OrientationFilterParams {
   /// Standard deviation of the white angular acceleration, rad/s^2 (spectral density its square).
@@ -114,5 +113,4 @@ class OrientationFilter {
   Matrix6d P_ = Matrix6d::Identity();
 };
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

@@ -39,8 +39,7 @@
 #include "ir_terrain/tracking/orientation_filter.h"
 #include "ir_terrain/tracking/position_filter.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 struct PoseFilterParams {
   PositionFilterParams position;
@@ -115,5 +114,4 @@ class PoseFilter {
   int rejected_ = 0;
 };
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

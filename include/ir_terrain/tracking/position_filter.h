@@ -22,8 +22,7 @@
 
 #include <Eigen/Core>
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 struct PositionFilterParams {
   /// sigma_a, m/s^2 (spectral density q = sigma_a^2 of the white acceleration). Must be > 0.
@@ -87,5 +86,4 @@ class PositionFilter {
   Matrix6d P_ = Matrix6d::Identity();
 };
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

@@ -87,8 +87,7 @@
 
 #include "ir_terrain/common/camera_intrinsics.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 /// Robust estimator of F: cv::FM_RANSAC, cv::USAC_MAGSAC, cv::USAC_DEFAULT.
 enum class RobustEstimator { kRansac, kUsacMagsac, kUsacDefault };
@@ -180,7 +179,7 @@ class RelativePoseEstimator {
   /// search over directions of t, which costs most of the time (measured: about 150 ms against
   /// a few ms per frame on the simulated drive).
   RelativePose estimate(const std::vector<cv::Point2f>& pts1, const std::vector<cv::Point2f>& pts2,
-                        const std::vector<int>& classes, const CameraIntrinsics& K,
+                        const std::vector<int>& classes, const common::CameraIntrinsics& K,
                         const Eigen::Isometry3d* prior = nullptr) const;
 
   const RelativePoseParams& params() const { return params_; }
@@ -189,5 +188,4 @@ class RelativePoseEstimator {
   RelativePoseParams params_;
 };
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

@@ -104,7 +104,8 @@ class TerrainTracker {
   /// Step 2, after classification (and after match() on the same frame): `memberships` of the
   /// current features (CV_32F, N x 3).
   void finish(double stamp, const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& descriptors,
-              const cv::Mat& memberships, const CameraIntrinsics& intrinsics, TrackingFrame& out);
+              const cv::Mat& memberships, const common::CameraIntrinsics& intrinsics,
+              TrackingFrame& out);
 
   /// A frame that repeats the last one (a thermal camera's flat-field correction freezes the
   /// image for 1-3 s while the rover moves on): nothing is measured, the filters and the last
@@ -138,7 +139,7 @@ class TerrainTracker {
   RelativePoseEstimator estimator_;
   PoseFilter filter_;
   Frame previous_;
-  CameraIntrinsics intrinsics_;  // of the last frame, for the predictions of the next
+  common::CameraIntrinsics intrinsics_;  // of the last frame, for the predictions of the next
   Eigen::Isometry3d odom_T_camera_ = Eigen::Isometry3d::Identity();
   int failures_ = 0;
   double frame_interval_ = 0;  // between the last two real frames, s

@@ -4,7 +4,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::visualization {
 
 /// Converts any supported frame (8-bit, or 16-bit stretched between its 1st and 99th percentile)
 /// to an 8-bit BGR image for display.
@@ -16,4 +16,4 @@ cv::Mat colorizeLabels(const cv::Mat& labels);
 /// The image with a translucent colour overlay of the labels (unknown pixels left grey).
 cv::Mat overlayLabels(const cv::Mat& image, const cv::Mat& labels, double alpha = 0.45);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::visualization

@@ -10,7 +10,7 @@
 #include "ir_terrain/common/parameter_checks.h"
 #include "yaml_text_check.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 CameraIntrinsics CameraIntrinsics::fromFieldOfView(int width, int height, double hfov_deg) {
   if (!(hfov_deg > 1.0 && hfov_deg < 179.0)) {
@@ -152,4 +152,4 @@ CameraIntrinsics readCameraYaml(const std::string& path) {
   }
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -4,7 +4,7 @@
 
 #include "ir_terrain/common/errors.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 std::string formatValue(double value) {
   std::ostringstream s;
@@ -29,4 +29,4 @@ void requireRange(const char* owner, const char* field, double value, double lo,
                 "must be in [" + formatValue(lo) + ", " + formatValue(hi) + "]");
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

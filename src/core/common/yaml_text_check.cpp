@@ -4,7 +4,7 @@
 
 #include "ir_terrain/common/errors.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 namespace {
 
@@ -191,4 +191,4 @@ void checkYamlText(const std::string& path, const std::string& text) {
   checker.end();
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

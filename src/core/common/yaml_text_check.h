@@ -16,9 +16,9 @@
 
 #include <string>
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 /// Throws FileFormatError naming `path` and the line when `text` is not of the subset above.
 void checkYamlText(const std::string& path, const std::string& text);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

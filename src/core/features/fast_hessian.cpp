@@ -17,7 +17,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 namespace {
 
@@ -387,11 +387,11 @@ IR_TERRAIN_CPU_CLONES void markCandidates(const float* row, const float* up, con
 
 void FastHessianParams::validate() const {
   if (!(hessian_threshold >= 0.0f) || !std::isfinite(hessian_threshold))
-    throw InvalidParameter("FastHessianParams.hessian_threshold = " +
-                           std::to_string(hessian_threshold) + ": must be finite and >= 0");
-  requireRange("FastHessianParams", "octaves", octaves, 1, 6);
-  requireRange("FastHessianParams", "layers_per_octave", layers_per_octave, 3, 8);
-  requireRange("FastHessianParams", "initial_sampling_step", initial_sampling_step, 1, 4);
+    throw common::InvalidParameter("FastHessianParams.hessian_threshold = " +
+                                   std::to_string(hessian_threshold) + ": must be finite and >= 0");
+  common::requireRange("FastHessianParams", "octaves", octaves, 1, 6);
+  common::requireRange("FastHessianParams", "layers_per_octave", layers_per_octave, 3, 8);
+  common::requireRange("FastHessianParams", "initial_sampling_step", initial_sampling_step, 1, 4);
 }
 
 FastHessianDetector::FastHessianDetector(const FastHessianParams& params) : params_(params) {
@@ -567,4 +567,4 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
   }
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

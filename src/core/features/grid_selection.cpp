@@ -7,7 +7,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 namespace {
 
@@ -27,16 +27,16 @@ int cellIndex(float v, int cell, int count) {
 }  // namespace
 
 void GridSelectionParams::validate() const {
-  requireRange("GridSelectionParams", "cell_size_px", cell_size_px, 1, 4096);
-  requireParameter(max_features >= 0, "GridSelectionParams", "max_features", max_features,
-                   "must be >= 0 (0 = no cap)");
+  common::requireRange("GridSelectionParams", "cell_size_px", cell_size_px, 1, 4096);
+  common::requireParameter(max_features >= 0, "GridSelectionParams", "max_features", max_features,
+                           "must be >= 0 (0 = no cap)");
 }
 
 void selectStrongestPerCell(int cell_size_px, cv::Size image_size,
                             std::vector<cv::KeyPoint>& keypoints, std::vector<int>& scratch) {
   // Only the lower bound: that is what the division below needs.
-  requireParameter(cell_size_px >= 1, "GridSelectionParams", "cell_size_px", cell_size_px,
-                   "must be in [1, 4096]");
+  common::requireParameter(cell_size_px >= 1, "GridSelectionParams", "cell_size_px", cell_size_px,
+                           "must be in [1, 4096]");
   if (keypoints.empty()) return;
   const int cols = std::max(1, (image_size.width + cell_size_px - 1) / cell_size_px);
   const int rows = std::max(1, (image_size.height + cell_size_px - 1) / cell_size_px);
@@ -71,4 +71,4 @@ void selectFeatures(const GridSelectionParams& params, cv::Size image_size,
   std::sort(keypoints.begin(), keypoints.end(), stronger);
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

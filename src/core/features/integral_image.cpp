@@ -6,7 +6,7 @@
 
 #include "ir_terrain/common/errors.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 namespace {
 
@@ -30,7 +30,7 @@ void accumulate(const cv::Mat& image, Sum* table, int stride) {
 }  // namespace
 
 void IntegralImage::compute(const cv::Mat& image) {
-  if (image.empty()) throw InvalidInput("IntegralImage::compute: empty image");
+  if (image.empty()) throw common::InvalidInput("IntegralImage::compute: empty image");
   const cv::Mat* src = &image;
   switch (image.type()) {
     case CV_8UC1:
@@ -41,9 +41,9 @@ void IntegralImage::compute(const cv::Mat& image) {
       src = &gray_;
       break;
     default:
-      throw InvalidInput("IntegralImage::compute: unsupported image type " +
-                         cv::typeToString(image.type()) +
-                         " (expected CV_8UC1, CV_16UC1 or CV_8UC3)");
+      throw common::InvalidInput("IntegralImage::compute: unsupported image type " +
+                                 cv::typeToString(image.type()) +
+                                 " (expected CV_8UC1, CV_16UC1 or CV_8UC3)");
   }
   width_ = src->cols;
   height_ = src->rows;
@@ -66,4 +66,4 @@ void IntegralImage::compute(const cv::Mat& image) {
   }
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -1,6 +1,6 @@
 #include "ir_terrain/features/usurf.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 void USurfParams::validate() const {
   detector.validate();
@@ -31,4 +31,4 @@ void USurf::describe(const cv::Mat& image, const std::vector<cv::KeyPoint>& keyp
   descriptor_.describe(integral_, keypoints, descriptors);
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

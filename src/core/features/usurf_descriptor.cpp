@@ -8,7 +8,7 @@
 #include "../common/cpu_clones.h"
 #include "ir_terrain/common/errors.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 namespace {
 
@@ -166,8 +166,9 @@ IR_TERRAIN_CPU_CLONES void describe4(const DescribeJob<int64_t>& job) {
 
 void USurfDescriptorParams::validate() const {
   if (subregions != 3 && subregions != 4)
-    throw InvalidParameter("USurfDescriptorParams.subregions = " + std::to_string(subregions) +
-                           ": must be 3 (36 values) or 4 (64 values)");
+    throw common::InvalidParameter(
+        "USurfDescriptorParams.subregions = " + std::to_string(subregions) +
+        ": must be 3 (36 values) or 4 (64 values)");
 }
 
 USurfDescriptor::USurfDescriptor(const USurfDescriptorParams& params) : params_(params) {
@@ -208,8 +209,8 @@ void USurfDescriptor::describe(const IntegralImage& integral,
   prepareOutput(descriptors, static_cast<int>(keypoints.size()), size());
   if (keypoints.empty()) return;
   if (integral.empty())
-    throw InvalidInput("USurfDescriptor::describe: empty integral image with " +
-                       std::to_string(keypoints.size()) + " keypoints");
+    throw common::InvalidInput("USurfDescriptor::describe: empty integral image with " +
+                               std::to_string(keypoints.size()) + " keypoints");
   if (integral.storage() == IntegralImage::Storage::kUInt32)
     describeImpl<uint32_t>(integral, keypoints, descriptors);
   else
@@ -246,4 +247,4 @@ void USurfDescriptor::describeImpl(const IntegralImage& integral,
     describe4(job);
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

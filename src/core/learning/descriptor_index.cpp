@@ -8,8 +8,8 @@
 namespace ir_terrain::learning {
 
 void DescriptorIndexParams::validate() const {
-  requireRange("DescriptorIndexParams", "trees", trees, 1, 16);
-  requireRange("DescriptorIndexParams", "checks", checks, 1, 100000);
+  common::requireRange("DescriptorIndexParams", "trees", trees, 1, 16);
+  common::requireRange("DescriptorIndexParams", "checks", checks, 1, 100000);
 }
 
 DescriptorIndex::DescriptorIndex(const DescriptorIndexParams& params) : params_(params) {
@@ -18,7 +18,7 @@ DescriptorIndex::DescriptorIndex(const DescriptorIndexParams& params) : params_(
 
 void DescriptorIndex::build(const cv::Mat& descriptors) {
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
-    throw InvalidInput("DescriptorIndex: descriptors must be a non-empty CV_32F matrix");
+    throw common::InvalidInput("DescriptorIndex: descriptors must be a non-empty CV_32F matrix");
   }
   data_ = descriptors.isContinuous() ? descriptors : descriptors.clone();
   size_ = data_.rows;
@@ -34,11 +34,11 @@ void DescriptorIndex::build(const cv::Mat& descriptors) {
 
 void DescriptorIndex::knn(const cv::Mat& queries, int k, cv::Mat& indices,
                           cv::Mat& distances) const {
-  if (!index_) throw InvalidInput("DescriptorIndex: knn() before build()");
+  if (!index_) throw common::InvalidInput("DescriptorIndex: knn() before build()");
   if (queries.type() != CV_32F || queries.cols != data_.cols) {
-    throw InvalidInput("DescriptorIndex: queries must be CV_32F with " +
-                       std::to_string(data_.cols) + " columns, got " +
-                       std::to_string(queries.cols));
+    throw common::InvalidInput("DescriptorIndex: queries must be CV_32F with " +
+                               std::to_string(data_.cols) + " columns, got " +
+                               std::to_string(queries.cols));
   }
   k = std::max(1, std::min(k, size_));
   if (queries.rows == 0) {

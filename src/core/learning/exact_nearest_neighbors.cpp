@@ -342,10 +342,10 @@ void toAxes(const cv::Mat& m, int row, const std::vector<float>& axes_by_column,
 }  // namespace
 
 void ExactSearchParams::validate() const {
-  requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "ExactSearchParams",
-                   "bound_dims", bound_dims, "must be in [1, 16]");
-  requireParameter(row_budget >= 0, "ExactSearchParams", "row_budget", row_budget,
-                   "must be 0 (exact) or positive");
+  common::requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "ExactSearchParams",
+                           "bound_dims", bound_dims, "must be in [1, 16]");
+  common::requireParameter(row_budget >= 0, "ExactSearchParams", "row_budget", row_budget,
+                           "must be 0 (exact) or positive");
 }
 
 ExactNearestNeighbors::ExactNearestNeighbors(const ExactSearchParams& params) : params_(params) {
@@ -354,11 +354,12 @@ ExactNearestNeighbors::ExactNearestNeighbors(const ExactSearchParams& params) : 
 
 void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
-    throw InvalidInput("ExactNearestNeighbors: descriptors must be a non-empty CV_32F matrix");
+    throw common::InvalidInput(
+        "ExactNearestNeighbors: descriptors must be a non-empty CV_32F matrix");
   }
   if (descriptors.cols > kMaxStages * kStageDims) {
-    throw InvalidInput("ExactNearestNeighbors: at most " + std::to_string(kMaxStages * kStageDims) +
-                       " columns");
+    throw common::InvalidInput("ExactNearestNeighbors: at most " +
+                               std::to_string(kMaxStages * kStageDims) + " columns");
   }
   size_ = descriptors.rows;
   dims_ = descriptors.cols;
@@ -675,10 +676,11 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
 
 void ExactNearestNeighbors::knn(const cv::Mat& queries, int k, cv::Mat& indices,
                                 cv::Mat& distances) const {
-  if (empty()) throw InvalidInput("ExactNearestNeighbors: knn() before build()");
+  if (empty()) throw common::InvalidInput("ExactNearestNeighbors: knn() before build()");
   if (queries.type() != CV_32F || queries.cols != dims_) {
-    throw InvalidInput("ExactNearestNeighbors: queries must be CV_32F with " +
-                       std::to_string(dims_) + " columns, got " + std::to_string(queries.cols));
+    throw common::InvalidInput("ExactNearestNeighbors: queries must be CV_32F with " +
+                               std::to_string(dims_) + " columns, got " +
+                               std::to_string(queries.cols));
   }
   k = std::max(1, std::min(k, size_));
   indices.create(queries.rows, k, CV_32S);

@@ -10,8 +10,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::learning {
 
 namespace {
 
@@ -61,13 +60,13 @@ void floatLayer(const ConstMapF& in, const Eigen::MatrixXf& wt, const Eigen::Row
 
 Mlp::Mlp(std::vector<int> layer_sizes) : layer_sizes_(std::move(layer_sizes)) {
   if (layer_sizes_.size() < 2) {
-    throw InvalidParameter("Mlp.layer_sizes has " + std::to_string(layer_sizes_.size()) +
-                           " entries: need >= 2 (input and output)");
+    throw common::InvalidParameter("Mlp.layer_sizes has " + std::to_string(layer_sizes_.size()) +
+                                   " entries: need >= 2 (input and output)");
   }
   for (size_t i = 0; i < layer_sizes_.size(); ++i) {
     if (layer_sizes_[i] < 1) {
-      failParameter("Mlp.layer_sizes[" + std::to_string(i) + "]", formatValue(layer_sizes_[i]),
-                    "must be >= 1");
+      common::failParameter("Mlp.layer_sizes[" + std::to_string(i) + "]",
+                            common::formatValue(layer_sizes_[i]), "must be >= 1");
     }
   }
   std::int64_t total = 0;  // 64 bits: the check below must not overflow itself
@@ -75,8 +74,8 @@ Mlp::Mlp(std::vector<int> layer_sizes) : layer_sizes_(std::move(layer_sizes)) {
     offsets_.push_back(static_cast<int>(total));
     total += (static_cast<std::int64_t>(layer_sizes_[l]) + 1) * layer_sizes_[l + 1];
     if (total > std::numeric_limits<int>::max()) {
-      failParameter("Mlp.layer_sizes", shapeString(layer_sizes_),
-                    "needs more weights than an int counts");
+      common::failParameter("Mlp.layer_sizes", shapeString(layer_sizes_),
+                            "needs more weights than an int counts");
     }
   }
   num_weights_ = static_cast<int>(total);
@@ -88,10 +87,11 @@ Mlp::Mlp(std::vector<int> layer_sizes) : layer_sizes_(std::move(layer_sizes)) {
 
 void Mlp::setWeights(const Eigen::VectorXd& w) {
   if (w.size() != num_weights_) {
-    throw InvalidInput("Mlp::setWeights: " + std::to_string(w.size()) + " weights given, the " +
-                       shapeString(layer_sizes_) + " MLP has " + std::to_string(num_weights_));
+    throw common::InvalidInput("Mlp::setWeights: " + std::to_string(w.size()) +
+                               " weights given, the " + shapeString(layer_sizes_) + " MLP has " +
+                               std::to_string(num_weights_));
   }
-  if (!w.allFinite()) throw InvalidParameter("Mlp::setWeights: weights must be finite");
+  if (!w.allFinite()) throw common::InvalidParameter("Mlp::setWeights: weights must be finite");
   weights_ = w;
   initialized_ = true;
   rebuildFloatCache();
@@ -110,15 +110,15 @@ void Mlp::initialize(std::uint32_t seed) {
 
 void Mlp::setStandardization(const Eigen::VectorXd& mean, const Eigen::VectorXd& scale) {
   if (mean.size() != inputSize() || scale.size() != inputSize()) {
-    throw InvalidInput("Mlp::setStandardization: mean has " + std::to_string(mean.size()) +
-                       " and scale " + std::to_string(scale.size()) + " entries, the MLP has " +
-                       std::to_string(inputSize()) + " inputs");
+    throw common::InvalidInput("Mlp::setStandardization: mean has " + std::to_string(mean.size()) +
+                               " and scale " + std::to_string(scale.size()) +
+                               " entries, the MLP has " + std::to_string(inputSize()) + " inputs");
   }
-  if (!mean.allFinite()) throw InvalidParameter("Mlp standardisation mean must be finite");
+  if (!mean.allFinite()) throw common::InvalidParameter("Mlp standardisation mean must be finite");
   for (int i = 0; i < scale.size(); ++i) {
     if (!(std::isfinite(scale[i]) && scale[i] > 0)) {
-      failParameter("Mlp standardisation scale[" + std::to_string(i) + "]", formatValue(scale[i]),
-                    "must be finite and > 0");
+      common::failParameter("Mlp standardisation scale[" + std::to_string(i) + "]",
+                            common::formatValue(scale[i]), "must be finite and > 0");
     }
   }
   mean_ = mean;
@@ -128,9 +128,9 @@ void Mlp::setStandardization(const Eigen::VectorXd& mean, const Eigen::VectorXd&
 
 void Mlp::fitStandardization(const Eigen::MatrixXd& X) {
   if (X.rows() == 0 || X.cols() != inputSize()) {
-    throw InvalidInput("Mlp::fitStandardization: inputs are " + std::to_string(X.rows()) + " x " +
-                       std::to_string(X.cols()) + ", need >= 1 rows and " +
-                       std::to_string(inputSize()) + " columns");
+    throw common::InvalidInput("Mlp::fitStandardization: inputs are " + std::to_string(X.rows()) +
+                               " x " + std::to_string(X.cols()) + ", need >= 1 rows and " +
+                               std::to_string(inputSize()) + " columns");
   }
   const Eigen::VectorXd mean = X.colwise().mean().transpose();
   const Eigen::VectorXd var =
@@ -170,10 +170,10 @@ void Mlp::predict(const cv::Mat& descriptors, cv::Mat& memberships) const {
 void Mlp::predict(const cv::Mat& descriptors, cv::Mat& memberships, PredictWorkspace& ws) const {
   if (descriptors.type() != CV_32FC1 || descriptors.dims != 2 ||
       (descriptors.cols != inputSize() && descriptors.rows > 0)) {
-    throw InvalidInput("Mlp::predict: descriptors are " + std::to_string(descriptors.rows) + " x " +
-                       std::to_string(descriptors.cols) + " of type " +
-                       cv::typeToString(descriptors.type()) + ", need N x " +
-                       std::to_string(inputSize()) + " CV_32FC1");
+    throw common::InvalidInput("Mlp::predict: descriptors are " + std::to_string(descriptors.rows) +
+                               " x " + std::to_string(descriptors.cols) + " of type " +
+                               cv::typeToString(descriptors.type()) + ", need N x " +
+                               std::to_string(inputSize()) + " CV_32FC1");
   }
   const int N = descriptors.rows, K = outputSize(), L = numWeightLayers();
   memberships.create(N, K, CV_32F);
@@ -209,14 +209,14 @@ void Mlp::predict(const cv::Mat& descriptors, cv::Mat& memberships, PredictWorks
 
 void Mlp::checkSamples(const Eigen::MatrixXd& X, const Eigen::MatrixXd* T, const char* what) const {
   if (X.cols() != inputSize()) {
-    throw InvalidInput(std::string(what) + ": inputs have " + std::to_string(X.cols()) +
-                       " columns, the MLP has " + std::to_string(inputSize()) + " inputs");
+    throw common::InvalidInput(std::string(what) + ": inputs have " + std::to_string(X.cols()) +
+                               " columns, the MLP has " + std::to_string(inputSize()) + " inputs");
   }
   if (T && (T->rows() != X.rows() || T->cols() != outputSize())) {
-    throw InvalidInput(std::string(what) + ": targets are " + std::to_string(T->rows()) + " x " +
-                       std::to_string(T->cols()) + ", need " + std::to_string(X.rows()) + " x " +
-                       std::to_string(outputSize()) +
-                       " (one row per input, one column per output)");
+    throw common::InvalidInput(std::string(what) + ": targets are " + std::to_string(T->rows()) +
+                               " x " + std::to_string(T->cols()) + ", need " +
+                               std::to_string(X.rows()) + " x " + std::to_string(outputSize()) +
+                               " (one row per input, one column per output)");
   }
 }
 
@@ -363,5 +363,4 @@ int Mlp::weightIndex(int layer, int unit, int input) const {
                     : offsets_[layer] + layer_sizes_[layer + 1] * in + unit;
 }
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::learning

@@ -11,25 +11,26 @@ MlpClassifier::MlpClassifier(Mlp mlp, ClassifierKind kind, int epochs, double be
       epochs_(epochs),
       best_validation_mse_(best_validation_mse) {
   if (kind_ != ClassifierKind::kMlpRprop && kind_ != ClassifierKind::kMlpLm) {
-    throw InvalidParameter(std::string("MLP classifier of kind '") + toString(kind_) +
-                           "': must be mlp-rprop or mlp-lm");
+    throw common::InvalidParameter(std::string("MLP classifier of kind '") + toString(kind_) +
+                                   "': must be mlp-rprop or mlp-lm");
   }
-  if (mlp_.outputSize() != kNumClasses) {
-    throw InvalidParameter("MLP output layer has " + std::to_string(mlp_.outputSize()) +
-                           " units: a terrain classifier needs " + std::to_string(kNumClasses));
+  if (mlp_.outputSize() != common::kNumClasses) {
+    throw common::InvalidParameter("MLP output layer has " + std::to_string(mlp_.outputSize()) +
+                                   " units: a terrain classifier needs " +
+                                   std::to_string(common::kNumClasses));
   }
 }
 
 void MlpClassifier::classify(const cv::Mat& descriptors, cv::Mat& memberships) const {
   if (descriptors.empty()) {  // a frame without features
-    memberships.create(0, kNumClasses, CV_32F);
+    memberships.create(0, common::kNumClasses, CV_32F);
     return;
   }
   if (descriptors.type() != CV_32F ||
       (descriptors.rows > 0 && descriptors.cols != descriptorSize())) {
-    throw InvalidInput("MLP classifier: descriptors must be CV_32F with " +
-                       std::to_string(descriptorSize()) + " columns, got " +
-                       std::to_string(descriptors.cols));
+    throw common::InvalidInput("MLP classifier: descriptors must be CV_32F with " +
+                               std::to_string(descriptorSize()) + " columns, got " +
+                               std::to_string(descriptors.cols));
   }
   mlp_.predict(descriptors, memberships);
 }

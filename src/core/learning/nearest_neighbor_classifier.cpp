@@ -12,7 +12,7 @@ namespace ir_terrain::learning {
 
 namespace {
 
-constexpr NameTable<NeighborSearch, 2> kNeighborSearchNames = {{
+constexpr common::NameTable<NeighborSearch, 2> kNeighborSearchNames = {{
     {NeighborSearch::kExact, "exact"},
     {NeighborSearch::kFlann, "flann"},
 }};
@@ -20,19 +20,19 @@ constexpr NameTable<NeighborSearch, 2> kNeighborSearchNames = {{
 }  // namespace
 
 NeighborSearch neighborSearchFromName(const std::string& name) {
-  if (const auto search = findNamed(kNeighborSearchNames, name)) return *search;
-  throw InvalidParameter("neighbour search '" + name + "': expected " +
-                         listOfNames(kNeighborSearchNames));
+  if (const auto search = common::findNamed(kNeighborSearchNames, name)) return *search;
+  throw common::InvalidParameter("neighbour search '" + name + "': expected " +
+                                 common::listOfNames(kNeighborSearchNames));
 }
 
 std::string neighborSearchName(NeighborSearch search) {
-  return nameOf(kNeighborSearchNames, search);
+  return common::nameOf(kNeighborSearchNames, search);
 }
 
 void NearestNeighborParams::validate() const {
-  requireRange("NearestNeighborParams", "k", k, 1, 50);
-  requireParameter(sigma_factor > 0 && std::isfinite(sigma_factor), "NearestNeighborParams",
-                   "sigma_factor", sigma_factor, "must be finite and > 0");
+  common::requireRange("NearestNeighborParams", "k", k, 1, 50);
+  common::requireParameter(sigma_factor > 0 && std::isfinite(sigma_factor), "NearestNeighborParams",
+                           "sigma_factor", sigma_factor, "must be finite and > 0");
   exact.validate();
   index.validate();
 }
@@ -46,16 +46,18 @@ namespace {
 
 void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels) {
   if (descriptors.type() != CV_32F || descriptors.rows < 2) {
-    throw InvalidInput("nearest-neighbour training set: need at least 2 CV_32F descriptors");
+    throw common::InvalidInput(
+        "nearest-neighbour training set: need at least 2 CV_32F descriptors");
   }
   if (static_cast<int>(labels.size()) != descriptors.rows) {
-    throw InvalidInput("nearest-neighbour training set: " + std::to_string(labels.size()) +
-                       " labels for " + std::to_string(descriptors.rows) + " descriptors");
+    throw common::InvalidInput("nearest-neighbour training set: " + std::to_string(labels.size()) +
+                               " labels for " + std::to_string(descriptors.rows) + " descriptors");
   }
   for (int l : labels) {
-    if (l < 1 || l > kNumClasses) {
-      throw InvalidInput("nearest-neighbour training set: label " + std::to_string(l) +
-                         " is not a terrain class (1-" + std::to_string(kNumClasses) + ")");
+    if (l < 1 || l > common::kNumClasses) {
+      throw common::InvalidInput("nearest-neighbour training set: label " + std::to_string(l) +
+                                 " is not a terrain class (1-" +
+                                 std::to_string(common::kNumClasses) + ")");
     }
   }
 }
@@ -83,7 +85,7 @@ void NearestNeighborClassifier::restore(const cv::Mat& descriptors, const std::v
                                         double typical_distance) {
   checkTrainingSet(descriptors, labels);
   if (!(typical_distance > 0 && std::isfinite(typical_distance))) {
-    throw InvalidInput("nearest-neighbour typical distance must be finite and > 0");
+    throw common::InvalidInput("nearest-neighbour typical distance must be finite and > 0");
   }
   descriptors_ = descriptors.clone();
   labels_ = labels;
@@ -96,8 +98,8 @@ void NearestNeighborClassifier::train(const cv::Mat& descriptors, const std::vec
   checkTrainingSet(descriptors, labels);
   const cv::Mat& reference = training_features.empty() ? descriptors : training_features;
   if (reference.type() != CV_32F || reference.cols != descriptors.cols) {
-    throw InvalidInput("nearest-neighbour training features must be CV_32F with " +
-                       std::to_string(descriptors.cols) + " columns");
+    throw common::InvalidInput("nearest-neighbour training features must be CV_32F with " +
+                               std::to_string(descriptors.cols) + " columns");
   }
   descriptors_ = descriptors.clone();
   labels_ = labels;
@@ -131,19 +133,19 @@ double NearestNeighborClassifier::strength(double distance) const {
 }
 
 void NearestNeighborClassifier::classify(const cv::Mat& descriptors, cv::Mat& memberships) const {
-  if (!trained()) throw InvalidInput("nearest-neighbour classifier used before training");
+  if (!trained()) throw common::InvalidInput("nearest-neighbour classifier used before training");
   if (descriptors.empty()) {  // a frame without features
-    memberships.create(0, kNumClasses, CV_32F);
+    memberships.create(0, common::kNumClasses, CV_32F);
     return;
   }
   if (descriptors.type() != CV_32F ||
       (descriptors.rows > 0 && descriptors.cols != descriptorSize())) {
-    throw InvalidInput("nearest-neighbour classifier: descriptors must be CV_32F with " +
-                       std::to_string(descriptorSize()) + " columns, got " +
-                       std::to_string(descriptors.cols) + " (type " +
-                       std::to_string(descriptors.type()) + ")");
+    throw common::InvalidInput("nearest-neighbour classifier: descriptors must be CV_32F with " +
+                               std::to_string(descriptorSize()) + " columns, got " +
+                               std::to_string(descriptors.cols) + " (type " +
+                               std::to_string(descriptors.type()) + ")");
   }
-  memberships.create(descriptors.rows, kNumClasses, CV_32F);
+  memberships.create(descriptors.rows, common::kNumClasses, CV_32F);
   memberships.setTo(0);
   cv::Mat indices, distances;
   knn(descriptors, params_.k, indices, distances);

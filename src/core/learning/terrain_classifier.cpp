@@ -5,13 +5,13 @@
 namespace ir_terrain::learning {
 
 const char* toString(ClassifierKind kind) {
-  return nameOf(kClassifierKindNames, kind);
+  return common::nameOf(kClassifierKindNames, kind);
 }
 
 ClassifierKind classifierKindFromString(const std::string& text) {
-  if (const auto kind = findNamed(kClassifierKindNames, text)) return *kind;
-  throw InvalidParameter("classifier '" + text + "': expected " +
-                         listOfNames(kClassifierKindNames));
+  if (const auto kind = common::findNamed(kClassifierKindNames, text)) return *kind;
+  throw common::InvalidParameter("classifier '" + text + "': expected " +
+                                 common::listOfNames(kClassifierKindNames));
 }
 
 }  // namespace ir_terrain::learning

@@ -17,7 +17,7 @@ namespace ir_terrain::learning {
 
 namespace {
 
-void writeFeatures(cv::FileStorage& fs, const USurfParams& f) {
+void writeFeatures(cv::FileStorage& fs, const features::USurfParams& f) {
   fs << "features"
      << "{";
   fs << "hessian_threshold" << static_cast<double>(f.detector.hessian_threshold);
@@ -57,7 +57,7 @@ class Reader {
   Reader(const std::string& path, const cv::FileNode& root) : path_(path), root_(root) {}
 
   [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
-    throw FileFormatError(path_ + ": field '" + field + "' " + problem);
+    throw common::FileFormatError(path_ + ": field '" + field + "' " + problem);
   }
   cv::FileNode node(const std::string& field) const {
     cv::FileNode n = root_;
@@ -161,8 +161,8 @@ class Reader {
   cv::FileNode root_;
 };
 
-USurfParams readFeatures(const Reader& r) {
-  USurfParams f;
+features::USurfParams readFeatures(const Reader& r) {
+  features::USurfParams f;
   f.detector.hessian_threshold = static_cast<float>(r.number("features.hessian_threshold"));
   f.detector.octaves = r.integer("features.octaves", 1, 16);
   f.detector.layers_per_octave = r.integer("features.layers_per_octave", 1, 16);
@@ -179,7 +179,7 @@ USurfParams readFeatures(const Reader& r) {
   }
   try {
     f.validate();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     r.fail("features", std::string("holds an invalid value: ") + e.what());
   }
   return f;
@@ -192,7 +192,8 @@ TrainingSummary readTraining(const Reader& r, int version) {
   t.frames = r.integer("training.frames", 0, 1 << 30);
   for (const char* field : {"training.extracted", "training.kept"}) {
     const std::vector<int> v = r.integers(field);
-    if (static_cast<int>(v.size()) != kNumClasses) r.fail(field, "must hold one count per class");
+    if (static_cast<int>(v.size()) != common::kNumClasses)
+      r.fail(field, "must hold one count per class");
     auto& dst = std::string(field) == "training.extracted" ? t.extracted : t.kept;
     std::copy(v.begin(), v.end(), dst.begin());
   }
@@ -222,7 +223,7 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int vers
   if (version >= 2) {
     try {
       p.search = neighborSearchFromName(r.text("nn.search"));
-    } catch (const InvalidParameter& e) {
+    } catch (const common::InvalidParameter& e) {
       r.fail("nn.search", std::string("is invalid: ") + e.what());
     }
     p.exact.bound_dims = r.integer("nn.bound_dims", 1, 16);
@@ -254,13 +255,13 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int vers
   }
   std::vector<int> label_vector(labels.begin<int>(), labels.end<int>());
   for (int l : label_vector) {
-    if (l < 1 || l > kNumClasses) r.fail("nn.labels", "holds label " + std::to_string(l));
+    if (l < 1 || l > common::kNumClasses) r.fail("nn.labels", "holds label " + std::to_string(l));
   }
   std::shared_ptr<NearestNeighborClassifier> nn;
   try {
     nn = std::make_shared<NearestNeighborClassifier>(p);
     nn->restore(descriptors, label_vector, d0);
-  } catch (const Error& e) {
+  } catch (const common::Error& e) {
     r.fail("nn", std::string("cannot be restored: ") + e.what());
   }
   return nn;
@@ -279,10 +280,10 @@ std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, ClassifierKind kind,
                                   " inputs but features.descriptor_size is " +
                                   std::to_string(descriptor_size));
   }
-  if (sizes.back() != kNumClasses) {
+  if (sizes.back() != common::kNumClasses) {
     r.fail("mlp.layer_sizes", "ends with " + std::to_string(sizes.back()) +
                                   " outputs, expected one per class (" +
-                                  std::to_string(kNumClasses) + ")");
+                                  std::to_string(common::kNumClasses) + ")");
   }
   // Count the weights the shape needs (in 64 bits: a corrupt shape can need more than an int
   // holds) and compare with the file before building a network of that shape.
@@ -316,9 +317,9 @@ std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, ClassifierKind kind,
 TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
   const Reader r(path, root);
   if (!root.isMap() || root["format"].empty() || r.text("format") != "ir_terrain_model") {
-    throw FileFormatError(path +
-                          ": not an ir_terrain model (field 'format' is not "
-                          "'ir_terrain_model')");
+    throw common::FileFormatError(path +
+                                  ": not an ir_terrain model (field 'format' is not "
+                                  "'ir_terrain_model')");
   }
   const int version = r.integer("version", 0, 1 << 30);
   if (version < kOldestModelFormatVersion || version > kModelFormatVersion) {
@@ -327,13 +328,14 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
                           std::to_string(kModelFormatVersion));
   }
   const std::string type = r.text("type");
-  const std::optional<ClassifierKind> kind = findNamed(kClassifierKindNames, type);
-  if (!kind) r.fail("type", "= '" + type + "': expected " + listOfNames(kClassifierKindNames));
+  const std::optional<ClassifierKind> kind = common::findNamed(kClassifierKindNames, type);
+  if (!kind)
+    r.fail("type", "= '" + type + "': expected " + common::listOfNames(kClassifierKindNames));
   const cv::FileNode names = r.node("class_names");
   std::vector<std::string> class_names;
   for (const auto& n : names) class_names.push_back(static_cast<std::string>(n));
-  if (class_names !=
-      std::vector<std::string>(terrainClassNames().begin(), terrainClassNames().end())) {
+  if (class_names != std::vector<std::string>(common::terrainClassNames().begin(),
+                                              common::terrainClassNames().end())) {
     r.fail("class_names", "must be [grass, trees, road]");
   }
   TerrainModel model;
@@ -351,7 +353,7 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
 }  // namespace
 
 void saveModel(const std::string& path, const TerrainModel& model) {
-  if (!model.classifier) throw InvalidInput("saveModel: the model has no classifier");
+  if (!model.classifier) throw common::InvalidInput("saveModel: the model has no classifier");
   cv::FileStorage fs;
   // The NN model holds its whole training set: matrices in base64 take a third of the text's
   // size. MLP weights stay readable text.
@@ -360,16 +362,17 @@ void saveModel(const std::string& path, const TerrainModel& model) {
     fs.open(path, (large ? cv::FileStorage::WRITE_BASE64 : cv::FileStorage::WRITE) |
                       cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
-    throw FileFormatError(path + ": cannot be written (" + e.msg + ")");
+    throw common::FileFormatError(path + ": cannot be written (" + e.msg + ")");
   }
-  if (!fs.isOpened()) throw FileFormatError(path + ": cannot be written");
+  if (!fs.isOpened()) throw common::FileFormatError(path + ": cannot be written");
   fs << "format"
      << "ir_terrain_model";
   fs << "version" << kModelFormatVersion;
   fs << "type" << model.type();
   fs << "name" << (model.name.empty() ? model.type() : model.name);
   fs << "class_names"
-     << std::vector<std::string>(terrainClassNames().begin(), terrainClassNames().end());
+     << std::vector<std::string>(common::terrainClassNames().begin(),
+                                 common::terrainClassNames().end());
   writeFeatures(fs, model.features);
   writeTraining(fs, model.training);
   if (const auto* nn = dynamic_cast<const NearestNeighborClassifier*>(model.classifier.get())) {
@@ -394,28 +397,30 @@ void saveModel(const std::string& path, const TerrainModel& model) {
     fs << "epochs" << mlp->epochs() << "best_validation_mse" << mlp->bestValidationMse();
     fs << "}";
   } else {
-    throw InvalidInput("saveModel: classifier type '" + model.type() + "' cannot be saved");
+    throw common::InvalidInput("saveModel: classifier type '" + model.type() + "' cannot be saved");
   }
   fs.release();
 }
 
 TerrainModel loadModel(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw FileFormatError(path + ": model file does not exist");
-  if (std::filesystem::file_size(path) == 0) throw FileFormatError(path + ": model file is empty");
+  if (!std::filesystem::exists(path))
+    throw common::FileFormatError(path + ": model file does not exist");
+  if (std::filesystem::file_size(path) == 0)
+    throw common::FileFormatError(path + ": model file is empty");
   const std::string text = readModelFileText(path);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const std::exception& e) {  // cv::Exception, and std::length_error seen by fuzzing
-    throw FileFormatError(
+    throw common::FileFormatError(
         path + ": cannot be parsed as a model file (truncated or not YAML): " + e.what());
   }
-  if (!fs.isOpened()) throw FileFormatError(path + ": cannot be opened as a model file");
+  if (!fs.isOpened()) throw common::FileFormatError(path + ": cannot be opened as a model file");
   try {
     return readModel(path, fs.root());
   } catch (const cv::Exception& e) {
     // Every field is checked before it is read; this names what OpenCV found that was not.
-    throw FileFormatError(path + ": cannot be read as a model file (" + e.msg + ")");
+    throw common::FileFormatError(path + ": cannot be read as a model file (" + e.msg + ")");
   }
 }
 

@@ -7,11 +7,11 @@
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 
 namespace {
 
-constexpr NameTable<GainMode, 3> kGainModeNames = {{
+constexpr common::NameTable<GainMode, 3> kGainModeNames = {{
     {GainMode::kAdaptive, "adaptive"},
     {GainMode::kFixed, "fixed"},
     {GainMode::kManual, "manual"},
@@ -20,27 +20,28 @@ constexpr NameTable<GainMode, 3> kGainModeNames = {{
 }  // namespace
 
 const char* toString(GainMode mode) {
-  return nameOf(kGainModeNames, mode);
+  return common::nameOf(kGainModeNames, mode);
 }
 
 GainMode gainModeFromString(const std::string& text) {
-  if (const auto mode = findNamed(kGainModeNames, text)) return *mode;
-  failParameter("GainControlParams.mode", "'" + text + "'",
-                "must be " + listOfNames(kGainModeNames));
+  if (const auto mode = common::findNamed(kGainModeNames, text)) return *mode;
+  common::failParameter("GainControlParams.mode", "'" + text + "'",
+                        "must be " + common::listOfNames(kGainModeNames));
 }
 
 void GainControlParams::validate() const {
   const char* owner = "GainControlParams";
-  requireParameter(low_percentile >= 0 && low_percentile < 50, owner, "low_percentile",
-                   low_percentile, "must be in [0, 50)");
-  requireParameter(high_percentile > 50 && high_percentile <= 100, owner, "high_percentile",
-                   high_percentile, "must be in (50, 100]");
-  requireParameter(adaptation > 0 && adaptation <= 1, owner, "adaptation", adaptation,
-                   "must be in (0, 1]");
-  requireParameter(freeze_after_frames >= 1, owner, "freeze_after_frames", freeze_after_frames,
-                   "must be >= 1");
-  requireParameter(manual_low >= 0 && manual_high <= 65535 && manual_high > manual_low, owner,
-                   "manual_high", manual_high, "must exceed manual_low, within 0-65535");
+  common::requireParameter(low_percentile >= 0 && low_percentile < 50, owner, "low_percentile",
+                           low_percentile, "must be in [0, 50)");
+  common::requireParameter(high_percentile > 50 && high_percentile <= 100, owner, "high_percentile",
+                           high_percentile, "must be in (50, 100]");
+  common::requireParameter(adaptation > 0 && adaptation <= 1, owner, "adaptation", adaptation,
+                           "must be in (0, 1]");
+  common::requireParameter(freeze_after_frames >= 1, owner, "freeze_after_frames",
+                           freeze_after_frames, "must be >= 1");
+  common::requireParameter(manual_low >= 0 && manual_high <= 65535 && manual_high > manual_low,
+                           owner, "manual_high", manual_high,
+                           "must exceed manual_low, within 0-65535");
 }
 
 GainControl::GainControl(const GainControlParams& params) {
@@ -87,13 +88,13 @@ void GainControl::measure(const cv::Mat& image, double* low, double* high) {
 }
 
 void GainControl::apply(const cv::Mat& image, cv::Mat& image8) {
-  if (image.empty()) throw InvalidInput("gain control: empty image");
+  if (image.empty()) throw common::InvalidInput("gain control: empty image");
   if (image.type() == CV_8UC1) {
     image.copyTo(image8);
     return;
   }
   if (image.type() != CV_16UC1) {
-    throw InvalidInput("gain control: expected an 8- or 16-bit single-channel image");
+    throw common::InvalidInput("gain control: expected an 8- or 16-bit single-channel image");
   }
   if (params_.mode == GainMode::kManual) {
     low_ = params_.manual_low;
@@ -114,4 +115,4 @@ void GainControl::apply(const cv::Mat& image, cv::Mat& image8) {
   image.convertTo(image8, CV_8U, 255.0 / span, -low_ * 255.0 / span);
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

@@ -7,7 +7,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 
 namespace {
 
@@ -31,8 +31,8 @@ bool sameImage(const cv::Mat& a, const cv::Mat& b) {
 }  // namespace
 
 void TerrainPipelineParams::validate() const {
-  requireParameter(max_frozen_s >= 0, "TerrainPipelineParams", "max_frozen_s", max_frozen_s,
-                   "must be >= 0");
+  common::requireParameter(max_frozen_s >= 0, "TerrainPipelineParams", "max_frozen_s", max_frozen_s,
+                           "must be >= 0");
   segmentation.validate();
   gain.validate();
   tracking.validate();
@@ -43,9 +43,9 @@ TerrainPipeline::TerrainPipeline(std::shared_ptr<const learning::TerrainModel> m
     : model_(std::move(model)),
       params_(params),
       gain_(params.gain),
-      usurf_(model_ ? model_->features : USurfParams()),
+      usurf_(model_ ? model_->features : features::USurfParams()),
       segmenter_(params.segmentation) {
-  if (!model_ || !model_->classifier) throw InvalidInput("terrain pipeline: no model");
+  if (!model_ || !model_->classifier) throw common::InvalidInput("terrain pipeline: no model");
   params_.validate();
 }
 
@@ -58,21 +58,21 @@ void TerrainPipeline::setParams(const TerrainPipelineParams& params) {
   last_sequence_ = 0;  // the next frame follows the new settings, even if it repeats the last
 }
 
-void TerrainPipeline::setFeatureParams(const USurfParams& params) {
+void TerrainPipeline::setFeatureParams(const features::USurfParams& params) {
   if (params.descriptor.subregions != model_->features.descriptor.subregions) {
-    throw InvalidParameter(
+    throw common::InvalidParameter(
         "the descriptor layout (subregions = " + std::to_string(params.descriptor.subregions) +
         ") must stay the model's (" + std::to_string(model_->features.descriptor.subregions) + ")");
   }
-  usurf_ = USurf(params);
+  usurf_ = features::USurf(params);
   last_sequence_ = 0;
 }
 
 void TerrainPipeline::setModel(std::shared_ptr<const learning::TerrainModel> model) {
-  if (!model || !model->classifier) throw InvalidInput("terrain pipeline: no model");
+  if (!model || !model->classifier) throw common::InvalidInput("terrain pipeline: no model");
   const bool same_layout =
       model->features.descriptor.subregions == model_->features.descriptor.subregions;
-  usurf_ = USurf(model->features);
+  usurf_ = features::USurf(model->features);
   model_ = std::move(model);
   if (!same_layout) tracker_.reset();  // the tracked descriptors could not be matched
   last_sequence_ = 0;
@@ -83,16 +83,17 @@ void TerrainPipeline::process(const cv::Mat& image, FrameResult& out) {
 }
 
 void TerrainPipeline::process(const cv::Mat& image, double stamp,
-                              const CameraIntrinsics& intrinsics, FrameResult& out) {
+                              const common::CameraIntrinsics& intrinsics, FrameResult& out) {
   run(image, &stamp, &intrinsics, out);
 }
 
 void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
-                          const CameraIntrinsics* intrinsics, FrameResult& out) {
-  if (image.empty()) throw InvalidInput("terrain pipeline: empty frame");
+                          const common::CameraIntrinsics* intrinsics, FrameResult& out) {
+  if (image.empty()) throw common::InvalidInput("terrain pipeline: empty frame");
   if (image.type() != CV_8UC1 && image.type() != CV_16UC1) {
-    throw InvalidInput("terrain pipeline: frame of type " + cv::typeToString(image.type()) +
-                       ": frames must be 8- or 16-bit single-channel (CV_8UC1 or CV_16UC1)");
+    throw common::InvalidInput(
+        "terrain pipeline: frame of type " + cv::typeToString(image.type()) +
+        ": frames must be 8- or 16-bit single-channel (CV_8UC1 or CV_16UC1)");
   }
   const bool tracking = stamp && intrinsics && params_.tracking.enabled;
   if (intrinsics) intrinsics->validate();
@@ -146,7 +147,7 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
       out.descriptors.row(unmatched_[k]).copyTo(unmatched_descriptors_.row(static_cast<int>(k)));
     }
     model_->classifier->classify(unmatched_descriptors_, unmatched_memberships_);
-    out.memberships.create(n, kNumClasses, CV_32F);
+    out.memberships.create(n, common::kNumClasses, CV_32F);
     for (size_t k = 0; k < unmatched_.size(); ++k) {
       unmatched_memberships_.row(static_cast<int>(k)).copyTo(out.memberships.row(unmatched_[k]));
     }
@@ -165,7 +166,7 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
       if (j < 0) continue;
       const float* previous = tracker_.previousMembership(j);
       float* m = out.memberships.ptr<float>(i);
-      for (int c = 0; c < kNumClasses; ++c) {
+      for (int c = 0; c < common::kNumClasses; ++c) {
         m[c] = classified_all ? keep * previous[c] + (1 - keep) * m[c] : previous[c];
       }
     }
@@ -193,4 +194,4 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
   }
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

@@ -8,12 +8,12 @@
 
 #include "ir_terrain/common/errors.h"
 
-namespace ir_terrain {
+namespace ir_terrain::segmentation {
 
 void SegmentationParams::validate() const {
   auto fail = [](const char* field, double value, const char* rule) {
-    throw InvalidParameter(std::string("SegmentationParams.") + field + " = " +
-                           std::to_string(value) + ": " + rule);
+    throw common::InvalidParameter(std::string("SegmentationParams.") + field + " = " +
+                                   std::to_string(value) + ": " + rule);
   };
   if (!(radius_px > 0 && radius_px <= 1000)) fail("radius_px", radius_px, "must be in (0, 1000]");
   if (!(sigma_px > 0 && sigma_px <= 1000)) fail("sigma_px", sigma_px, "must be in (0, 1000]");
@@ -34,13 +34,16 @@ namespace {
 
 void checkInput(const std::vector<cv::Point2f>& positions, const cv::Mat& memberships,
                 const cv::Size& size) {
-  if (size.width < 1 || size.height < 1) throw InvalidInput("segmentation: empty image size");
-  if (!positions.empty() && (memberships.type() != CV_32F || memberships.cols != kNumClasses ||
-                             memberships.rows != static_cast<int>(positions.size()))) {
-    throw InvalidInput(
-        "segmentation: memberships must be CV_32F, one row of " + std::to_string(kNumClasses) +
-        " per feature (" + std::to_string(positions.size()) + " features, got " +
-        std::to_string(memberships.rows) + "x" + std::to_string(memberships.cols) + ")");
+  if (size.width < 1 || size.height < 1)
+    throw common::InvalidInput("segmentation: empty image size");
+  if (!positions.empty() &&
+      (memberships.type() != CV_32F || memberships.cols != common::kNumClasses ||
+       memberships.rows != static_cast<int>(positions.size()))) {
+    throw common::InvalidInput("segmentation: memberships must be CV_32F, one row of " +
+                               std::to_string(common::kNumClasses) + " per feature (" +
+                               std::to_string(positions.size()) + " features, got " +
+                               std::to_string(memberships.rows) + "x" +
+                               std::to_string(memberships.cols) + ")");
   }
 }
 
@@ -71,7 +74,7 @@ void decide(const cv::Mat& maps, double threshold, Segmentation& out) {
 void MembershipSegmenter::segment(const std::vector<cv::Point2f>& positions,
                                   const cv::Mat& memberships, const cv::Size& image_size,
                                   Segmentation& out) {
-  static_assert(kNumClasses == 3, "one 4-lane vector holds the three sums and the count");
+  static_assert(common::kNumClasses == 3, "one 4-lane vector holds the three sums and the count");
   checkInput(positions, memberships, image_size);
   const int g = params_.grid_factor;
   const cv::Size coarse((image_size.width + g - 1) / g, (image_size.height + g - 1) / g);
@@ -149,7 +152,7 @@ void MembershipSegmenter::segmentDirect(const std::vector<cv::Point2f>& position
   const double inv_two_sigma2 = 1.0 / (2 * params.sigma_px * params.sigma_px);
   for (int y = 0; y < image_size.height; ++y) {
     for (int x = 0; x < image_size.width; ++x) {
-      double sum[kNumClasses] = {0, 0, 0};
+      double sum[common::kNumClasses] = {0, 0, 0};
       int n = 0;
       for (size_t f = 0; f < positions.size(); ++f) {
         const double dx = x - positions[f].x, dy = y - positions[f].y;
@@ -157,10 +160,10 @@ void MembershipSegmenter::segmentDirect(const std::vector<cv::Point2f>& position
         if (d2 >= r2) continue;
         const double w = std::exp(-d2 * inv_two_sigma2);
         const float* m = memberships.ptr<float>(static_cast<int>(f));
-        for (int c = 0; c < kNumClasses; ++c) sum[c] += m[c] * w;
+        for (int c = 0; c < common::kNumClasses; ++c) sum[c] += m[c] * w;
         ++n;
       }
-      for (int c = 0; c < kNumClasses; ++c) {
+      for (int c = 0; c < common::kNumClasses; ++c) {
         maps.at<cv::Vec3f>(y, x)[c] = n ? static_cast<float>(sum[c] / n) : 0.0f;
       }
     }
@@ -168,4 +171,4 @@ void MembershipSegmenter::segmentDirect(const std::vector<cv::Point2f>& position
   decide(maps, params.threshold, out);
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::segmentation

@@ -10,10 +10,11 @@
 namespace ir_terrain::tracking {
 
 void MatchingParams::validate() const {
-  requireParameter(search_radius_px > 0 && search_radius_px <= 2000, "MatchingParams",
-                   "search_radius_px", search_radius_px, "must be in (0, 2000]");
-  requireParameter(max_descriptor_distance > 0 && max_descriptor_distance <= 2, "MatchingParams",
-                   "max_descriptor_distance", max_descriptor_distance, "must be in (0, 2]");
+  common::requireParameter(search_radius_px > 0 && search_radius_px <= 2000, "MatchingParams",
+                           "search_radius_px", search_radius_px, "must be in (0, 2000]");
+  common::requireParameter(max_descriptor_distance > 0 && max_descriptor_distance <= 2,
+                           "MatchingParams", "max_descriptor_distance", max_descriptor_distance,
+                           "must be in (0, 2]");
 }
 
 FeatureMatcher::FeatureMatcher(const MatchingParams& params) {
@@ -50,7 +51,8 @@ void FeatureMatcher::match(const std::vector<cv::Point2f>& predicted,
       current_descriptors.rows != static_cast<int>(current.size()) ||
       previous_descriptors.type() != CV_32F || current_descriptors.type() != CV_32F ||
       previous_descriptors.cols != current_descriptors.cols) {
-    throw InvalidInput("FeatureMatcher: positions, descriptors and class ids disagree in size");
+    throw common::InvalidInput(
+        "FeatureMatcher: positions, descriptors and class ids disagree in size");
   }
   const float radius = static_cast<float>(params_.search_radius_px);
   const float r2 = radius * radius;
@@ -69,7 +71,7 @@ void FeatureMatcher::match(const std::vector<cv::Point2f>& predicted,
   }
   min_x -= radius, min_y -= radius, max_x += radius, max_y += radius;
   if (!(max_x - min_x < 1e6f && max_y - min_y < 1e6f)) {
-    throw InvalidInput(
+    throw common::InvalidInput(
         "FeatureMatcher: current features span more than 1e6 px (or are not finite)");
   }
   const int cols = static_cast<int>((max_x - min_x) / radius) + 1;

@@ -9,8 +9,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 namespace {
 
@@ -18,8 +17,8 @@ using detail::checkedCovariance;
 using detail::requireFiniteTime;
 
 void requirePositive(double v, const char* field) {
-  requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
-                   "must be > 0 and finite");
+  common::requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
+                           "must be > 0 and finite");
 }
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
@@ -47,11 +46,11 @@ Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& phi) {
 // Checks a rotation-vector covariance and returns its symmetrised copy.
 Eigen::Quaterniond checkedQuaternion(const Eigen::Quaterniond& q, const char* where) {
   if (!q.coeffs().allFinite())
-    throw InvalidInput(std::string(where) + ": quaternion has NaN/Inf entries");
+    throw common::InvalidInput(std::string(where) + ": quaternion has NaN/Inf entries");
   const double n = q.norm();
   if (!(n > 1e-9))
-    throw InvalidInput(std::string(where) + ": quaternion norm = " + formatValue(n) +
-                       ": must be > 0");
+    throw common::InvalidInput(std::string(where) +
+                               ": quaternion norm = " + common::formatValue(n) + ": must be > 0");
   return Eigen::Quaterniond(q.coeffs() / n);
 }
 
@@ -179,7 +178,8 @@ void OrientationFilter::update(const Eigen::Quaterniond& q_meas, const Eigen::Ma
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + Rs;
   Eigen::LLT<Eigen::Matrix3d> llt(S);
   if (llt.info() != Eigen::Success)
-    throw InvalidInput(std::string(where) + ": innovation covariance is not positive definite");
+    throw common::InvalidInput(std::string(where) +
+                               ": innovation covariance is not positive definite");
   const Eigen::Matrix<double, 3, 6> HP = P_.topRows<3>();
   const Eigen::Matrix<double, 6, 3> K = llt.solve(HP).transpose();
   const Eigen::Matrix<double, 6, 1> dx = K * r;
@@ -245,10 +245,10 @@ double OrientationFilter::mahalanobis2(const Eigen::Quaterniond& q_meas,
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + checkedCovariance(R3, "R3", where);
   Eigen::LLT<Eigen::Matrix3d> llt(S);
   if (llt.info() != Eigen::Success)
-    throw InvalidInput(std::string(where) + ": innovation covariance is not positive definite");
+    throw common::InvalidInput(std::string(where) +
+                               ": innovation covariance is not positive definite");
   const Eigen::Vector3d r = innovation(q_meas);
   return r.dot(llt.solve(r));
 }
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

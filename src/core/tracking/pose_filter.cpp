@@ -9,15 +9,14 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 namespace {
 
 using detail::requireFiniteTime;
 
 std::string num(double v) {
-  return formatValue(v);
+  return common::formatValue(v);
 }
 
 const PoseFilterParams& validated(const PoseFilterParams& p) {
@@ -30,25 +29,26 @@ const PoseFilterParams& validated(const PoseFilterParams& p) {
 void checkMeasurement(const Eigen::Isometry3d& T, const Eigen::Matrix<double, 6, 6>& cov,
                       const char* where) {
   if (!T.matrix().allFinite())
-    throw InvalidInput(std::string(where) + ": measured pose has NaN/Inf entries");
+    throw common::InvalidInput(std::string(where) + ": measured pose has NaN/Inf entries");
   const Eigen::Matrix3d R = T.linear();
   const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (ortho > 1e-5 || R.determinant() < 0.0)
-    throw InvalidInput(std::string(where) +
-                       ": measured pose rotation is not a rotation (|R^T R - I| = " + num(ortho) +
-                       ", det = " + num(R.determinant()) + ")");
-  if (!cov.allFinite()) throw InvalidInput(std::string(where) + ": covariance has NaN/Inf entries");
+    throw common::InvalidInput(std::string(where) +
+                               ": measured pose rotation is not a rotation (|R^T R - I| = " +
+                               num(ortho) + ", det = " + num(R.determinant()) + ")");
+  if (!cov.allFinite())
+    throw common::InvalidInput(std::string(where) + ": covariance has NaN/Inf entries");
   const double scale = cov.cwiseAbs().maxCoeff();
   if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
-    throw InvalidInput(std::string(where) + ": covariance is not symmetric");
+    throw common::InvalidInput(std::string(where) + ": covariance is not symmetric");
   const char* names[2] = {"position", "rotation"};
   for (int b = 0; b < 2; ++b) {
     const Eigen::Matrix3d B = cov.block<3, 3>(3 * b, 3 * b);
     Eigen::LLT<Eigen::Matrix3d> llt(0.5 * (B + B.transpose()));
     if (llt.info() != Eigen::Success || !(B.diagonal().minCoeff() > 0.0))
-      throw InvalidInput(std::string(where) + ": " + names[b] +
-                         " block of the covariance is not positive definite (diagonal " +
-                         num(B(0, 0)) + ", " + num(B(1, 1)) + ", " + num(B(2, 2)) + ")");
+      throw common::InvalidInput(std::string(where) + ": " + names[b] +
+                                 " block of the covariance is not positive definite (diagonal " +
+                                 num(B(0, 0)) + ", " + num(B(1, 1)) + ", " + num(B(2, 2)) + ")");
   }
 }
 
@@ -57,20 +57,20 @@ void checkMeasurement(const Eigen::Isometry3d& T, const Eigen::Matrix<double, 6,
 void PoseFilterParams::validate() const {
   try {
     position.validate();
-  } catch (const InvalidParameter& e) {
-    throw InvalidParameter(std::string("PoseFilterParams.position: ") + e.what());
+  } catch (const common::InvalidParameter& e) {
+    throw common::InvalidParameter(std::string("PoseFilterParams.position: ") + e.what());
   }
   try {
     orientation.validate();
-  } catch (const InvalidParameter& e) {
-    throw InvalidParameter(std::string("PoseFilterParams.orientation: ") + e.what());
+  } catch (const common::InvalidParameter& e) {
+    throw common::InvalidParameter(std::string("PoseFilterParams.orientation: ") + e.what());
   }
-  requireParameter(gate_chi2 > 0.0, "PoseFilterParams", "gate_chi2", gate_chi2,
-                   "must be > 0 (+inf disables gating)");
-  requireParameter(max_dt > 0.0, "PoseFilterParams", "max_dt", max_dt,
-                   "must be > 0 s (+inf disables the gap reset)");
-  requireParameter(warmup_updates >= 0, "PoseFilterParams", "warmup_updates", warmup_updates,
-                   "must be >= 0");
+  common::requireParameter(gate_chi2 > 0.0, "PoseFilterParams", "gate_chi2", gate_chi2,
+                           "must be > 0 (+inf disables gating)");
+  common::requireParameter(max_dt > 0.0, "PoseFilterParams", "max_dt", max_dt,
+                           "must be > 0 s (+inf disables the gap reset)");
+  common::requireParameter(warmup_updates >= 0, "PoseFilterParams", "warmup_updates",
+                           warmup_updates, "must be >= 0");
 }
 
 PoseFilter::PoseFilter(const PoseFilterParams& params)
@@ -144,7 +144,7 @@ void PoseFilter::predictTo(double t) {
 }
 
 Eigen::Isometry3d PoseFilter::estimate() const {
-  if (!initialized_) throw InvalidInput("PoseFilter::estimate: filter is not initialized");
+  if (!initialized_) throw common::InvalidInput("PoseFilter::estimate: filter is not initialized");
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = orientation_.orientation().toRotationMatrix();
   T.translation() = position_.position();
@@ -152,7 +152,7 @@ Eigen::Isometry3d PoseFilter::estimate() const {
 }
 
 Eigen::Isometry3d PoseFilter::predict(double t) const {
-  if (!initialized_) throw InvalidInput("PoseFilter::predict: filter is not initialized");
+  if (!initialized_) throw common::InvalidInput("PoseFilter::predict: filter is not initialized");
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = orientation_.predictedOrientation(t).toRotationMatrix();
   T.translation() = position_.predictedPosition(t);
@@ -160,7 +160,8 @@ Eigen::Isometry3d PoseFilter::predict(double t) const {
 }
 
 PoseFilter::Matrix6d PoseFilter::covariance() const {
-  if (!initialized_) throw InvalidInput("PoseFilter::covariance: filter is not initialized");
+  if (!initialized_)
+    throw common::InvalidInput("PoseFilter::covariance: filter is not initialized");
   Matrix6d C = Matrix6d::Zero();
   C.topLeftCorner<3, 3>() = position_.covariance().topLeftCorner<3, 3>();
   C.bottomRightCorner<3, 3>() = orientation_.covariance().topLeftCorner<3, 3>();
@@ -169,7 +170,7 @@ PoseFilter::Matrix6d PoseFilter::covariance() const {
 
 PoseFilter::Matrix6d PoseFilter::predictedCovariance(double t) const {
   if (!initialized_)
-    throw InvalidInput("PoseFilter::predictedCovariance: filter is not initialized");
+    throw common::InvalidInput("PoseFilter::predictedCovariance: filter is not initialized");
   Matrix6d C = Matrix6d::Zero();
   C.topLeftCorner<3, 3>() = position_.predictedPositionCovariance(t);
   C.bottomRightCorner<3, 3>() = orientation_.predictedOrientationCovariance(t);
@@ -177,12 +178,11 @@ PoseFilter::Matrix6d PoseFilter::predictedCovariance(double t) const {
 }
 
 PoseFilter::Vector6d PoseFilter::twist() const {
-  if (!initialized_) throw InvalidInput("PoseFilter::twist: filter is not initialized");
+  if (!initialized_) throw common::InvalidInput("PoseFilter::twist: filter is not initialized");
   Vector6d v;
   v.head<3>() = position_.velocity();
   v.tail<3>() = orientation_.angularVelocity();
   return v;
 }
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

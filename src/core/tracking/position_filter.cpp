@@ -9,8 +9,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 namespace {
 
@@ -18,8 +17,8 @@ using detail::checkedCovariance;
 using detail::requireFiniteTime;
 
 void requirePositive(double v, const char* field) {
-  requireParameter(v > 0.0 && std::isfinite(v), "PositionFilterParams", field, v,
-                   "must be > 0 and finite");
+  common::requireParameter(v > 0.0 && std::isfinite(v), "PositionFilterParams", field, v,
+                           "must be > 0 and finite");
 }
 
 // Checks a measurement covariance (finite, symmetric to rounding, positive definite) and returns
@@ -46,7 +45,8 @@ void PositionFilter::reset() {
 void PositionFilter::initialize(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double t) {
   const char* where = "PositionFilter::initialize";
   requireFiniteTime(t, where);
-  if (!p.allFinite()) throw InvalidInput(std::string(where) + ": position has NaN/Inf entries");
+  if (!p.allFinite())
+    throw common::InvalidInput(std::string(where) + ": position has NaN/Inf entries");
   const Eigen::Matrix3d Rs = checkedCovariance(R, "R", where);
   x_.head<3>() = p;
   x_.tail<3>().setZero();
@@ -94,14 +94,16 @@ void PositionFilter::predict(double t) {
 void PositionFilter::update(const Eigen::Vector3d& z, const Eigen::Matrix3d& R) {
   const char* where = "PositionFilter::update";
   requireInitialized(where);
-  if (!z.allFinite()) throw InvalidInput(std::string(where) + ": measurement has NaN/Inf entries");
+  if (!z.allFinite())
+    throw common::InvalidInput(std::string(where) + ": measurement has NaN/Inf entries");
   const Eigen::Matrix3d Rs = checkedCovariance(R, "R", where);
 
   // H = [I 0]: S = P_pp + R, K = P H^T S^-1 = P.leftCols<3>() S^-1.
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + Rs;
   Eigen::LLT<Eigen::Matrix3d> llt(S);
   if (llt.info() != Eigen::Success)
-    throw InvalidInput(std::string(where) + ": innovation covariance is not positive definite");
+    throw common::InvalidInput(std::string(where) +
+                               ": innovation covariance is not positive definite");
   const Eigen::Matrix<double, 3, 6> PHt_T = P_.topRows<3>();  // (P H^T)^T = H P
   const Eigen::Matrix<double, 6, 3> K = llt.solve(PHt_T).transpose();
   const Eigen::Vector3d y = z - x_.head<3>();
@@ -154,14 +156,15 @@ Eigen::Matrix3d PositionFilter::predictedPositionCovariance(double t) const {
 double PositionFilter::mahalanobis2(const Eigen::Vector3d& z, const Eigen::Matrix3d& R) const {
   const char* where = "PositionFilter::mahalanobis2";
   requireInitialized(where);
-  if (!z.allFinite()) throw InvalidInput(std::string(where) + ": measurement has NaN/Inf entries");
+  if (!z.allFinite())
+    throw common::InvalidInput(std::string(where) + ": measurement has NaN/Inf entries");
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + checkedCovariance(R, "R", where);
   Eigen::LLT<Eigen::Matrix3d> llt(S);
   if (llt.info() != Eigen::Success)
-    throw InvalidInput(std::string(where) + ": innovation covariance is not positive definite");
+    throw common::InvalidInput(std::string(where) +
+                               ": innovation covariance is not positive definite");
   const Eigen::Vector3d y = z - x_.head<3>();
   return y.dot(llt.solve(y));
 }
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

@@ -12,8 +12,7 @@
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 
 namespace {
 
@@ -36,8 +35,8 @@ Eigen::Matrix3d toEigen(const cv::Matx33d& m) {
 }
 
 bool isGround(int label) {
-  return label == static_cast<int>(TerrainClass::kGrass) ||
-         label == static_cast<int>(TerrainClass::kRoad);
+  return label == static_cast<int>(common::TerrainClass::kGrass) ||
+         label == static_cast<int>(common::TerrainClass::kRoad);
 }
 
 struct GroundObservation {
@@ -477,7 +476,7 @@ Eigen::Vector4d triangulateLinear(const Eigen::Matrix<double, 3, 4>& P1,
   return svd.matrixV().col(3);
 }
 
-constexpr NameTable<RobustEstimator, 3> kRobustEstimatorNames = {{
+constexpr common::NameTable<RobustEstimator, 3> kRobustEstimatorNames = {{
     {RobustEstimator::kRansac, "ransac"},
     {RobustEstimator::kUsacMagsac, "usac_magsac"},
     {RobustEstimator::kUsacDefault, "usac_default"},
@@ -498,28 +497,29 @@ int methodOf(RobustEstimator estimator) {
 }  // namespace
 
 const char* toString(RobustEstimator estimator) {
-  return nameOf(kRobustEstimatorNames, estimator);
+  return common::nameOf(kRobustEstimatorNames, estimator);
 }
 
 RobustEstimator robustEstimatorFromString(const std::string& text) {
-  if (const auto estimator = findNamed(kRobustEstimatorNames, text)) return *estimator;
-  failParameter("RelativePoseParams.estimator", "\"" + text + "\"",
-                "must be one of " + listOfNames(kRobustEstimatorNames, "\"", ", "));
+  if (const auto estimator = common::findNamed(kRobustEstimatorNames, text)) return *estimator;
+  common::failParameter("RelativePoseParams.estimator", "\"" + text + "\"",
+                        "must be one of " + common::listOfNames(kRobustEstimatorNames, "\"", ", "));
 }
 
 void RelativePoseParams::validate() const {
   const char* owner = "RelativePoseParams";
-  requireParameter(
+  common::requireParameter(
       std::isfinite(ransac_threshold_px) && ransac_threshold_px > 0 && ransac_threshold_px <= 100,
       owner, "ransac_threshold_px", ransac_threshold_px, "must be in (0, 100]");
-  requireParameter(std::isfinite(confidence) && confidence > 0 && confidence < 1, owner,
-                   "confidence", confidence, "must be in (0, 1)");
-  requireRange(owner, "max_iterations", max_iterations, 1, 1000000);
-  requireParameter(min_inliers >= 8, owner, "min_inliers", min_inliers, "must be >= 8");
-  requireParameter(std::isfinite(min_median_parallax_px) && min_median_parallax_px >= 0, owner,
-                   "min_median_parallax_px", min_median_parallax_px, "must be finite and >= 0");
-  requireParameter(std::isfinite(camera_height_m) && camera_height_m > 0, owner, "camera_height_m",
-                   camera_height_m, "must be finite and > 0");
+  common::requireParameter(std::isfinite(confidence) && confidence > 0 && confidence < 1, owner,
+                           "confidence", confidence, "must be in (0, 1)");
+  common::requireRange(owner, "max_iterations", max_iterations, 1, 1000000);
+  common::requireParameter(min_inliers >= 8, owner, "min_inliers", min_inliers, "must be >= 8");
+  common::requireParameter(std::isfinite(min_median_parallax_px) && min_median_parallax_px >= 0,
+                           owner, "min_median_parallax_px", min_median_parallax_px,
+                           "must be finite and >= 0");
+  common::requireParameter(std::isfinite(camera_height_m) && camera_height_m > 0, owner,
+                           "camera_height_m", camera_height_m, "must be finite and > 0");
 }
 
 RelativePoseEstimator::RelativePoseEstimator(const RelativePoseParams& params) : params_(params) {
@@ -529,21 +529,23 @@ RelativePoseEstimator::RelativePoseEstimator(const RelativePoseParams& params) :
 RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts1,
                                              const std::vector<cv::Point2f>& pts2,
                                              const std::vector<int>& classes,
-                                             const CameraIntrinsics& intrinsics,
+                                             const common::CameraIntrinsics& intrinsics,
                                              const Eigen::Isometry3d* prior) const {
   if (pts1.size() != pts2.size()) {
-    throw InvalidInput("RelativePoseEstimator: pts1.size() = " + std::to_string(pts1.size()) +
-                       " differs from pts2.size() = " + std::to_string(pts2.size()));
+    throw common::InvalidInput(
+        "RelativePoseEstimator: pts1.size() = " + std::to_string(pts1.size()) +
+        " differs from pts2.size() = " + std::to_string(pts2.size()));
   }
   if (!classes.empty() && classes.size() != pts1.size()) {
-    throw InvalidInput("RelativePoseEstimator: classes.size() = " + std::to_string(classes.size()) +
-                       ": must be 0 or pts1.size() = " + std::to_string(pts1.size()));
+    throw common::InvalidInput(
+        "RelativePoseEstimator: classes.size() = " + std::to_string(classes.size()) +
+        ": must be 0 or pts1.size() = " + std::to_string(pts1.size()));
   }
   for (size_t i = 0; i < pts1.size(); ++i) {
     if (!std::isfinite(pts1[i].x) || !std::isfinite(pts1[i].y) || !std::isfinite(pts2[i].x) ||
         !std::isfinite(pts2[i].y)) {
-      throw InvalidInput("RelativePoseEstimator: match " + std::to_string(i) +
-                         " has a non-finite coordinate");
+      throw common::InvalidInput("RelativePoseEstimator: match " + std::to_string(i) +
+                                 " has a non-finite coordinate");
     }
   }
   intrinsics.validate();
@@ -816,5 +818,4 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
   return out;
 }
 
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

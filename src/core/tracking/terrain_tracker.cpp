@@ -12,7 +12,7 @@ namespace ir_terrain::tracking {
 
 namespace {
 
-constexpr NameTable<TrackingState, 7> kTrackingStateNames = {{
+constexpr common::NameTable<TrackingState, 7> kTrackingStateNames = {{
     {TrackingState::kOff, "off"},
     {TrackingState::kInitializing, "initializing"},
     {TrackingState::kTracking, "tracking"},
@@ -25,28 +25,28 @@ constexpr NameTable<TrackingState, 7> kTrackingStateNames = {{
 }  // namespace
 
 const char* toString(TrackingState state) {
-  return nameOf(kTrackingStateNames, state);
+  return common::nameOf(kTrackingStateNames, state);
 }
 
 TrackingState trackingStateFromString(const std::string& text) {
-  if (const auto state = findNamed(kTrackingStateNames, text)) return *state;
-  throw InvalidParameter("tracking state '" + text + "': expected " +
-                         listOfNames(kTrackingStateNames));
+  if (const auto state = common::findNamed(kTrackingStateNames, text)) return *state;
+  throw common::InvalidParameter("tracking state '" + text + "': expected " +
+                                 common::listOfNames(kTrackingStateNames));
 }
 
 void TrackingParams::validate() const {
   const char* owner = "TrackingParams";
-  requireRange(owner, "transfer_blend", transfer_blend, 0, 1);
-  requireParameter(lost_after_failures >= 1, owner, "lost_after_failures", lost_after_failures,
-                   "must be >= 1");
-  requireParameter(position_sigma_m > 0, owner, "position_sigma_m", position_sigma_m,
-                   "must be > 0");
-  requireParameter(position_sigma_rel >= 0, owner, "position_sigma_rel", position_sigma_rel,
-                   "must be >= 0");
-  requireParameter(rotation_sigma_deg > 0, owner, "rotation_sigma_deg", rotation_sigma_deg,
-                   "must be > 0");
-  requireParameter(reacquire_radius_px > 0, owner, "reacquire_radius_px", reacquire_radius_px,
-                   "must be > 0");
+  common::requireRange(owner, "transfer_blend", transfer_blend, 0, 1);
+  common::requireParameter(lost_after_failures >= 1, owner, "lost_after_failures",
+                           lost_after_failures, "must be >= 1");
+  common::requireParameter(position_sigma_m > 0, owner, "position_sigma_m", position_sigma_m,
+                           "must be > 0");
+  common::requireParameter(position_sigma_rel >= 0, owner, "position_sigma_rel", position_sigma_rel,
+                           "must be >= 0");
+  common::requireParameter(rotation_sigma_deg > 0, owner, "rotation_sigma_deg", rotation_sigma_deg,
+                           "must be > 0");
+  common::requireParameter(reacquire_radius_px > 0, owner, "reacquire_radius_px",
+                           reacquire_radius_px, "must be > 0");
   matching.validate();
   geometry.validate();
   filter.validate();
@@ -131,7 +131,7 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
     out.odom_T_camera_prior = filter_.predict(stamp);
     cur_T_prev = out.odom_T_camera_prior.inverse() * odom_T_camera_;
   }
-  const CameraIntrinsics& k = intrinsics_;
+  const common::CameraIntrinsics& k = intrinsics_;
   for (size_t j = 0; j < previous_.positions.size(); ++j) {
     predicted_[j] = previous_.positions[j];
     if (!have_prediction || k.fx <= 0) continue;
@@ -161,7 +161,7 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
 
 void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypoints,
                             const cv::Mat& descriptors, const cv::Mat& memberships,
-                            const CameraIntrinsics& intrinsics, TrackingFrame& out) {
+                            const common::CameraIntrinsics& intrinsics, TrackingFrame& out) {
   const size_t n = keypoints.size();
   intrinsics_ = intrinsics;
   out.track_id.assign(n, -1);
@@ -211,7 +211,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       p1.push_back(previous_.positions[j]);
       p2.push_back(current.positions[i]);
       const float* m = memberships.ptr<float>(static_cast<int>(i));
-      classes.push_back(static_cast<int>(std::max_element(m, m + kNumClasses) - m) + 1);
+      classes.push_back(static_cast<int>(std::max_element(m, m + common::kNumClasses) - m) + 1);
       current_index.push_back(static_cast<int>(i));
     }
     RelativePose rel;
@@ -221,7 +221,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       const bool have_prior = filter_.initialized() && failures_ == 0 && !after_freeze_;
       if (have_prior) prior = filter_.predict(stamp).inverse() * odom_T_camera_;
       rel = estimator_.estimate(p1, p2, classes, intrinsics, have_prior ? &prior : nullptr);
-    } catch (const Error& e) {
+    } catch (const common::Error& e) {
       rel.valid = false;
       rel.failure = e.what();
     }

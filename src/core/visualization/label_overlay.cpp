@@ -7,7 +7,7 @@
 
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain {
+namespace ir_terrain::visualization {
 
 cv::Mat toDisplayBgr(const cv::Mat& image) {
   cv::Mat gray8;
@@ -36,7 +36,7 @@ cv::Mat colorizeLabels(const cv::Mat& labels) {
   for (int r = 0; r < labels.rows; ++r) {
     const auto* in = labels.ptr<std::uint8_t>(r);
     auto* out = color.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < labels.cols; ++c) out[c] = terrainClassColor(in[c]);
+    for (int c = 0; c < labels.cols; ++c) out[c] = common::terrainClassColor(in[c]);
   }
   return color;
 }
@@ -49,7 +49,7 @@ cv::Mat overlayLabels(const cv::Mat& image, const cv::Mat& labels, double alpha)
     const std::uint8_t* l = labels.ptr<std::uint8_t>(r);
     for (int c = 0; c < out.cols; ++c) {
       if (l[c] == 0) continue;
-      const cv::Vec3b colour = terrainClassColor(l[c]);
+      const cv::Vec3b colour = common::terrainClassColor(l[c]);
       for (int k = 0; k < 3; ++k) {
         px[c][k] = cv::saturate_cast<std::uint8_t>((1 - alpha) * px[c][k] + alpha * colour[k]);
       }
@@ -58,4 +58,4 @@ cv::Mat overlayLabels(const cv::Mat& image, const cv::Mat& labels, double alpha)
   return out;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::visualization

@@ -17,7 +17,7 @@
 
 namespace fs = std::filesystem;
 
-namespace ir_terrain {
+namespace ir_terrain::offline::dataset {
 
 std::string frameName(int index) {
   char buffer[16];
@@ -29,7 +29,7 @@ namespace {
 
 std::vector<std::string> readNameList(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw FileFormatError(path + ": split file cannot be opened");
+  if (!in) throw common::FileFormatError(path + ": split file cannot be opened");
   std::vector<std::string> names;
   std::string line;
   while (std::getline(in, line)) {
@@ -44,7 +44,7 @@ std::vector<std::string> readNameList(const std::string& path) {
 }
 
 void readPoses(const std::string& path, const std::vector<std::string>& frames,
-               std::map<std::string, StampedPose>* poses) {
+               std::map<std::string, common::StampedPose>* poses) {
   std::ifstream in(path);
   if (!in) return;
   std::string line;
@@ -57,21 +57,22 @@ void readPoses(const std::string& path, const std::vector<std::string>& frames,
     double v[8];
     for (double& x : v) {
       if (!(fields >> x) || !std::isfinite(x)) {
-        throw FileFormatError(path + ":" + std::to_string(line_number) +
-                              ": expected 'timestamp tx ty tz qx qy qz qw' (8 finite numbers)");
+        throw common::FileFormatError(
+            path + ":" + std::to_string(line_number) +
+            ": expected 'timestamp tx ty tz qx qy qz qw' (8 finite numbers)");
       }
     }
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
-      throw FileFormatError(path + ":" + std::to_string(line_number) +
-                            ": quaternion is not of unit length (norm " + std::to_string(q.norm()) +
-                            ")");
+      throw common::FileFormatError(path + ":" + std::to_string(line_number) +
+                                    ": quaternion is not of unit length (norm " +
+                                    std::to_string(q.norm()) + ")");
     }
     if (index >= frames.size()) {
-      throw FileFormatError(path + ": has more poses than the " + std::to_string(frames.size()) +
-                            " frames in images/");
+      throw common::FileFormatError(path + ": has more poses than the " +
+                                    std::to_string(frames.size()) + " frames in images/");
     }
-    StampedPose pose;
+    common::StampedPose pose;
     pose.stamp = v[0];
     pose.world_T_camera.linear() = q.normalized().toRotationMatrix();
     pose.world_T_camera.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
@@ -86,15 +87,15 @@ Dataset Dataset::open(const std::string& dir) {
   d.dir_ = dir;
   const fs::path images = fs::path(dir) / "images";
   if (!fs::is_directory(images)) {
-    throw FileFormatError(dir + ": not a dataset folder (no images/ folder inside)");
+    throw common::FileFormatError(dir + ": not a dataset folder (no images/ folder inside)");
   }
   for (const auto& entry : fs::directory_iterator(images)) {
     if (entry.path().extension() == ".png") d.frames_.push_back(entry.path().stem().string());
   }
   std::sort(d.frames_.begin(), d.frames_.end());
-  if (d.frames_.empty()) throw FileFormatError(images.string() + ": holds no .png image");
+  if (d.frames_.empty()) throw common::FileFormatError(images.string() + ": holds no .png image");
   const fs::path camera = fs::path(dir) / "camera.yaml";
-  if (fs::exists(camera)) d.intrinsics_ = readCameraYaml(camera.string());
+  if (fs::exists(camera)) d.intrinsics_ = common::readCameraYaml(camera.string());
   readPoses((fs::path(dir) / "poses.txt").string(), d.frames_, &d.poses_);
   return d;
 }
@@ -106,41 +107,42 @@ std::vector<std::string> Dataset::split(const std::string& split) const {
   const std::set<std::string> known(frames_.begin(), frames_.end());
   for (const auto& n : names) {
     if (!known.count(n)) {
-      throw FileFormatError(path + ": frame '" + n + "' has no image in " + dir_ + "/images");
+      throw common::FileFormatError(path + ": frame '" + n + "' has no image in " + dir_ +
+                                    "/images");
     }
   }
-  if (names.empty()) throw FileFormatError(path + ": lists no frame");
+  if (names.empty()) throw common::FileFormatError(path + ": lists no frame");
   return names;
 }
 
 cv::Mat Dataset::image(const std::string& name) const {
   const std::string path = (fs::path(dir_) / "images" / (name + ".png")).string();
   cv::Mat img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw FileFormatError(path + ": missing or not a readable image");
+  if (img.empty()) throw common::FileFormatError(path + ": missing or not a readable image");
   if (img.type() != CV_8UC1 && img.type() != CV_16UC1) {
-    throw FileFormatError(path + ": must be 8- or 16-bit grayscale");
+    throw common::FileFormatError(path + ": must be 8- or 16-bit grayscale");
   }
   return img;
 }
 
 cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size) {
-  if (!fs::exists(path)) throw FileFormatError(path + ": label image is missing");
+  if (!fs::exists(path)) throw common::FileFormatError(path + ": label image is missing");
   cv::Mat labels = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (labels.empty()) throw FileFormatError(path + ": not a readable image");
+  if (labels.empty()) throw common::FileFormatError(path + ": not a readable image");
   if (labels.type() != CV_8UC1) {
-    throw FileFormatError(path + ": labels must be an 8-bit single-channel PNG");
+    throw common::FileFormatError(path + ": labels must be an 8-bit single-channel PNG");
   }
   if (labels.size() != expected_size) {
-    throw FileFormatError(path + ": labels are " + std::to_string(labels.cols) + "x" +
-                          std::to_string(labels.rows) + " but the image is " +
-                          std::to_string(expected_size.width) + "x" +
-                          std::to_string(expected_size.height));
+    throw common::FileFormatError(path + ": labels are " + std::to_string(labels.cols) + "x" +
+                                  std::to_string(labels.rows) + " but the image is " +
+                                  std::to_string(expected_size.width) + "x" +
+                                  std::to_string(expected_size.height));
   }
   double max_value = 0;
   cv::minMaxLoc(labels, nullptr, &max_value);
-  if (max_value > kNumClasses) {
-    throw FileFormatError(path + ": unknown label value " + std::to_string(int(max_value)) +
-                          " (expected 0-" + std::to_string(kNumClasses) + ")");
+  if (max_value > common::kNumClasses) {
+    throw common::FileFormatError(path + ": unknown label value " + std::to_string(int(max_value)) +
+                                  " (expected 0-" + std::to_string(common::kNumClasses) + ")");
   }
   return labels;
 }
@@ -148,32 +150,35 @@ cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size) {
 cv::Mat Dataset::labels(const std::string& name) const {
   const std::string image_path = (fs::path(dir_) / "images" / (name + ".png")).string();
   cv::Mat header = cv::imread(image_path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (header.empty()) throw FileFormatError(image_path + ": missing or not a readable image");
+  if (header.empty())
+    throw common::FileFormatError(image_path + ": missing or not a readable image");
   return readLabelImage((fs::path(dir_) / "labels" / (name + ".png")).string(), header.size());
 }
 
-std::optional<StampedPose> Dataset::pose(const std::string& name) const {
+std::optional<common::StampedPose> Dataset::pose(const std::string& name) const {
   const auto it = poses_.find(name);
   if (it == poses_.end()) return std::nullopt;
   return it->second;
 }
 
-DatasetWriter::DatasetWriter(const std::string& dir, const CameraIntrinsics& intrinsics)
+DatasetWriter::DatasetWriter(const std::string& dir, const common::CameraIntrinsics& intrinsics)
     : dir_(dir) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "images", ec);
   fs::create_directories(fs::path(dir) / "labels", ec);
-  if (ec) throw FileFormatError(dir + ": cannot create the dataset folder (" + ec.message() + ")");
-  writeCameraYaml((fs::path(dir) / "camera.yaml").string(), intrinsics);
+  if (ec)
+    throw common::FileFormatError(dir + ": cannot create the dataset folder (" + ec.message() +
+                                  ")");
+  common::writeCameraYaml((fs::path(dir) / "camera.yaml").string(), intrinsics);
 }
 
 void DatasetWriter::addFrame(int index, const cv::Mat& image, const cv::Mat& labels,
-                             const StampedPose& pose) {
+                             const common::StampedPose& pose) {
   const std::string name = frameName(index) + ".png";
   const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
   if (!cv::imwrite((fs::path(dir_) / "images" / name).string(), image, png) ||
       !cv::imwrite((fs::path(dir_) / "labels" / name).string(), labels, png)) {
-    throw FileFormatError(dir_ + ": cannot write frame " + name);
+    throw common::FileFormatError(dir_ + ": cannot write frame " + name);
   }
   poses_[index] = pose;
 }
@@ -182,7 +187,7 @@ void DatasetWriter::writeSplit(const std::string& split, const std::vector<int>&
   const std::string path = (fs::path(dir_) / (split + ".txt")).string();
   std::ofstream out(path);
   for (int i : indices) out << frameName(i) << "\n";
-  if (!out) throw FileFormatError(path + ": cannot be written");
+  if (!out) throw common::FileFormatError(path + ": cannot be written");
 }
 
 void DatasetWriter::writePoses() const {
@@ -197,15 +202,15 @@ void DatasetWriter::writePoses() const {
         << t.y() << " " << t.z() << std::setprecision(9) << " " << q.x() << " " << q.y() << " "
         << q.z() << " " << q.w() << "\n";
   }
-  if (!out) throw FileFormatError(path + ": cannot be written");
+  if (!out) throw common::FileFormatError(path + ": cannot be written");
 }
 
 DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
-  if (frames < 1) failParameter("frames", formatValue(frames), "must be >= 1");
+  if (frames < 1) common::failParameter("frames", common::formatValue(frames), "must be >= 1");
   if (train < 0 || test < 0 || train + test > frames) {
-    throw InvalidParameter("split of " + std::to_string(train) + " training and " +
-                           std::to_string(test) + " test frames does not fit in " +
-                           std::to_string(frames) + " frames");
+    throw common::InvalidParameter("split of " + std::to_string(train) + " training and " +
+                                   std::to_string(test) + " test frames does not fit in " +
+                                   std::to_string(frames) + " frames");
   }
   DriveSplit split;
   std::vector<bool> blocked(frames, false);
@@ -232,4 +237,4 @@ DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
   return split;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::dataset

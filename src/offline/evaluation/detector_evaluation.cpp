@@ -12,7 +12,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 namespace {
 
@@ -35,11 +35,12 @@ bool inside(const cv::Point2d& q, cv::Size size) {
 RepeatabilityResult repeatability(const std::vector<cv::KeyPoint>& keypoints1,
                                   const std::vector<cv::KeyPoint>& keypoints2, const cv::Matx33d& H,
                                   cv::Size size1, cv::Size size2, double tol_px) {
-  if (!(tol_px > 0.0)) failParameter("repeatability: tol_px", formatValue(tol_px), "must be > 0");
+  if (!(tol_px > 0.0))
+    common::failParameter("repeatability: tol_px", common::formatValue(tol_px), "must be > 0");
   bool ok = false;
   const cv::Matx33d Hinv = H.inv(cv::DECOMP_LU, &ok);
   if (!ok || !(std::abs(cv::determinant(H)) > 1e-15))
-    throw InvalidParameter("repeatability: the homography is singular");
+    throw common::InvalidParameter("repeatability: the homography is singular");
 
   std::vector<cv::Point2d> mapped1;  // H p1 for p1 in the overlap
   for (const cv::KeyPoint& kp : keypoints1) {
@@ -92,15 +93,15 @@ namespace {
 std::vector<cv::DMatch> matchImpl(const cv::Mat& desc1, const cv::Mat& desc2, float max_distance,
                                   float ratio, const cv::Mat& mask) {
   if (!(ratio >= 0.0f && ratio <= 1.0f))
-    failParameter("matchDescriptors: ratio", formatValue(ratio),
-                  "must be in [0, 1] (0 or 1 = no ratio test)");
+    common::failParameter("matchDescriptors: ratio", common::formatValue(ratio),
+                          "must be in [0, 1] (0 or 1 = no ratio test)");
   std::vector<cv::DMatch> out;
   if (desc1.empty() || desc2.empty()) return out;
   if (desc1.type() != CV_32F || desc2.type() != CV_32F || desc1.cols != desc2.cols)
-    throw InvalidInput("matchDescriptors: descriptors must be CV_32F with equal columns, got " +
-                       cv::typeToString(desc1.type()) + " x" + std::to_string(desc1.cols) +
-                       " and " + cv::typeToString(desc2.type()) + " x" +
-                       std::to_string(desc2.cols));
+    throw common::InvalidInput(
+        "matchDescriptors: descriptors must be CV_32F with equal columns, got " +
+        cv::typeToString(desc1.type()) + " x" + std::to_string(desc1.cols) + " and " +
+        cv::typeToString(desc2.type()) + " x" + std::to_string(desc2.cols));
   cv::BFMatcher matcher(cv::NORM_L2, false);
   std::vector<std::vector<cv::DMatch>> knn;
   matcher.knnMatch(desc1, desc2, knn, 2, mask);
@@ -132,10 +133,10 @@ std::vector<cv::DMatch> matchDescriptorsSameClass(const cv::Mat& desc1,
                                                   float max_distance, float ratio) {
   if (static_cast<size_t>(desc1.rows) != keypoints1.size() ||
       static_cast<size_t>(desc2.rows) != keypoints2.size())
-    throw InvalidInput("matchDescriptorsSameClass: " + std::to_string(keypoints1.size()) + " / " +
-                       std::to_string(keypoints2.size()) + " keypoints for " +
-                       std::to_string(desc1.rows) + " / " + std::to_string(desc2.rows) +
-                       " descriptor rows");
+    throw common::InvalidInput("matchDescriptorsSameClass: " + std::to_string(keypoints1.size()) +
+                               " / " + std::to_string(keypoints2.size()) + " keypoints for " +
+                               std::to_string(desc1.rows) + " / " + std::to_string(desc2.rows) +
+                               " descriptor rows");
   if (desc1.empty() || desc2.empty()) return {};
   cv::Mat mask(desc1.rows, desc2.rows, CV_8U);
   for (int i = 0; i < desc1.rows; ++i) {
@@ -154,10 +155,10 @@ PrecisionResult matchingPrecision(const std::vector<cv::KeyPoint>& keypoints1,
   for (const cv::DMatch& m : matches) {
     if (m.queryIdx < 0 || m.queryIdx >= static_cast<int>(keypoints1.size()) || m.trainIdx < 0 ||
         m.trainIdx >= static_cast<int>(keypoints2.size()))
-      throw InvalidInput("matchingPrecision: match (" + std::to_string(m.queryIdx) + ", " +
-                         std::to_string(m.trainIdx) + ") out of range of " +
-                         std::to_string(keypoints1.size()) + " and " +
-                         std::to_string(keypoints2.size()) + " keypoints");
+      throw common::InvalidInput("matchingPrecision: match (" + std::to_string(m.queryIdx) + ", " +
+                                 std::to_string(m.trainIdx) + ") out of range of " +
+                                 std::to_string(keypoints1.size()) + " and " +
+                                 std::to_string(keypoints2.size()) + " keypoints");
     ++result.matches;
     cv::Point2d q;
     if (!project(H, keypoints1[m.queryIdx].pt, q)) continue;
@@ -170,13 +171,14 @@ PrecisionResult matchingPrecision(const std::vector<cv::KeyPoint>& keypoints1,
 
 cv::Matx33d loadHomography(const std::string& path) {
   std::ifstream file(path);
-  if (!file) throw FileFormatError("loadHomography: cannot open '" + path + "'");
+  if (!file) throw common::FileFormatError("loadHomography: cannot open '" + path + "'");
   std::stringstream buffer;
   buffer << file.rdbuf();
   const std::string text = buffer.str();
   size_t first = 0;
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
-  if (first == text.size()) throw FileFormatError("loadHomography: '" + path + "' is empty");
+  if (first == text.size())
+    throw common::FileFormatError("loadHomography: '" + path + "' is empty");
 
   cv::Mat m;
   const char c = text[first];
@@ -192,13 +194,15 @@ cv::Matx33d loadHomography(const std::string& path) {
         }
       }
     } catch (const cv::Exception& e) {
-      throw FileFormatError("loadHomography: '" + path +
-                            "' is not a valid OpenCV storage: " + e.what());
+      throw common::FileFormatError("loadHomography: '" + path +
+                                    "' is not a valid OpenCV storage: " + e.what());
     }
-    if (m.empty()) throw FileFormatError("loadHomography: '" + path + "' contains no matrix node");
+    if (m.empty())
+      throw common::FileFormatError("loadHomography: '" + path + "' contains no matrix node");
     if (m.rows != 3 || m.cols != 3 || m.channels() != 1)
-      throw FileFormatError("loadHomography: '" + path + "' holds a " + std::to_string(m.rows) +
-                            "x" + std::to_string(m.cols) + " matrix, expected 3x3");
+      throw common::FileFormatError("loadHomography: '" + path + "' holds a " +
+                                    std::to_string(m.rows) + "x" + std::to_string(m.cols) +
+                                    " matrix, expected 3x3");
     m.convertTo(m, CV_64F);
   } else {
     std::istringstream in(text);
@@ -213,12 +217,13 @@ cv::Matx33d loadHomography(const std::string& path) {
         used = 0;
       }
       if (used != token.size())
-        throw FileFormatError("loadHomography: '" + path + "': '" + token + "' is not a number");
+        throw common::FileFormatError("loadHomography: '" + path + "': '" + token +
+                                      "' is not a number");
       values.push_back(v);
     }
     if (values.size() != 9)
-      throw FileFormatError("loadHomography: '" + path + "' has " + std::to_string(values.size()) +
-                            " numbers, expected 9 (3x3)");
+      throw common::FileFormatError("loadHomography: '" + path + "' has " +
+                                    std::to_string(values.size()) + " numbers, expected 9 (3x3)");
     m = cv::Mat(3, 3, CV_64F, values.data()).clone();
   }
   cv::Matx33d H;
@@ -226,8 +231,8 @@ cv::Matx33d loadHomography(const std::string& path) {
     for (int k = 0; k < 3; ++k) H(r, k) = m.at<double>(r, k);
   for (int i = 0; i < 9; ++i)
     if (!std::isfinite(H.val[i]))
-      throw FileFormatError("loadHomography: '" + path + "' contains a non-finite value");
+      throw common::FileFormatError("loadHomography: '" + path + "' contains a non-finite value");
   return H;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

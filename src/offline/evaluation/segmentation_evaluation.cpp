@@ -9,11 +9,12 @@
 #include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/offline/visualization/contact_sheet.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 ImageScore scoreSegmentation(const cv::Mat& truth, const cv::Mat& predicted) {
   if (truth.type() != CV_8UC1 || predicted.type() != CV_8UC1 || truth.size() != predicted.size()) {
-    throw InvalidInput("scoreSegmentation: truth and prediction must be CV_8UC1 of one size");
+    throw common::InvalidInput(
+        "scoreSegmentation: truth and prediction must be CV_8UC1 of one size");
   }
   long labelled = 0, covered = 0, wrong = 0, wrong_covered = 0;
   for (int r = 0; r < truth.rows; ++r) {
@@ -67,9 +68,10 @@ cv::Mat drawSegmentationComparison(const cv::Mat& image, const cv::Mat& truth,
                                    const cv::Mat& predicted, const std::string& caption) {
   const int w = image.cols, h = image.rows, bar = 24;
   cv::Mat out(h + bar, 3 * w, CV_8UC3, cv::Scalar(40, 40, 40));
-  toDisplayBgr(image).copyTo(out(cv::Rect(0, bar, w, h)));
-  colorizeLabels(truth).copyTo(out(cv::Rect(w, bar, w, h)));
-  overlayLabels(image, predicted, 0.6).copyTo(out(cv::Rect(2 * w, bar, w, h)));
+  ir_terrain::visualization::toDisplayBgr(image).copyTo(out(cv::Rect(0, bar, w, h)));
+  ir_terrain::visualization::colorizeLabels(truth).copyTo(out(cv::Rect(w, bar, w, h)));
+  ir_terrain::visualization::overlayLabels(image, predicted, 0.6)
+      .copyTo(out(cv::Rect(2 * w, bar, w, h)));
   const char* titles[3] = {"image", "ground truth", "prediction (grey: unknown)"};
   for (int i = 0; i < 3; ++i) {
     cv::putText(out, titles[i], {i * w + 6, 17}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
@@ -80,4 +82,4 @@ cv::Mat drawSegmentationComparison(const cv::Mat& image, const cv::Mat& truth,
   return out;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

@@ -11,7 +11,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/offline/evaluation/segmentation_evaluation.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 namespace {
 
@@ -51,23 +51,23 @@ struct Run {
 
 }  // namespace
 
-TrackingEvaluation evaluateTracking(const Dataset& dataset,
+TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
                                     std::shared_ptr<const learning::TerrainModel> model,
-                                    const TerrainPipelineParams& params, int max_frames,
+                                    const pipeline::TerrainPipelineParams& params, int max_frames,
                                     const std::function<void(int, int)>& progress) {
   if (!dataset.intrinsics()) {
-    throw FileFormatError(dataset.dir() + ": tracking evaluation needs camera.yaml");
+    throw common::FileFormatError(dataset.dir() + ": tracking evaluation needs camera.yaml");
   }
   std::vector<std::string> frames = dataset.frames();
   if (max_frames > 0 && static_cast<int>(frames.size()) > max_frames) frames.resize(max_frames);
   for (const auto& f : frames) {
     if (!dataset.pose(f)) {
-      throw FileFormatError(dataset.dir() + ": tracking evaluation needs a pose of frame " + f +
-                            " in poses.txt");
+      throw common::FileFormatError(dataset.dir() + ": tracking evaluation needs a pose of frame " +
+                                    f + " in poses.txt");
     }
   }
-  if (frames.size() < 3) throw InvalidInput("tracking evaluation needs at least 3 frames");
-  const CameraIntrinsics& k = *dataset.intrinsics();
+  if (frames.size() < 3) throw common::InvalidInput("tracking evaluation needs at least 3 frames");
+  const common::CameraIntrinsics& k = *dataset.intrinsics();
 
   TrackingEvaluation e;
   e.frames = static_cast<int>(frames.size());
@@ -77,10 +77,10 @@ TrackingEvaluation evaluateTracking(const Dataset& dataset,
   const int total_steps = 2 * e.frames;
   for (int pass = 0; pass < 2; ++pass) {
     const bool on = pass == 0;
-    TerrainPipelineParams p = params;
+    pipeline::TerrainPipelineParams p = params;
     p.tracking.enabled = on;
-    TerrainPipeline pipeline(model, p);
-    FrameResult result;
+    pipeline::TerrainPipeline pipeline(model, p);
+    pipeline::FrameResult result;
     cv::Mat truth_prev, pred_prev;
     Run run;
     Eigen::Isometry3d predicted_next = Eigen::Isometry3d::Identity(), estimate_prev;
@@ -89,7 +89,7 @@ TrackingEvaluation evaluateTracking(const Dataset& dataset,
     for (size_t i = 0; i < frames.size(); ++i) {
       const cv::Mat image = dataset.image(frames[i]);
       const cv::Mat truth = dataset.labels(frames[i]);
-      const StampedPose gt = *dataset.pose(frames[i]);
+      const common::StampedPose gt = *dataset.pose(frames[i]);
       const auto start = std::chrono::steady_clock::now();
       pipeline.process(image, gt.stamp, k, result);
       run.ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -102,7 +102,7 @@ TrackingEvaluation evaluateTracking(const Dataset& dataset,
       }
       if (on && i > 0) {
         const tracking::TrackingFrame& t = result.tracking;
-        const StampedPose gt_prev = *dataset.pose(frames[i - 1]);
+        const common::StampedPose gt_prev = *dataset.pose(frames[i - 1]);
         const Eigen::Isometry3d gt_step = gt.world_T_camera.inverse() * gt_prev.world_T_camera;
         tracked += t.tracked;
         classified += result.classified;
@@ -282,4 +282,4 @@ cv::Mat plotSeries(const std::vector<std::vector<double>>& series,
   return img;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 void SimulationParams::setSeed(std::uint32_t seed) {
   world.seed = seed;
@@ -31,7 +31,7 @@ DriveSimulation::DriveSimulation(const SimulationParams& params) : params_(param
   world_ = std::make_unique<TerrainWorld>(params_.world);
   trajectory_ = std::make_unique<DriveTrajectory>(*world_, params_.drive);
   IrAppearance::TextureOverrides overrides;
-  for (int c = 0; c < kNumClasses; ++c) {
+  for (int c = 0; c < common::kNumClasses; ++c) {
     if (!params_.texture_files[c].empty()) {
       overrides[c] = ImageTexture::load(params_.texture_files[c], params_.texture_tile_m);
     }
@@ -42,9 +42,10 @@ DriveSimulation::DriveSimulation(const SimulationParams& params) : params_(param
                                            params_.render);
 }
 
-void DriveSimulation::renderFrame(int index, cv::Mat& image, cv::Mat& labels, StampedPose& pose) {
+void DriveSimulation::renderFrame(int index, cv::Mat& image, cv::Mat& labels,
+                                  common::StampedPose& pose) {
   pose = trajectory_->frame(index);
   renderer_->render(pose.world_T_camera, index, index / params_.drive.fps, image, labels);
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

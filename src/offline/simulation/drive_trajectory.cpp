@@ -7,12 +7,12 @@
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  requireParameter(ok, "DriveParams", field, value, rule);
+  common::requireParameter(ok, "DriveParams", field, value, rule);
 }
 
 constexpr double kDeg = M_PI / 180.0;
@@ -94,9 +94,9 @@ Eigen::Isometry3d DriveTrajectory::worldTcameraAt(double seconds) const {
   return pose;
 }
 
-StampedPose DriveTrajectory::frame(int index) const {
+common::StampedPose DriveTrajectory::frame(int index) const {
   const double seconds = index / params_.fps;
   return {params_.start_stamp + seconds, worldTcameraAt(seconds)};
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -5,7 +5,7 @@
 
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 namespace {
 
@@ -82,20 +82,25 @@ double IrAppearance::trunk(const RayHit& hit, double f) const {
   return params_.trunk_level + 20 * bark;
 }
 
-double IrAppearance::radiance(const RayHit& hit, TerrainClass label, const Eigen::Vector3d& dir,
-                              double footprint_m) const {
+double IrAppearance::radiance(const RayHit& hit, common::TerrainClass label,
+                              const Eigen::Vector3d& dir, double footprint_m) const {
   double v;
   switch (hit.kind) {
-    case SurfaceKind::kSky: return sky(dir);
+    case SurfaceKind::kSky:
+      return sky(dir);
     case SurfaceKind::kGround:
-      v = label == TerrainClass::kRoad ? road(hit.point, footprint_m)
-                                       : grass(hit.point, footprint_m);
+      v = label == common::TerrainClass::kRoad ? road(hit.point, footprint_m)
+                                               : grass(hit.point, footprint_m);
       break;
-    case SurfaceKind::kCrown: v = crown(hit, footprint_m); break;
-    default: v = trunk(hit, footprint_m); break;
+    case SurfaceKind::kCrown:
+      v = crown(hit, footprint_m);
+      break;
+    default:
+      v = trunk(hit, footprint_m);
+      break;
   }
   const double a = std::exp(-hit.t / params_.atmosphere_range_m);
   return v * a + params_.atmosphere_level * (1 - a);
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 IrRenderer::IrRenderer(const TerrainWorld& world, const IrAppearance& appearance,
-                       const SensorModel& sensor, const CameraIntrinsics& intrinsics,
+                       const SensorModel& sensor, const common::CameraIntrinsics& intrinsics,
                        const RenderParams& params)
-    : world_(world), appearance_(appearance), sensor_(sensor), intrinsics_(intrinsics),
+    : world_(world),
+      appearance_(appearance),
+      sensor_(sensor),
+      intrinsics_(intrinsics),
       params_(params) {
   intrinsics_.validate();
 }
@@ -30,7 +33,7 @@ void IrRenderer::render(const Eigen::Isometry3d& world_T_camera, int frame_index
         const double ray_len = ray_cam.norm();
         const Eigen::Vector3d dir = R * (ray_cam / ray_len);
         const RayHit hit = world_.castRay(origin, dir, params_.max_range_m);
-        const TerrainClass label = world_.classify(hit);
+        const common::TerrainClass label = world_.classify(hit);
         lab[u] = static_cast<std::uint8_t>(label);
         // Footprint: the pixel's solid angle at distance t, stretched by the incidence angle;
         // the geometric mean of the two axes keeps grazing ground from blurring too much.
@@ -44,4 +47,4 @@ void IrRenderer::render(const Eigen::Isometry3d& world_T_camera, int frame_index
   sensor_.expose(radiance_, frame_index, seconds, image);
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 std::uint32_t hashLattice(std::int32_t x, std::int32_t y, std::int32_t z, std::uint32_t seed) {
   std::uint32_t h = seed * 0x9E3779B9u;
@@ -17,11 +17,15 @@ std::uint32_t hashLattice(std::int32_t x, std::int32_t y, std::int32_t z, std::u
 
 namespace {
 
-inline double quintic(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
+inline double quintic(double t) {
+  return t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
+}
 inline double lattice(std::int32_t x, std::int32_t y, std::int32_t z, std::uint32_t seed) {
   return hashToUnit(hashLattice(x, y, z, seed)) * 2.0 - 1.0;
 }
-inline double lerp(double a, double b, double t) { return a + (b - a) * t; }
+inline double lerp(double a, double b, double t) {
+  return a + (b - a) * t;
+}
 
 }  // namespace
 
@@ -78,16 +82,14 @@ double fractalSum(const FbmParams& p, double footprint_m, std::uint32_t seed, No
 }  // namespace
 
 double fbm2(double x, double y, const FbmParams& p, double footprint_m, std::uint32_t seed) {
-  return fractalSum(p, footprint_m, seed, [&](double f, std::uint32_t s) {
-    return valueNoise2(x * f, y * f, s);
-  });
+  return fractalSum(p, footprint_m, seed,
+                    [&](double f, std::uint32_t s) { return valueNoise2(x * f, y * f, s); });
 }
 
 double fbm3(double x, double y, double z, const FbmParams& p, double footprint_m,
             std::uint32_t seed) {
-  return fractalSum(p, footprint_m, seed, [&](double f, std::uint32_t s) {
-    return valueNoise3(x * f, y * f, z * f, s);
-  });
+  return fractalSum(p, footprint_m, seed,
+                    [&](double f, std::uint32_t s) { return valueNoise3(x * f, y * f, z * f, s); });
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

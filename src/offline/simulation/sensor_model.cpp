@@ -6,21 +6,22 @@
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 void SensorParams::validate() const {
   const char* owner = "SensorParams";
-  requireRange(owner, "noise_sigma", noise_sigma, 0, 100);
-  requireParameter(vignetting >= 0 && vignetting < 1, owner, "vignetting", vignetting,
-                   "must be in [0, 1)");
-  requireParameter(gain_drift >= 0 && gain_drift < 1, owner, "gain_drift", gain_drift,
-                   "must be in [0, 1)");
-  requireParameter(gain_drift_period_s > 0, owner, "gain_drift_period_s", gain_drift_period_s,
-                   "must be > 0");
-  requireParameter(bit_depth == 8 || bit_depth == 16, owner, "bit_depth", bit_depth,
-                   "must be 8 or 16");
-  requireParameter(raw_gain > 0 && raw_offset >= 0 && raw_offset + 255 * raw_gain <= 65535, owner,
-                   "raw_gain", raw_gain, "with raw_offset must map 0-255 into 0-65535");
+  common::requireRange(owner, "noise_sigma", noise_sigma, 0, 100);
+  common::requireParameter(vignetting >= 0 && vignetting < 1, owner, "vignetting", vignetting,
+                           "must be in [0, 1)");
+  common::requireParameter(gain_drift >= 0 && gain_drift < 1, owner, "gain_drift", gain_drift,
+                           "must be in [0, 1)");
+  common::requireParameter(gain_drift_period_s > 0, owner, "gain_drift_period_s",
+                           gain_drift_period_s, "must be > 0");
+  common::requireParameter(bit_depth == 8 || bit_depth == 16, owner, "bit_depth", bit_depth,
+                           "must be 8 or 16");
+  common::requireParameter(raw_gain > 0 && raw_offset >= 0 && raw_offset + 255 * raw_gain <= 65535,
+                           owner, "raw_gain", raw_gain,
+                           "with raw_offset must map 0-255 into 0-65535");
 }
 
 SensorModel::SensorModel(const SensorParams& params) : params_(params) {
@@ -62,4 +63,4 @@ void SensorModel::expose(const cv::Mat& radiance, int frame_index, double second
   });
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -8,12 +8,12 @@
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  requireParameter(ok, "WorldParams", field, value, rule);
+  common::requireParameter(ok, "WorldParams", field, value, rule);
 }
 
 // Secondary bend: shorter and weaker, so the road does not look like a sine wave.
@@ -80,25 +80,25 @@ double TerrainWorld::roadHalfWidth(double x) const {
          params_.road_edge_wander_m * fbm2(x, 0.0, kEdge, 0.0, params_.seed + 77);
 }
 
-TerrainClass TerrainWorld::groundClass(double x, double y) const {
+common::TerrainClass TerrainWorld::groundClass(double x, double y) const {
   // Each side of the road has its own wandering edge.
   static const FbmParams kEdge{3.0, 2, 0.4};
   const double lateral = roadLateralOffset(x, y);
   const double side_wander = 0.5 * params_.road_edge_wander_m *
                              fbm2(x, lateral > 0 ? 1000.0 : -1000.0, kEdge, 0.0, params_.seed + 91);
-  return std::abs(lateral) < roadHalfWidth(x) + side_wander ? TerrainClass::kRoad
-                                                            : TerrainClass::kGrass;
+  return std::abs(lateral) < roadHalfWidth(x) + side_wander ? common::TerrainClass::kRoad
+                                                            : common::TerrainClass::kGrass;
 }
 
-TerrainClass TerrainWorld::classify(const RayHit& hit) const {
+common::TerrainClass TerrainWorld::classify(const RayHit& hit) const {
   switch (hit.kind) {
     case SurfaceKind::kGround:
       return groundClass(hit.point.x(), hit.point.y());
     case SurfaceKind::kTrunk:
     case SurfaceKind::kCrown:
-      return TerrainClass::kTrees;
+      return common::TerrainClass::kTrees;
     default:
-      return TerrainClass::kUnknown;
+      return common::TerrainClass::kUnknown;
   }
 }
 
@@ -263,4 +263,4 @@ RayHit TerrainWorld::castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   return best;
 }
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -13,7 +13,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/descriptor_index.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 namespace {
 
@@ -77,16 +77,16 @@ SeparationTable tableFor(const std::string& name, const TrainingSet& set,
   SeparationTable t;
   t.subset = name;
   std::mt19937 rng(params.seed);
-  std::array<cv::Mat, kNumClasses> samples;
-  for (int c = 0; c < kNumClasses; ++c) {
+  std::array<cv::Mat, common::kNumClasses> samples;
+  for (int c = 0; c < common::kNumClasses; ++c) {
     for (size_t i = 0; i < set.labels.size(); ++i) {
       if (member[i] && set.labels[i] == c + 1) ++t.size[c];
     }
     samples[c] = gather(set.descriptors,
                         sampleClass(set.labels, member, c + 1, params.max_samples_per_class, rng));
   }
-  for (int a = 0; a < kNumClasses; ++a) {
-    for (int b = a; b < kNumClasses; ++b) {
+  for (int a = 0; a < common::kNumClasses; ++a) {
+    for (int b = a; b < common::kNumClasses; ++b) {
       t.distance[a][b] = t.distance[b][a] = meanPairDistance(samples[a], samples[b], a == b);
     }
   }
@@ -96,14 +96,15 @@ SeparationTable tableFor(const std::string& name, const TrainingSet& set,
 }  // namespace
 
 SeparationAnalysis analyzeSeparation(const TrainingSet& set, const SeparationParams& params) {
-  if (set.size() < 3) throw InvalidInput("class separation needs at least 3 features");
+  if (set.size() < 3) throw common::InvalidInput("class separation needs at least 3 features");
   SeparationAnalysis out;
   out.members.push_back(std::vector<bool>(set.size(), true));
   out.tables.push_back(tableFor("all", set, out.members.back(), params));
-  DescriptorIndex index;
+  learning::DescriptorIndex index;
   index.build(set.descriptors);
   for (int k : params.dense_k) {
-    const std::vector<int> same = countSameClassNeighbours(index, set.descriptors, set.labels, k);
+    const std::vector<int> same =
+        learning::countSameClassNeighbours(index, set.descriptors, set.labels, k);
     std::vector<bool> dense(set.size()), rest(set.size());
     for (int i = 0; i < set.size(); ++i) {
       dense[i] = same[i] == k;
@@ -128,18 +129,19 @@ SeparationAnalysis analyzeSeparation(const TrainingSet& set, const SeparationPar
 }
 
 std::string formatSeparationTables(const SeparationAnalysis& analysis) {
-  const auto& names = terrainClassNames();
+  const auto& names = common::terrainClassNames();
   std::ostringstream out;
   out << std::fixed << std::setprecision(4);
   for (const auto& t : analysis.tables) {
     out << "subset " << t.subset << ": " << t.size[0] + t.size[1] + t.size[2] << " features (";
-    for (int c = 0; c < kNumClasses; ++c) out << (c ? ", " : "") << names[c] << " " << t.size[c];
+    for (int c = 0; c < common::kNumClasses; ++c)
+      out << (c ? ", " : "") << names[c] << " " << t.size[c];
     out << ")\n  mean distance " << std::setw(8) << "";
-    for (int c = 0; c < kNumClasses; ++c) out << std::setw(10) << names[c];
+    for (int c = 0; c < common::kNumClasses; ++c) out << std::setw(10) << names[c];
     out << "\n";
-    for (int a = 0; a < kNumClasses; ++a) {
+    for (int a = 0; a < common::kNumClasses; ++a) {
       out << "  " << std::setw(21) << std::left << names[a] << std::right;
-      for (int b = 0; b < kNumClasses; ++b) out << std::setw(10) << t.distance[a][b];
+      for (int b = 0; b < common::kNumClasses; ++b) out << std::setw(10) << t.distance[a][b];
       out << "\n";
     }
   }
@@ -150,12 +152,12 @@ std::string formatSeparationTables(const SeparationAnalysis& analysis) {
 }
 
 std::string separationCsv(const SeparationAnalysis& analysis) {
-  const auto& names = terrainClassNames();
+  const auto& names = common::terrainClassNames();
   std::ostringstream out;
   out << "subset,class_a,class_b,size_a,size_b,mean_distance\n" << std::setprecision(6);
   for (const auto& t : analysis.tables) {
-    for (int a = 0; a < kNumClasses; ++a) {
-      for (int b = a; b < kNumClasses; ++b) {
+    for (int a = 0; a < common::kNumClasses; ++a) {
+      for (int b = a; b < common::kNumClasses; ++b) {
         out << t.subset << "," << names[a] << "," << names[b] << "," << t.size[a] << ","
             << t.size[b] << "," << t.distance[a][b] << "\n";
       }
@@ -185,7 +187,7 @@ cv::Mat drawPcaScatter(const SeparationAnalysis& analysis, size_t table_index,
   // being drawn last.
   for (int i = 0; i < p.rows; ++i) {
     if (!member[i]) continue;
-    const cv::Vec3b c = terrainClassColor(static_cast<std::uint8_t>(labels[i]));
+    const cv::Vec3b c = common::terrainClassColor(static_cast<std::uint8_t>(labels[i]));
     cv::circle(img, to_px(p.at<float>(i, 0), p.at<float>(i, 1)), 1, cv::Scalar(c[0], c[1], c[2]),
                cv::FILLED);
   }
@@ -202,18 +204,19 @@ cv::Mat drawPcaScatter(const SeparationAnalysis& analysis, size_t table_index,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   // Legend on a white box, over the points.
   cv::rectangle(img, {size_px - margin - 125, margin + 5},
-                {size_px - margin - 5, margin + 15 + 20 * kNumClasses}, cv::Scalar(255, 255, 255),
-                cv::FILLED);
+                {size_px - margin - 5, margin + 15 + 20 * common::kNumClasses},
+                cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img, {size_px - margin - 125, margin + 5},
-                {size_px - margin - 5, margin + 15 + 20 * kNumClasses}, cv::Scalar(0, 0, 0));
-  for (int c = 0; c < kNumClasses; ++c) {
-    const cv::Vec3b col = terrainClassColor(static_cast<std::uint8_t>(c + 1));
+                {size_px - margin - 5, margin + 15 + 20 * common::kNumClasses},
+                cv::Scalar(0, 0, 0));
+  for (int c = 0; c < common::kNumClasses; ++c) {
+    const cv::Vec3b col = common::terrainClassColor(static_cast<std::uint8_t>(c + 1));
     const cv::Point at(size_px - margin - 110, margin + 20 + 20 * c);
     cv::circle(img, at, 5, cv::Scalar(col[0], col[1], col[2]), cv::FILLED);
-    cv::putText(img, terrainClassNames()[c], at + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, common::terrainClassNames()[c], at + cv::Point(12, 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   return img;
 }
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

@@ -6,15 +6,15 @@
 #include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/learning/mlp_classifier.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 void ClassifierTrainingParams::validate() const {
   nn.validate();
   condensing.validate();
   for (int units : hidden_layers) {
     if (units < 1 || units > 10000) {
-      throw InvalidParameter("ClassifierTrainingParams.hidden_layers holds " +
-                             std::to_string(units) + " units: must be in [1, 10000]");
+      throw common::InvalidParameter("ClassifierTrainingParams.hidden_layers holds " +
+                                     std::to_string(units) + " units: must be in [1, 10000]");
     }
   }
   rprop.validate();
@@ -22,15 +22,15 @@ void ClassifierTrainingParams::validate() const {
   options.validate();
 }
 
-std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
-                                                   const ClassifierTrainingParams& params,
-                                                   const EpochCallback& on_epoch,
-                                                   TrainingReport* report,
-                                                   CondensingReport* condensing) {
+std::shared_ptr<learning::TerrainClassifier> trainClassifier(const TrainingSet& set,
+                                                             const ClassifierTrainingParams& params,
+                                                             const EpochCallback& on_epoch,
+                                                             TrainingReport* report,
+                                                             CondensingReport* condensing) {
   params.validate();
-  if (set.size() == 0) throw InvalidInput("trainClassifier: the training set is empty");
-  if (params.classifier == ClassifierKind::kNearestNeighbor) {
-    auto nn = std::make_shared<NearestNeighborClassifier>(params.nn);
+  if (set.size() == 0) throw common::InvalidInput("trainClassifier: the training set is empty");
+  if (params.classifier == learning::ClassifierKind::kNearestNeighbor) {
+    auto nn = std::make_shared<learning::NearestNeighborClassifier>(params.nn);
     if (!params.condense) {
       nn->train(set.descriptors, set.labels);
       return nn;
@@ -45,7 +45,7 @@ std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
   }
   // Squared error against one-hot targets, as in the method.
   Eigen::MatrixXd X(set.size(), set.descriptors.cols);
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(set.size(), kNumClasses);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(set.size(), common::kNumClasses);
   for (int i = 0; i < set.size(); ++i) {
     const float* row = set.descriptors.ptr<float>(i);
     for (int d = 0; d < set.descriptors.cols; ++d) X(i, d) = row[d];
@@ -53,29 +53,30 @@ std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
   }
   std::vector<int> layers = {set.descriptors.cols};
   layers.insert(layers.end(), params.hidden_layers.begin(), params.hidden_layers.end());
-  layers.push_back(kNumClasses);
-  Mlp mlp(layers);
+  layers.push_back(common::kNumClasses);
+  learning::Mlp mlp(layers);
   TrainingReport local;
   TrainingReport& r = report ? *report : local;
-  if (params.classifier == ClassifierKind::kMlpLm) {
+  if (params.classifier == learning::ClassifierKind::kMlpLm) {
     r = LevenbergMarquardtTrainer(params.lm, params.options).train(mlp, X, T, on_epoch);
   } else {
     r = RpropTrainer(params.rprop, params.options).train(mlp, X, T, on_epoch);
   }
-  return std::make_shared<MlpClassifier>(std::move(mlp), params.classifier,
-                                         static_cast<int>(r.epochs.size()), r.best_validation_mse);
+  return std::make_shared<learning::MlpClassifier>(
+      std::move(mlp), params.classifier, static_cast<int>(r.epochs.size()), r.best_validation_mse);
 }
 
-ConfusionMatrix scoreFeatures(const TerrainClassifier& classifier, const TrainingSet& set) {
+offline::evaluation::ConfusionMatrix scoreFeatures(const learning::TerrainClassifier& classifier,
+                                                   const TrainingSet& set) {
   cv::Mat memberships;
   classifier.classify(set.descriptors, memberships);
-  ConfusionMatrix confusion;
+  offline::evaluation::ConfusionMatrix confusion;
   for (int i = 0; i < set.size(); ++i) {
     const float* m = memberships.ptr<float>(i);
-    const int best = static_cast<int>(std::max_element(m, m + kNumClasses) - m);
+    const int best = static_cast<int>(std::max_element(m, m + common::kNumClasses) - m);
     confusion.add(set.labels[i], best + 1);
   }
   return confusion;
 }
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

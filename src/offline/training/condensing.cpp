@@ -11,7 +11,7 @@
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/learning/exact_nearest_neighbors.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 namespace {
 
@@ -24,7 +24,7 @@ constexpr float kFar = std::numeric_limits<float>::infinity();
 // The prototypes of one class and an exact index over them.
 struct ClassPrototypes {
   std::vector<int> rows;
-  ExactNearestNeighbors index;
+  learning::ExactNearestNeighbors index;
   int indexed = 0;  ///< rows.size() when the index was built
 
   void rebuild(const cv::Mat& descriptors) {
@@ -38,16 +38,17 @@ struct ClassPrototypes {
 
 void checkInput(const cv::Mat& descriptors, const std::vector<int>& labels) {
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
-    throw InvalidInput("condensePrototypes: descriptors must be a non-empty CV_32F matrix");
+    throw common::InvalidInput("condensePrototypes: descriptors must be a non-empty CV_32F matrix");
   }
   if (static_cast<int>(labels.size()) != descriptors.rows) {
-    throw InvalidInput("condensePrototypes: " + std::to_string(labels.size()) + " labels for " +
-                       std::to_string(descriptors.rows) + " descriptors");
+    throw common::InvalidInput("condensePrototypes: " + std::to_string(labels.size()) +
+                               " labels for " + std::to_string(descriptors.rows) + " descriptors");
   }
   for (int l : labels) {
-    if (l < 1 || l > kNumClasses) {
-      throw InvalidInput("condensePrototypes: label " + std::to_string(l) +
-                         " is not a terrain class (1-" + std::to_string(kNumClasses) + ")");
+    if (l < 1 || l > common::kNumClasses) {
+      throw common::InvalidInput("condensePrototypes: label " + std::to_string(l) +
+                                 " is not a terrain class (1-" +
+                                 std::to_string(common::kNumClasses) + ")");
     }
   }
 }
@@ -65,8 +66,8 @@ std::vector<int> shuffledRows(int n, std::uint32_t seed) {
 }  // namespace
 
 void CondensingParams::validate() const {
-  requireParameter(margin >= 0 && margin <= 10, "CondensingParams", "margin", margin,
-                   "must be in [0, 10]");
+  common::requireParameter(margin >= 0 && margin <= 10, "CondensingParams", "margin", margin,
+                           "must be in [0, 10]");
 }
 
 std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vector<int>& labels,
@@ -77,7 +78,7 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
   const float factor = static_cast<float>((1 + params.margin) * (1 + params.margin));
   const std::vector<int> order = shuffledRows(n, params.seed);
 
-  std::array<ClassPrototypes, kNumClasses> store;
+  std::array<ClassPrototypes, common::kNumClasses> store;
   std::vector<bool> is_prototype(n, false);
   auto addPrototype = [&](int row) {
     is_prototype[row] = true;
@@ -98,8 +99,8 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
       cv::Mat queries(count, descriptors.cols, CV_32F);
       for (int i = 0; i < count; ++i) descriptors.row(visit[first + i]).copyTo(queries.row(i));
       // Squared distance of every query to the nearest prototype of each class, as of now.
-      std::vector<std::array<float, kNumClasses>> nearest(count);
-      for (int c = 0; c < kNumClasses; ++c) {
+      std::vector<std::array<float, common::kNumClasses>> nearest(count);
+      for (int c = 0; c < common::kNumClasses; ++c) {
         store[c].rebuild(descriptors);
         if (store[c].indexed == 0) {
           for (auto& d : nearest) d[c] = kFar;
@@ -115,8 +116,8 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
       for (int i = 0; i < count; ++i) {
         const int row = visit[first + i];
         const float* q = descriptors.ptr<float>(row);
-        std::array<float, kNumClasses>& d = nearest[i];
-        for (int c = 0; c < kNumClasses; ++c) {  // prototypes added since the rebuild
+        std::array<float, common::kNumClasses>& d = nearest[i];
+        for (int c = 0; c < common::kNumClasses; ++c) {  // prototypes added since the rebuild
           const std::vector<int>& rows = store[c].rows;
           for (size_t j = store[c].indexed; j < rows.size(); ++j) {
             d[c] = std::min(
@@ -125,7 +126,7 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
         }
         const int own = labels[row] - 1;
         float other = kFar;
-        for (int c = 0; c < kNumClasses; ++c) {
+        for (int c = 0; c < common::kNumClasses; ++c) {
           if (c != own) other = std::min(other, d[c]);
         }
         if (!(factor * d[own] < other)) {
@@ -152,4 +153,4 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
   return prototypes;
 }
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

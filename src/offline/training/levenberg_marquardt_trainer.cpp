@@ -11,13 +11,12 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  requireParameter(ok, "LevenbergMarquardtParams", field, value, rule);
+  common::requireParameter(ok, "LevenbergMarquardtParams", field, value, rule);
 }
 
 }  // namespace
@@ -55,7 +54,7 @@ class FactoredGaussNewton {
   using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   static constexpr int kFlushChunks = 16;
 
-  FactoredGaussNewton(const Mlp& mlp) : mlp_(mlp) {
+  FactoredGaussNewton(const learning::Mlp& mlp) : mlp_(mlp) {
     const std::vector<int>& m = mlp.layerSizes();
     const int L = mlp.numWeightLayers();
     for (int l = 0; l < L; ++l) {
@@ -154,7 +153,7 @@ class FactoredGaussNewton {
     }
   }
 
-  const Mlp& mlp_;
+  const learning::Mlp& mlp_;
   std::vector<Pair> pairs_;
   Eigen::Index max_u_ = 0, max_v_ = 0;
   int chunks_ = 0;
@@ -164,17 +163,18 @@ class FactoredGaussNewton {
 
 }  // namespace
 
-double LevenbergMarquardtTrainer::normalEquations(const Mlp& mlp, const Eigen::MatrixXd& X_std,
+double LevenbergMarquardtTrainer::normalEquations(const learning::Mlp& mlp,
+                                                  const Eigen::MatrixXd& X_std,
                                                   const Eigen::MatrixXd& T,
                                                   const LevenbergMarquardtParams& params,
                                                   Eigen::MatrixXd& H, Eigen::VectorXd& g) {
   const Eigen::Index P = mlp.numWeights(), N = X_std.rows(), K = mlp.outputSize();
   if (X_std.cols() != mlp.inputSize() || T.rows() != N || T.cols() != K) {
-    throw InvalidInput("LevenbergMarquardtTrainer::normalEquations: inputs " + std::to_string(N) +
-                       " x " + std::to_string(X_std.cols()) + ", targets " +
-                       std::to_string(T.rows()) + " x " + std::to_string(T.cols()) +
-                       " do not fit the MLP's " + std::to_string(mlp.inputSize()) + " inputs and " +
-                       std::to_string(K) + " outputs");
+    throw common::InvalidInput(
+        "LevenbergMarquardtTrainer::normalEquations: inputs " + std::to_string(N) + " x " +
+        std::to_string(X_std.cols()) + ", targets " + std::to_string(T.rows()) + " x " +
+        std::to_string(T.cols()) + " do not fit the MLP's " + std::to_string(mlp.inputSize()) +
+        " inputs and " + std::to_string(K) + " outputs");
   }
   H.setZero(P, P);
   g.setZero(P);
@@ -236,7 +236,7 @@ double LevenbergMarquardtTrainer::normalEquations(const Mlp& mlp, const Eigen::M
   return error;
 }
 
-TrainingReport LevenbergMarquardtTrainer::train(Mlp& mlp, const Eigen::MatrixXd& X_raw,
+TrainingReport LevenbergMarquardtTrainer::train(learning::Mlp& mlp, const Eigen::MatrixXd& X_raw,
                                                 const Eigen::MatrixXd& T,
                                                 const EpochCallback& callback) const {
   const LevenbergMarquardtParams& p = params_;
@@ -247,7 +247,8 @@ TrainingReport LevenbergMarquardtTrainer::train(Mlp& mlp, const Eigen::MatrixXd&
   bool have_normal_equations = false;  // H, g, error belong to the current weights
   Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt;
 
-  const EpochStep epoch = [&](Mlp& m, const Eigen::MatrixXd& X, const Eigen::MatrixXd& Tt) {
+  const EpochStep epoch = [&](learning::Mlp& m, const Eigen::MatrixXd& X,
+                              const Eigen::MatrixXd& Tt) {
     if (!have_normal_equations) {
       error = normalEquations(m, X, Tt, p, H, g);
       have_normal_equations = true;
@@ -279,5 +280,4 @@ TrainingReport LevenbergMarquardtTrainer::train(Mlp& mlp, const Eigen::MatrixXd&
   return runTraining(mlp, X_raw, T, options_, callback, epoch);
 }
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

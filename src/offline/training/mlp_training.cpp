@@ -10,8 +10,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 
 namespace {
 
@@ -44,18 +43,23 @@ double seconds(std::chrono::steady_clock::time_point since) {
 }  // namespace
 
 void TrainingOptions::validate() const {
-  requireParameter(validation_fraction >= 0.0 && validation_fraction < 1.0, "TrainingOptions",
-                   "validation_fraction", validation_fraction, "must be in [0, 1)");
-  requireParameter(max_epochs >= 1, "TrainingOptions", "max_epochs", max_epochs, "must be >= 1");
-  requireParameter(patience >= 0, "TrainingOptions", "patience", patience,
-                   "must be >= 0 (0 disables early stopping)");
-  requireParameter(target_mse >= 0.0, "TrainingOptions", "target_mse", target_mse, "must be >= 0");
+  common::requireParameter(validation_fraction >= 0.0 && validation_fraction < 1.0,
+                           "TrainingOptions", "validation_fraction", validation_fraction,
+                           "must be in [0, 1)");
+  common::requireParameter(max_epochs >= 1, "TrainingOptions", "max_epochs", max_epochs,
+                           "must be >= 1");
+  common::requireParameter(patience >= 0, "TrainingOptions", "patience", patience,
+                           "must be >= 0 (0 disables early stopping)");
+  common::requireParameter(target_mse >= 0.0, "TrainingOptions", "target_mse", target_mse,
+                           "must be >= 0");
 }
 
 TrainValidationSplit splitTrainValidation(int n, double validation_fraction, std::uint32_t seed) {
-  if (n < 1) failParameter("splitTrainValidation: n", formatValue(n), "must be >= 1");
-  requireParameter(validation_fraction >= 0.0 && validation_fraction < 1.0, "TrainingOptions",
-                   "validation_fraction", validation_fraction, "must be in [0, 1)");
+  if (n < 1)
+    common::failParameter("splitTrainValidation: n", common::formatValue(n), "must be >= 1");
+  common::requireParameter(validation_fraction >= 0.0 && validation_fraction < 1.0,
+                           "TrainingOptions", "validation_fraction", validation_fraction,
+                           "must be in [0, 1)");
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   // A stream distinct from Mlp::initialize(seed).
@@ -85,21 +89,22 @@ bool EarlyStopping::update(int epoch, double error, const Eigen::VectorXd& weigh
   return false;
 }
 
-TrainingReport runTraining(Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
-                           const TrainingOptions& options, const EpochCallback& callback,
-                           const EpochStep& step) {
+TrainingReport runTraining(learning::Mlp& mlp, const Eigen::MatrixXd& X_raw,
+                           const Eigen::MatrixXd& T, const TrainingOptions& options,
+                           const EpochCallback& callback, const EpochStep& step) {
   const auto t_start = std::chrono::steady_clock::now();
   options.validate();
   if (X_raw.rows() < 1 || X_raw.cols() != mlp.inputSize()) {
-    throw InvalidInput("training inputs are " + str(X_raw.rows()) + " x " + str(X_raw.cols()) +
-                       ", need >= 1 rows and " + str(mlp.inputSize()) + " columns");
+    throw common::InvalidInput("training inputs are " + str(X_raw.rows()) + " x " +
+                               str(X_raw.cols()) + ", need >= 1 rows and " + str(mlp.inputSize()) +
+                               " columns");
   }
   if (T.rows() != X_raw.rows() || T.cols() != mlp.outputSize()) {
-    throw InvalidInput("training targets are " + str(T.rows()) + " x " + str(T.cols()) + ", need " +
-                       str(X_raw.rows()) + " x " + str(mlp.outputSize()));
+    throw common::InvalidInput("training targets are " + str(T.rows()) + " x " + str(T.cols()) +
+                               ", need " + str(X_raw.rows()) + " x " + str(mlp.outputSize()));
   }
   if (!X_raw.allFinite() || !T.allFinite()) {
-    throw InvalidInput("training inputs and targets must be finite");
+    throw common::InvalidInput("training inputs and targets must be finite");
   }
 
   const TrainValidationSplit split = splitTrainValidation(
@@ -161,5 +166,4 @@ TrainingReport runTraining(Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::
   return report;
 }
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

@@ -6,13 +6,12 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  requireParameter(ok, "RpropParams", field, value, rule);
+  common::requireParameter(ok, "RpropParams", field, value, rule);
 }
 
 }  // namespace
@@ -45,9 +44,9 @@ void RpropTrainer::step(const RpropParams& p, RpropState& s, const Eigen::Vector
   const Eigen::Index n = weights.size();
   if (grad.size() != n || s.delta.size() != n || s.prev_grad.size() != n ||
       s.prev_step.size() != n) {
-    throw InvalidInput("RpropTrainer::step: gradient has " + std::to_string(grad.size()) +
-                       " entries, weights " + std::to_string(n) + ", state " +
-                       std::to_string(s.delta.size()));
+    throw common::InvalidInput("RpropTrainer::step: gradient has " + std::to_string(grad.size()) +
+                               " entries, weights " + std::to_string(n) + ", state " +
+                               std::to_string(s.delta.size()));
   }
   const bool error_increased = error > s.prev_error;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -74,12 +73,13 @@ void RpropTrainer::step(const RpropParams& p, RpropState& s, const Eigen::Vector
   s.prev_error = error;
 }
 
-TrainingReport RpropTrainer::train(Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
-                                   const EpochCallback& callback) const {
+TrainingReport RpropTrainer::train(learning::Mlp& mlp, const Eigen::MatrixXd& X_raw,
+                                   const Eigen::MatrixXd& T, const EpochCallback& callback) const {
   RpropState state = RpropState::initial(mlp.numWeights(), params_);
   Eigen::VectorXd grad, w;
   const RpropParams& params = params_;
-  const EpochStep epoch = [&](Mlp& m, const Eigen::MatrixXd& X, const Eigen::MatrixXd& Tt) {
+  const EpochStep epoch = [&](learning::Mlp& m, const Eigen::MatrixXd& X,
+                              const Eigen::MatrixXd& Tt) {
     const double error = m.gradient(X, Tt, grad);
     w = m.weights();
     step(params, state, grad, error, w);
@@ -89,5 +89,4 @@ TrainingReport RpropTrainer::train(Mlp& mlp, const Eigen::MatrixXd& X_raw, const
   return runTraining(mlp, X_raw, T, options_, callback, epoch);
 }
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

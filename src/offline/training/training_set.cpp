@@ -10,12 +10,12 @@
 #include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/learning/descriptor_index.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
-std::array<int, kNumClasses> TrainingSet::countPerClass() const {
-  std::array<int, kNumClasses> counts{};
+std::array<int, common::kNumClasses> TrainingSet::countPerClass() const {
+  std::array<int, common::kNumClasses> counts{};
   for (int l : labels) {
-    if (l >= 1 && l <= kNumClasses) ++counts[l - 1];
+    if (l >= 1 && l <= common::kNumClasses) ++counts[l - 1];
   }
   return counts;
 }
@@ -39,23 +39,24 @@ TrainingSet TrainingSet::subset(const std::vector<bool>& keep) const {
 
 void ExtractionParams::validate() const {
   features.validate();
-  requireRange("ExtractionParams", "min_label_purity", min_label_purity, 0, 1);
-  requireParameter(support_radius_scale > 0 && support_radius_scale <= 20, "ExtractionParams",
-                   "support_radius_scale", support_radius_scale, "must be in (0, 20]");
+  common::requireRange("ExtractionParams", "min_label_purity", min_label_purity, 0, 1);
+  common::requireParameter(support_radius_scale > 0 && support_radius_scale <= 20,
+                           "ExtractionParams", "support_radius_scale", support_radius_scale,
+                           "must be in (0, 20]");
 }
 
 void EditingParams::validate() const {
-  requireRange("EditingParams", "k", k, 1, 50);
-  requireParameter(min_agreeing >= 0 && min_agreeing <= k, "EditingParams", "min_agreeing",
-                   min_agreeing, "must be in [0, k]");
+  common::requireRange("EditingParams", "k", k, 1, 50);
+  common::requireParameter(min_agreeing >= 0 && min_agreeing <= k, "EditingParams", "min_agreeing",
+                           min_agreeing, "must be in [0, k]");
 }
 
 namespace {
 
 // Share of `label` in a square window of half-size r around (x, y), from per-class integral
 // images of the label map (a square approximates the disc well enough for a purity check).
-double labelPurity(const std::array<cv::Mat, kNumClasses + 1>& integrals, int label, double x,
-                   double y, double r) {
+double labelPurity(const std::array<cv::Mat, common::kNumClasses + 1>& integrals, int label,
+                   double x, double y, double r) {
   const cv::Mat& any = integrals[0];
   const int x0 = std::clamp(static_cast<int>(std::floor(x - r)), 0, any.cols - 1);
   const int x1 = std::clamp(static_cast<int>(std::ceil(x + r)) + 1, 1, any.cols - 1);
@@ -70,18 +71,18 @@ double labelPurity(const std::array<cv::Mat, kNumClasses + 1>& integrals, int la
 
 }  // namespace
 
-void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
+void extractLabelledFeatures(features::USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
                              const ExtractionParams& params, int frame, TrainingSet& out) {
   if (labels.size() != image.size() || labels.type() != CV_8UC1) {
-    throw InvalidInput("labels must be CV_8UC1 of the image's size");
+    throw common::InvalidInput("labels must be CV_8UC1 of the image's size");
   }
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   usurf.detectAndDescribe(image, keypoints, descriptors);
-  std::array<cv::Mat, kNumClasses + 1> integrals;
+  std::array<cv::Mat, common::kNumClasses + 1> integrals;
   if (params.min_label_purity > 0) {
     cv::integral(cv::Mat(labels.size(), CV_8UC1, cv::Scalar(1)), integrals[0], CV_32S);
-    for (int c = 1; c <= kNumClasses; ++c) {
+    for (int c = 1; c <= common::kNumClasses; ++c) {
       cv::Mat mask = labels == c;
       cv::integral(mask / 255, integrals[c], CV_32S);
     }
@@ -92,9 +93,9 @@ void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& 
     const int x = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0, labels.cols - 1);
     const int y = std::clamp(static_cast<int>(std::lround(kp.pt.y)), 0, labels.rows - 1);
     const int label = labels.at<std::uint8_t>(y, x);
-    if (label < 1 || label > kNumClasses) continue;
+    if (label < 1 || label > common::kNumClasses) continue;
     if (params.min_label_purity > 0) {
-      const double scale = surfScaleOfFilterSize<double>(kp.size);
+      const double scale = features::surfScaleOfFilterSize<double>(kp.size);
       if (labelPurity(integrals, label, kp.pt.x, kp.pt.y, params.support_radius_scale * scale) <
           params.min_label_purity) {
         continue;
@@ -107,10 +108,11 @@ void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& 
   }
 }
 
-TrainingSet extractTrainingSet(const Dataset& dataset, const std::vector<std::string>& frames,
+TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
+                               const std::vector<std::string>& frames,
                                const ExtractionParams& params, const FrameCallback& progress) {
   params.validate();
-  USurf usurf(params.features);
+  features::USurf usurf(params.features);
   TrainingSet set;
   set.frame_names = frames;
   for (size_t f = 0; f < frames.size(); ++f) {
@@ -125,11 +127,11 @@ TrainingSet extractTrainingSet(const Dataset& dataset, const std::vector<std::st
 TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
                             EditingReport* report) {
   params.validate();
-  if (set.size() == 0) throw InvalidInput("editTrainingSet: the training set is empty");
-  DescriptorIndex index;
+  if (set.size() == 0) throw common::InvalidInput("editTrainingSet: the training set is empty");
+  learning::DescriptorIndex index;
   index.build(set.descriptors);
   const std::vector<int> same =
-      countSameClassNeighbours(index, set.descriptors, set.labels, params.k);
+      learning::countSameClassNeighbours(index, set.descriptors, set.labels, params.k);
   std::vector<bool> keep(set.size());
   for (int i = 0; i < set.size(); ++i) keep[i] = same[i] >= params.min_agreeing;
   TrainingSet edited = set.subset(keep);
@@ -140,4 +142,4 @@ TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
   return edited;
 }
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

@@ -6,7 +6,7 @@
 
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::visualization {
 
 cv::Mat makeContactSheet(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& labels,
                          const std::vector<std::string>& captions, int columns, int tile_width) {
@@ -16,13 +16,16 @@ cv::Mat makeContactSheet(const std::vector<cv::Mat>& images, const std::vector<c
   const int caption_h = 22, pad = 6;
   const cv::Size tile(tile_width + pad, half.height + caption_h + pad);
   const int rows = static_cast<int>((images.size() + columns - 1) / columns);
-  cv::Mat sheet(rows * tile.height + pad, columns * tile.width + pad, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::Mat sheet(rows * tile.height + pad, columns * tile.width + pad, CV_8UC3,
+                cv::Scalar(40, 40, 40));
   for (size_t i = 0; i < images.size(); ++i) {
     const int x = pad + static_cast<int>(i % columns) * tile.width;
     const int y = pad + static_cast<int>(i / columns) * tile.height;
     cv::Mat left, right;
-    cv::resize(toDisplayBgr(images[i]), left, half, 0, 0, cv::INTER_AREA);
-    cv::resize(colorizeLabels(labels[i]), right, half, 0, 0, cv::INTER_NEAREST);
+    cv::resize(ir_terrain::visualization::toDisplayBgr(images[i]), left, half, 0, 0,
+               cv::INTER_AREA);
+    cv::resize(ir_terrain::visualization::colorizeLabels(labels[i]), right, half, 0, 0,
+               cv::INTER_NEAREST);
     left.copyTo(sheet(cv::Rect(x, y + caption_h, half.width, half.height)));
     right.copyTo(sheet(cv::Rect(x + half.width, y + caption_h, half.width, half.height)));
     if (i < captions.size()) {
@@ -33,4 +36,4 @@ cv::Mat makeContactSheet(const std::vector<cv::Mat>& images, const std::vector<c
   return sheet;
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::visualization

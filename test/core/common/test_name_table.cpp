@@ -12,7 +12,7 @@
 #include "ir_terrain/tracking/relative_pose.h"
 #include "ir_terrain/tracking/terrain_tracker.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 namespace {
 
 enum class Colour { kRed, kGreen, kBlue };
@@ -45,29 +45,33 @@ std::string refusal(Parse parse, const std::string& text) {
 
 TEST(NameTable, TrackingStatesRoundTrip) {
   using tracking::TrackingState;
-  for (TrackingState s : {TrackingState::kOff, TrackingState::kInitializing,
-                          TrackingState::kTracking, TrackingState::kCoasting, TrackingState::kLost,
-                          TrackingState::kReset, TrackingState::kFrozen}) {
+  for (tracking::TrackingState s :
+       {tracking::TrackingState::kOff, tracking::TrackingState::kInitializing,
+        tracking::TrackingState::kTracking, tracking::TrackingState::kCoasting,
+        tracking::TrackingState::kLost, tracking::TrackingState::kReset,
+        tracking::TrackingState::kFrozen}) {
     EXPECT_EQ(tracking::trackingStateFromString(toString(s)), s) << toString(s);
   }
-  EXPECT_STREQ(toString(TrackingState::kCoasting), "coasting");
+  EXPECT_STREQ(toString(tracking::TrackingState::kCoasting), "coasting");
   EXPECT_EQ(refusal(tracking::trackingStateFromString, "running"),
             "tracking state 'running': expected off, initializing, tracking, coasting, lost, "
             "reset or frozen");
 }
 
 TEST(NameTable, GainModesRoundTrip) {
-  for (GainMode m : {GainMode::kAdaptive, GainMode::kFixed, GainMode::kManual}) {
-    EXPECT_EQ(gainModeFromString(toString(m)), m) << toString(m);
+  for (pipeline::GainMode m :
+       {pipeline::GainMode::kAdaptive, pipeline::GainMode::kFixed, pipeline::GainMode::kManual}) {
+    EXPECT_EQ(pipeline::gainModeFromString(toString(m)), m) << toString(m);
   }
-  EXPECT_EQ(refusal(gainModeFromString, "auto"),
+  EXPECT_EQ(refusal(pipeline::gainModeFromString, "auto"),
             "GainControlParams.mode = 'auto': must be adaptive, fixed or manual");
 }
 
 TEST(NameTable, RobustEstimatorsRoundTrip) {
   using tracking::RobustEstimator;
-  for (RobustEstimator e :
-       {RobustEstimator::kRansac, RobustEstimator::kUsacMagsac, RobustEstimator::kUsacDefault}) {
+  for (tracking::RobustEstimator e :
+       {tracking::RobustEstimator::kRansac, tracking::RobustEstimator::kUsacMagsac,
+        tracking::RobustEstimator::kUsacDefault}) {
     EXPECT_EQ(tracking::robustEstimatorFromString(toString(e)), e) << toString(e);
   }
   EXPECT_EQ(refusal(tracking::robustEstimatorFromString, "lmeds"),
@@ -77,18 +81,20 @@ TEST(NameTable, RobustEstimatorsRoundTrip) {
 
 TEST(NameTable, ClassifierKindsRoundTrip) {
   using learning::ClassifierKind;
-  for (ClassifierKind k :
-       {ClassifierKind::kNearestNeighbor, ClassifierKind::kMlpRprop, ClassifierKind::kMlpLm}) {
+  for (learning::ClassifierKind k :
+       {learning::ClassifierKind::kNearestNeighbor, learning::ClassifierKind::kMlpRprop,
+        learning::ClassifierKind::kMlpLm}) {
     EXPECT_EQ(learning::classifierKindFromString(toString(k)), k) << toString(k);
   }
-  EXPECT_STREQ(toString(ClassifierKind::kMlpRprop), "mlp-rprop");
+  EXPECT_STREQ(toString(learning::ClassifierKind::kMlpRprop), "mlp-rprop");
   EXPECT_EQ(refusal(learning::classifierKindFromString, "svm"),
             "classifier 'svm': expected nn, mlp-rprop or mlp-lm");
 }
 
 TEST(NameTable, NeighborSearchesRoundTrip) {
   using learning::NeighborSearch;
-  for (NeighborSearch s : {NeighborSearch::kExact, NeighborSearch::kFlann}) {
+  for (learning::NeighborSearch s :
+       {learning::NeighborSearch::kExact, learning::NeighborSearch::kFlann}) {
     EXPECT_EQ(learning::neighborSearchFromName(learning::neighborSearchName(s)), s);
   }
   EXPECT_EQ(refusal(learning::neighborSearchFromName, "kdtree"),
@@ -96,4 +102,4 @@ TEST(NameTable, NeighborSearchesRoundTrip) {
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -11,7 +11,7 @@
 #include "ir_terrain/features/usurf.h"
 #include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 // 8-bit image of a bright Gaussian blob of standard deviation sigma centred at (cx, cy).
@@ -150,7 +150,8 @@ TEST(FastHessian, ScaledAndShiftedCopyGivesCorrespondingPoints) {
   const auto k1 = detect(img, p), k2 = detect(warped, p);
   ASSERT_GT(k1.size(), 100u);
   const cv::Matx33d H(0.75, 0, 20.3, 0, 0.75, 11.6, 0, 0, 1);
-  const RepeatabilityResult r = repeatability(k1, k2, H, img.size(), warped.size(), 2.5);
+  const offline::evaluation::RepeatabilityResult r =
+      offline::evaluation::repeatability(k1, k2, H, img.size(), warped.size(), 2.5);
   EXPECT_GE(r.repeatability, 0.5) << r.correspondences << " of " << r.points1_in_overlap << "/"
                                   << r.points2_in_overlap;
 }
@@ -161,21 +162,21 @@ TEST(FastHessian, InvalidParametersNameTheField) {
   try {
     FastHessianDetector det(p);
     FAIL();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_STREQ(e.what(), "FastHessianParams.octaves = 0: must be in [1, 6]");
   }
   p = FastHessianParams();
   p.layers_per_octave = 2;
-  EXPECT_THROW(FastHessianDetector{p}, InvalidParameter);
+  EXPECT_THROW(FastHessianDetector{p}, common::InvalidParameter);
   p = FastHessianParams();
   p.initial_sampling_step = 0;
-  EXPECT_THROW(FastHessianDetector{p}, InvalidParameter);
+  EXPECT_THROW(FastHessianDetector{p}, common::InvalidParameter);
   p = FastHessianParams();
   p.hessian_threshold = -1.0f;
-  EXPECT_THROW(FastHessianDetector{p}, InvalidParameter);
+  EXPECT_THROW(FastHessianDetector{p}, common::InvalidParameter);
   p.hessian_threshold = std::nanf("");
-  EXPECT_THROW(FastHessianDetector{p}, InvalidParameter);
+  EXPECT_THROW(FastHessianDetector{p}, common::InvalidParameter);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

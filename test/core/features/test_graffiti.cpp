@@ -10,10 +10,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 #include "ir_terrain/features/usurf.h"
+#include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 std::string graffitiDir() {
@@ -29,15 +29,15 @@ std::string graffitiDir() {
 
 struct GraffitiResult {
   size_t points1 = 0, points2 = 0;
-  RepeatabilityResult repeatability;
-  PrecisionResult precision;
+  offline::evaluation::RepeatabilityResult repeatability;
+  offline::evaluation::PrecisionResult precision;
 };
 
 GraffitiResult evaluate(int subregions) {
   const std::string dir = graffitiDir();
   const cv::Mat a = cv::imread(dir + "/graf1.png", cv::IMREAD_GRAYSCALE);
   const cv::Mat b = cv::imread(dir + "/graf3.png", cv::IMREAD_GRAYSCALE);
-  const cv::Matx33d H = loadHomography(dir + "/H1to3p.xml");
+  const cv::Matx33d H = offline::evaluation::loadHomography(dir + "/H1to3p.xml");
   USurfParams p;  // upright, 4 octaves, default threshold 0.00165 = about 1500 points on graf1
   p.selection.enabled = false;
   p.descriptor.subregions = subregions;
@@ -49,8 +49,9 @@ GraffitiResult evaluate(int subregions) {
   GraffitiResult r;
   r.points1 = k1.size();
   r.points2 = k2.size();
-  r.repeatability = repeatability(k1, k2, H, a.size(), b.size(), 2.5);
-  r.precision = matchingPrecision(k1, k2, matchDescriptors(d1, d2, 1e9f, 0.8f), H, 3.0);
+  r.repeatability = offline::evaluation::repeatability(k1, k2, H, a.size(), b.size(), 2.5);
+  r.precision = offline::evaluation::matchingPrecision(
+      k1, k2, offline::evaluation::matchDescriptors(d1, d2, 1e9f, 0.8f), H, 3.0);
   return r;
 }
 
@@ -88,4 +89,4 @@ TEST_F(Graffiti, Precision64) {
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

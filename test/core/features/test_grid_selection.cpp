@@ -7,7 +7,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/features/grid_selection.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 std::vector<cv::KeyPoint> randomKeypoints(int n, cv::Size size, int seed) {
@@ -76,17 +76,17 @@ TEST(GridSelection, EmptyInputAndOutsidePoints) {
 TEST(GridSelection, InvalidParameters) {
   GridSelectionParams p;
   p.cell_size_px = 0;
-  EXPECT_THROW(p.validate(), InvalidParameter);
+  EXPECT_THROW(p.validate(), common::InvalidParameter);
   p = GridSelectionParams();
   p.max_features = -1;
   try {
     p.validate();
     FAIL();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find("GridSelectionParams.max_features = -1"),
               std::string::npos);
   }
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -6,7 +6,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/features/integral_image.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 double bruteForceSum(const cv::Mat& image, int x, int y, int w, int h, double scale) {
@@ -62,16 +62,16 @@ TEST(IntegralImage, AcceptsColourAndRoi) {
 
 TEST(IntegralImage, RejectsEmptyAndOtherTypes) {
   IntegralImage ii;
-  EXPECT_THROW(ii.compute(cv::Mat()), InvalidInput);
+  EXPECT_THROW(ii.compute(cv::Mat()), common::InvalidInput);
   try {
     ii.compute(cv::Mat(4, 4, CV_32FC1, cv::Scalar(0)));
     FAIL() << "CV_32FC1 accepted";
-  } catch (const InvalidInput& e) {
+  } catch (const common::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("CV_32FC1"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ii.compute(cv::Mat(4, 4, CV_8UC4, cv::Scalar(0))), InvalidInput);
-  EXPECT_THROW(ii.compute(cv::Mat(4, 4, CV_16SC1, cv::Scalar(0))), InvalidInput);
+  EXPECT_THROW(ii.compute(cv::Mat(4, 4, CV_8UC4, cv::Scalar(0))), common::InvalidInput);
+  EXPECT_THROW(ii.compute(cv::Mat(4, 4, CV_16SC1, cv::Scalar(0))), common::InvalidInput);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -9,7 +9,7 @@
 #include "ir_terrain/features/usurf.h"
 #include "ir_terrain/features/usurf_descriptor.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 cv::Mat describe(const cv::Mat& img, const std::vector<cv::KeyPoint>& kps, int subregions) {
@@ -140,7 +140,7 @@ TEST(USurfDescriptor, InvalidSubregions) {
   try {
     USurfDescriptor d(p);
     FAIL();
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find("USurfDescriptorParams.subregions = 5"),
               std::string::npos);
   }
@@ -157,9 +157,9 @@ TEST(USurf, PipelineEdgeCases) {
   EXPECT_EQ(desc.rows, 0);
   usurf.detectAndDescribe(cv::Mat(10, 12, CV_16UC1, cv::Scalar(9000)), kps, desc);
   EXPECT_TRUE(kps.empty());
-  EXPECT_THROW(usurf.detectAndDescribe(cv::Mat(), kps, desc), InvalidInput);
+  EXPECT_THROW(usurf.detectAndDescribe(cv::Mat(), kps, desc), common::InvalidInput);
   EXPECT_THROW(usurf.detectAndDescribe(cv::Mat(20, 20, CV_32FC1, cv::Scalar(0)), kps, desc),
-               InvalidInput);
+               common::InvalidInput);
   cv::Mat noise(120, 140, CV_8UC3);
   cv::randu(noise, 0, 256);
   cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
@@ -169,8 +169,8 @@ TEST(USurf, PipelineEdgeCases) {
   EXPECT_EQ(desc.cols, usurf.descriptorSize());
   USurfParams bad;
   bad.selection.cell_size_px = 0;
-  EXPECT_THROW(USurf{bad}, InvalidParameter);
+  EXPECT_THROW(USurf{bad}, common::InvalidParameter);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

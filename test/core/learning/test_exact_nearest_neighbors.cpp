@@ -122,7 +122,7 @@ TEST(ExactNearestNeighbors, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
   }
   ExactSearchParams negative;
   negative.row_budget = -1;
-  EXPECT_THROW(negative.validate(), InvalidParameter);
+  EXPECT_THROW(negative.validate(), common::InvalidParameter);
 }
 
 // Enough rows for all 8 cells (4 by the second coordinate, 2 by the third), and queries both
@@ -287,22 +287,25 @@ TEST(ExactNearestNeighbors, ReadsQueriesThatAreNotContinuous) {
 TEST(ExactNearestNeighbors, CapsKAndRefusesBadInput) {
   ExactNearestNeighbors search;
   cv::Mat indices, distances;
-  EXPECT_THROW(search.knn(cv::Mat::zeros(1, 36, CV_32F), 1, indices, distances), InvalidInput);
-  EXPECT_THROW(search.build(cv::Mat()), InvalidInput);
-  EXPECT_THROW(search.build(cv::Mat::zeros(3, 36, CV_64F)), InvalidInput);
+  EXPECT_THROW(search.knn(cv::Mat::zeros(1, 36, CV_32F), 1, indices, distances),
+               common::InvalidInput);
+  EXPECT_THROW(search.build(cv::Mat()), common::InvalidInput);
+  EXPECT_THROW(search.build(cv::Mat::zeros(3, 36, CV_64F)), common::InvalidInput);
   search.build(clusteredRows(3, 36, 6));
   search.knn(clusteredRows(4, 36, 7), 10, indices, distances);
   EXPECT_EQ(indices.cols, 3);
   EXPECT_EQ(indices.rows, 4);
-  EXPECT_THROW(search.knn(cv::Mat::zeros(2, 64, CV_32F), 1, indices, distances), InvalidInput);
-  EXPECT_THROW(search.knn(cv::Mat::zeros(2, 36, CV_64F), 1, indices, distances), InvalidInput);
+  EXPECT_THROW(search.knn(cv::Mat::zeros(2, 64, CV_32F), 1, indices, distances),
+               common::InvalidInput);
+  EXPECT_THROW(search.knn(cv::Mat::zeros(2, 36, CV_64F), 1, indices, distances),
+               common::InvalidInput);
   search.knn(cv::Mat(0, 36, CV_32F), 1, indices, distances);
   EXPECT_EQ(indices.rows, 0);
   ExactSearchParams bad;
   bad.bound_dims = 0;
-  EXPECT_THROW(ExactNearestNeighbors{bad}, InvalidParameter);
+  EXPECT_THROW(ExactNearestNeighbors{bad}, common::InvalidParameter);
   bad.bound_dims = 17;
-  EXPECT_THROW(ExactNearestNeighbors{bad}, InvalidParameter);
+  EXPECT_THROW(ExactNearestNeighbors{bad}, common::InvalidParameter);
 }
 
 }  // namespace

@@ -80,22 +80,22 @@ TEST(NearestNeighborClassifier, StrengthFallsWithDistance) {
 TEST(NearestNeighborClassifier, RefusesBadInput) {
   NearestNeighborClassifier nn;
   cv::Mat m;
-  EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 36, CV_32F), m), InvalidInput);  // untrained
+  EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 36, CV_32F), m), common::InvalidInput);  // untrained
   cv::Mat descriptors;
   std::vector<int> labels;
   clusters(10, 0.05, 5, descriptors, labels);
   nn.train(descriptors, labels);
-  EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 64, CV_32F), m), InvalidInput);
-  EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 36, CV_64F), m), InvalidInput);
+  EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 64, CV_32F), m), common::InvalidInput);
+  EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 36, CV_64F), m), common::InvalidInput);
   labels[3] = 7;
-  EXPECT_THROW(nn.train(descriptors, labels), InvalidInput);
+  EXPECT_THROW(nn.train(descriptors, labels), common::InvalidInput);
   NearestNeighborParams p;
   p.sigma_factor = -1;
-  EXPECT_THROW(NearestNeighborClassifier{p}, InvalidParameter);
+  EXPECT_THROW(NearestNeighborClassifier{p}, common::InvalidParameter);
 }
 
 TEST(Editing, RemovesPlantedOutliersAndKeepsCleanClusters) {
-  TrainingSet set;
+  offline::training::TrainingSet set;
   clusters(300, 0.05, 6, set.descriptors, set.labels);
   // Plant 30 outliers: points deep inside one cluster labelled as another class.
   std::vector<int> planted;
@@ -104,9 +104,10 @@ TEST(Editing, RemovesPlantedOutliersAndKeepsCleanClusters) {
     set.labels[row] = set.labels[row] % 3 + 1;
     planted.push_back(row);
   }
-  EditingReport report;
-  const EditingParams params{5, 3};
-  const TrainingSet edited = editTrainingSet(set, params, &report);
+  offline::training::EditingReport report;
+  const offline::training::EditingParams params{5, 3};
+  const offline::training::TrainingSet edited =
+      offline::training::editTrainingSet(set, params, &report);
   // Every planted outlier is gone; nearly every clean feature stays.
   for (int row : planted) {
     const cv::Mat d = set.descriptors.row(row);
@@ -117,7 +118,8 @@ TEST(Editing, RemovesPlantedOutliersAndKeepsCleanClusters) {
   EXPECT_GE(edited.size(), 900 - 30 - 10);
   EXPECT_EQ(report.before[0] + report.before[1] + report.before[2], 900);
   EXPECT_EQ(report.after[0] + report.after[1] + report.after[2], edited.size());
-  EXPECT_THROW(editTrainingSet(set, EditingParams{5, 6}), InvalidParameter);
+  EXPECT_THROW(offline::training::editTrainingSet(set, offline::training::EditingParams{5, 6}),
+               common::InvalidParameter);
 }
 
 }  // namespace

@@ -10,15 +10,15 @@
 #include <string>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/offline/dataset/dataset.h"
-#include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/offline/simulation/drive_simulation.h"
+#include "ir_terrain/offline/training/classifier_training.h"
 
 namespace ir_terrain::learning {
 namespace {
 
-using simulation::DefaultDrive;
+using offline::simulation::DefaultDrive;
 
 struct HeldOutFrames {
   std::vector<cv::Mat> images, labels;
@@ -27,12 +27,14 @@ struct HeldOutFrames {
 const HeldOutFrames& defaultDriveTestFrames() {
   static const HeldOutFrames frames = [] {
     HeldOutFrames f;
-    simulation::DriveSimulation sim(DefaultDrive::params());
-    const DriveSplit split = makeDriveSplit(DefaultDrive::kFrames, DefaultDrive::kTrainFrames,
-                                            DefaultDrive::kTestFrames, DefaultDrive::kGuardFrames);
+    offline::simulation::DriveSimulation sim(offline::simulation::DefaultDrive::params());
+    const offline::dataset::DriveSplit split = offline::dataset::makeDriveSplit(
+        offline::simulation::DefaultDrive::kFrames, offline::simulation::DefaultDrive::kTrainFrames,
+        offline::simulation::DefaultDrive::kTestFrames,
+        offline::simulation::DefaultDrive::kGuardFrames);
     for (int index : split.test) {
       cv::Mat image, labels;
-      StampedPose pose;
+      common::StampedPose pose;
       sim.renderFrame(index, image, labels, pose);
       f.images.push_back(image);
       f.labels.push_back(labels);
@@ -60,31 +62,33 @@ TEST_P(ShippedModel, LoadsAndClassifiesAsWellAsWhenMade) {
   TerrainModel model;
   try {
     model = loadModel(path);
-  } catch (const Error& e) {
+  } catch (const common::Error& e) {
     FAIL() << e.what() << "\n" << regenerate(path);
   }
   ASSERT_EQ(model.training.held_out_split, "test") << regenerate(path);
   ASSERT_GT(model.training.held_out_accuracy, 0.0) << regenerate(path);
   // Made from the default drive as it is now: its training split, re-derived here.
-  const DriveSplit split = makeDriveSplit(DefaultDrive::kFrames, DefaultDrive::kTrainFrames,
-                                          DefaultDrive::kTestFrames, DefaultDrive::kGuardFrames);
+  const offline::dataset::DriveSplit split = offline::dataset::makeDriveSplit(
+      offline::simulation::DefaultDrive::kFrames, offline::simulation::DefaultDrive::kTrainFrames,
+      offline::simulation::DefaultDrive::kTestFrames,
+      offline::simulation::DefaultDrive::kGuardFrames);
   EXPECT_EQ(model.training.split, "train") << regenerate(path);
   EXPECT_EQ(model.training.frames, static_cast<int>(split.train.size()))
       << "trained on another number of frames than the default drive's training split: "
       << regenerate(path);
 
-  ExtractionParams extraction;
+  offline::training::ExtractionParams extraction;
   extraction.features = model.features;
-  USurf usurf(model.features);
-  TrainingSet test;
+  features::USurf usurf(model.features);
+  offline::training::TrainingSet test;
   const HeldOutFrames& frames = defaultDriveTestFrames();
   for (size_t i = 0; i < frames.images.size(); ++i) {
-    extractLabelledFeatures(usurf, frames.images[i], frames.labels[i], extraction,
-                            static_cast<int>(i), test);
+    offline::training::extractLabelledFeatures(usurf, frames.images[i], frames.labels[i],
+                                               extraction, static_cast<int>(i), test);
   }
   ASSERT_GT(test.size(), 1000) << "features of the held-out frames with the settings of "
                                << regenerate(path);
-  const double accuracy = scoreFeatures(*model.classifier, test).accuracy();
+  const double accuracy = offline::training::scoreFeatures(*model.classifier, test).accuracy();
   std::printf("%s: held-out accuracy %.4f now, %.4f when made\n", GetParam().c_str(), accuracy,
               model.training.held_out_accuracy);
   EXPECT_GE(accuracy, model.training.held_out_accuracy - 0.002)

@@ -100,7 +100,7 @@ TEST(TerrainModel, SavedAndLoadedGivesIdenticalMemberships) {
 std::string loadError(const std::string& file) {
   try {
     loadModel(file);
-  } catch (const FileFormatError& e) {
+  } catch (const common::FileFormatError& e) {
     return e.what();
   }
   return "accepted";
@@ -307,7 +307,7 @@ TEST(TerrainModel, ImpossibleShapesAreRefusedBeforeAllocating) {
                 .find("'mlp.weights' has 2363 values, the 36-20-40-3 network needs 1703"),
             std::string::npos)
       << loadError(path("other_shape.yml"));
-  EXPECT_THROW(Mlp({36, 100000, 100000, 3}), InvalidParameter);
+  EXPECT_THROW(Mlp({36, 100000, 100000, 3}), common::InvalidParameter);
 }
 
 TEST(TerrainModel, WrongVersionIsRefusedForEveryKind) {

@@ -3,7 +3,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/pipeline/gain_control.h"
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 namespace {
 
 // A 16-bit thermal-like frame: counts in a narrow band around `base`, a ramp across it.
@@ -65,10 +65,10 @@ TEST(GainControl, PassesEightBitThroughAndRefusesOtherTypes) {
   cv::Mat in(10, 10, CV_8UC1, cv::Scalar(77)), out;
   gain.apply(in, out);
   EXPECT_EQ(cv::norm(in, out, cv::NORM_INF), 0.0);
-  EXPECT_THROW(gain.apply(cv::Mat(), out), InvalidInput);
-  EXPECT_THROW(gain.apply(cv::Mat(4, 4, CV_32FC1), out), InvalidInput);
-  EXPECT_THROW(gainModeFromString("auto"), InvalidParameter);
+  EXPECT_THROW(gain.apply(cv::Mat(), out), common::InvalidInput);
+  EXPECT_THROW(gain.apply(cv::Mat(4, 4, CV_32FC1), out), common::InvalidInput);
+  EXPECT_THROW(gainModeFromString("auto"), common::InvalidParameter);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

@@ -13,10 +13,10 @@
 #include "ir_terrain/offline/simulation/drive_simulation.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 namespace {
 
-using simulation::DefaultDrive;
+using offline::simulation::DefaultDrive;
 
 constexpr const char* kStaleModel =
     "(with the shipped config/models/mlp-lm.yml: if the change was meant to move the results, "
@@ -26,21 +26,22 @@ std::shared_ptr<learning::TerrainModel> loadShippedModel() {
   const std::string path = std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml";
   try {
     return std::make_shared<learning::TerrainModel>(learning::loadModel(path));
-  } catch (const Error& e) {
-    throw Error(std::string(e.what()) + " " + kStaleModel);
+  } catch (const common::Error& e) {
+    throw common::Error(std::string(e.what()) + " " + kStaleModel);
   }
 }
 
 struct DriveFrame {
   cv::Mat image, labels;
-  StampedPose pose;
+  common::StampedPose pose;
 };
 
 class PipelineOnTheDefaultDrive : public testing::Test {
  protected:
   static void SetUpTestSuite() {
     model_ = loadShippedModel();
-    sim_ = std::make_unique<simulation::DriveSimulation>(DefaultDrive::params());
+    sim_ = std::make_unique<offline::simulation::DriveSimulation>(
+        offline::simulation::DefaultDrive::params());
   }
   static void TearDownTestSuite() {
     model_.reset();
@@ -56,15 +57,15 @@ class PipelineOnTheDefaultDrive : public testing::Test {
     }
     return it->second;
   }
-  static const CameraIntrinsics& intrinsics() { return sim_->intrinsics(); }
+  static const common::CameraIntrinsics& intrinsics() { return sim_->intrinsics(); }
   static double frameInterval() { return frame(1).pose.stamp - frame(0).pose.stamp; }
 
   static std::shared_ptr<learning::TerrainModel> model_;
-  static std::unique_ptr<simulation::DriveSimulation> sim_;
+  static std::unique_ptr<offline::simulation::DriveSimulation> sim_;
 };
 
 std::shared_ptr<learning::TerrainModel> PipelineOnTheDefaultDrive::model_;
-std::unique_ptr<simulation::DriveSimulation> PipelineOnTheDefaultDrive::sim_;
+std::unique_ptr<offline::simulation::DriveSimulation> PipelineOnTheDefaultDrive::sim_;
 
 double positionError(const Eigen::Isometry3d& odom_T_camera, const Eigen::Isometry3d& odom_T_gt) {
   return (odom_T_camera.translation() - odom_T_gt.translation()).norm();
@@ -190,4 +191,4 @@ TEST_F(PipelineOnTheDefaultDrive, TimeGoingBackwardsRestartsTrackingAtTheSamePos
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

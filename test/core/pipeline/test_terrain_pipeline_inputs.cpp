@@ -15,7 +15,7 @@
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 
-namespace ir_terrain {
+namespace ir_terrain::pipeline {
 namespace {
 
 constexpr const char* kStaleModel =
@@ -27,8 +27,8 @@ std::shared_ptr<const learning::TerrainModel> shippedModel() {
     const std::string path = std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml";
     try {
       return std::make_shared<const learning::TerrainModel>(learning::loadModel(path));
-    } catch (const Error& e) {
-      throw Error(std::string(e.what()) + " " + kStaleModel);
+    } catch (const common::Error& e) {
+      throw common::Error(std::string(e.what()) + " " + kStaleModel);
     }
   }();
   return model;
@@ -58,7 +58,7 @@ void expectValidResult(const cv::Mat& image, const FrameResult& r) {
   ASSERT_EQ(r.segmentation.confidence.size(), image.size());
   double max_label = 0;
   cv::minMaxLoc(r.segmentation.labels, nullptr, &max_label);
-  EXPECT_LE(max_label, kNumClasses);
+  EXPECT_LE(max_label, common::kNumClasses);
   ASSERT_EQ(r.descriptors.rows, static_cast<int>(r.keypoints.size()));
   ASSERT_EQ(r.memberships.rows, static_cast<int>(r.keypoints.size()));
   if (!r.keypoints.empty()) {
@@ -74,7 +74,7 @@ std::string refusal(TerrainPipeline& pipeline, const cv::Mat& image) {
   FrameResult result;
   try {
     pipeline.process(image, result);
-  } catch (const InvalidInput& e) {
+  } catch (const common::InvalidInput& e) {
     return e.what();
   }
   return "accepted";
@@ -129,7 +129,8 @@ TEST(TerrainPipelineInputs, TinyFramesWithTrackingKeepAFinitePose) {
   TerrainPipeline pipeline(shippedModel(), params);
   FrameResult result;
   for (const cv::Size size : {cv::Size(1, 1), cv::Size(3, 2), cv::Size(24, 24)}) {
-    const auto intrinsics = CameraIntrinsics::fromFieldOfView(size.width, size.height, 50.0);
+    const auto intrinsics =
+        common::CameraIntrinsics::fromFieldOfView(size.width, size.height, 50.0);
     for (int frame = 0; frame < 3; ++frame) {
       const cv::Mat image = texturedFrame(size.width, size.height, CV_8UC1, frame);
       pipeline.process(image, 1.0 + frame / 30.0 + size.area(), intrinsics, result);
@@ -194,4 +195,4 @@ TEST(TerrainPipelineInputs, RefusedFrameDoesNotDisturbTheNextOne) {
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::pipeline

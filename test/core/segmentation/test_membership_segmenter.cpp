@@ -5,7 +5,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/segmentation/membership_segmenter.h"
 
-namespace ir_terrain {
+namespace ir_terrain::segmentation {
 namespace {
 
 // Features on a jittered grid; the left third is class 1, the middle class 2, the right class 3,
@@ -105,15 +105,16 @@ TEST(MembershipSegmenter, LabelsFollowThePlantedClassesAndThreshold) {
 TEST(MembershipSegmenter, RefusesBadParametersAndInput) {
   SegmentationParams p;
   p.radius_px = 0;
-  EXPECT_THROW(MembershipSegmenter{p}, InvalidParameter);
+  EXPECT_THROW(MembershipSegmenter{p}, common::InvalidParameter);
   p = {};
   p.threshold = 1.5;
-  EXPECT_THROW(MembershipSegmenter{p}, InvalidParameter);
+  EXPECT_THROW(MembershipSegmenter{p}, common::InvalidParameter);
   MembershipSegmenter seg;
   Segmentation out;
-  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(1, 2, CV_32F), {10, 10}, out), InvalidInput);
-  EXPECT_THROW(seg.segment({}, cv::Mat(), {0, 10}, out), InvalidInput);
+  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(1, 2, CV_32F), {10, 10}, out),
+               common::InvalidInput);
+  EXPECT_THROW(seg.segment({}, cv::Mat(), {0, 10}, out), common::InvalidInput);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::segmentation

@@ -26,9 +26,9 @@ TEST(FeatureMatcher, FindsThePlantedMatchesOnAShiftedFrame) {
   cv::Mat b;
   const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, shift.x, 0, 1, shift.y);
   cv::warpAffine(a, b, M, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-  USurfParams p;
+  features::USurfParams p;
   p.detector.hessian_threshold = 0.0005f;
-  USurf usurf(p);
+  features::USurf usurf(p);
   std::vector<cv::KeyPoint> ka, kb;
   cv::Mat da, db;
   usurf.detectAndDescribe(a, ka, da);
@@ -89,8 +89,9 @@ TEST(FeatureMatcher, RespectsLaplacianSignAndRefusesBadInput) {
   EXPECT_EQ(match_of[0], -1);  // same place, same descriptor, other sign
   matcher.match({{10, 10}}, d, {1}, current, d, match_of);
   EXPECT_EQ(match_of[0], 0);
-  EXPECT_THROW(matcher.match({{10, 10}, {5, 5}}, d, {1}, current, d, match_of), InvalidInput);
-  EXPECT_THROW(FeatureMatcher(MatchingParams{-1, 0.3, true}), InvalidParameter);
+  EXPECT_THROW(matcher.match({{10, 10}, {5, 5}}, d, {1}, current, d, match_of),
+               common::InvalidInput);
+  EXPECT_THROW(FeatureMatcher(MatchingParams{-1, 0.3, true}), common::InvalidParameter);
 }
 
 // Found by the sanitizer build (soak.test): a point projected by a bad pose lands ~1e9 px away,

@@ -11,8 +11,7 @@
 #include "ir_terrain/tracking/pose_filter.h"
 #include "ir_terrain/tracking/position_filter.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -40,7 +39,7 @@ void expectInvalidParameter(Fn fn, const std::string& field) {
   try {
     fn();
     ADD_FAILURE() << "no exception for " << field;
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
   }
 }
@@ -131,8 +130,8 @@ TEST(PositionFilter, VariableDtAndCovarianceStaysPositiveDefinite) {
 
 TEST(PositionFilter, PredictionDoesNotChangeStateAndEarlierTimeThrows) {
   PositionFilter f;
-  EXPECT_THROW(f.predict(1.0), InvalidInput);
-  EXPECT_THROW(f.position(), InvalidInput);
+  EXPECT_THROW(f.predict(1.0), common::InvalidInput);
+  EXPECT_THROW(f.position(), common::InvalidInput);
   f.initialize(Eigen::Vector3d(1, 2, 3), Eigen::Matrix3d::Identity() * 0.01, 5.0);
   f.predict(5.1);
   f.update(Eigen::Vector3d(1.2, 2, 3));
@@ -142,9 +141,9 @@ TEST(PositionFilter, PredictionDoesNotChangeStateAndEarlierTimeThrows) {
   EXPECT_GT(Pp(0, 0), P(0, 0));
   EXPECT_EQ(f.covariance(), P);
   EXPECT_EQ(f.position(), p);
-  EXPECT_THROW(f.predict(5.0), InvalidInput);
-  EXPECT_THROW(f.predictedPosition(5.0), InvalidInput);
-  EXPECT_THROW(f.predict(kNaN), InvalidInput);
+  EXPECT_THROW(f.predict(5.0), common::InvalidInput);
+  EXPECT_THROW(f.predictedPosition(5.0), common::InvalidInput);
+  EXPECT_THROW(f.predict(kNaN), common::InvalidInput);
   EXPECT_DOUBLE_EQ(f.time(), 5.1);
   f.predict(5.1);  // same time: no-op
   EXPECT_EQ(f.covariance(), P);
@@ -156,14 +155,15 @@ TEST(PositionFilter, RefusesBadMeasurementsWithoutChangingState) {
   f.predict(0.1);
   const auto P = f.covariance();
   const Eigen::Vector3d p = f.position();
-  EXPECT_THROW(f.update(Eigen::Vector3d(kNaN, 0, 0)), InvalidInput);
-  EXPECT_THROW(f.update(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * -1.0), InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Vector3d(kNaN, 0, 0)), common::InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * -1.0),
+               common::InvalidInput);
   Eigen::Matrix3d asym = Eigen::Matrix3d::Identity();
   asym(0, 1) = 0.5;
-  EXPECT_THROW(f.update(Eigen::Vector3d::Zero(), asym), InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Vector3d::Zero(), asym), common::InvalidInput);
   Eigen::Matrix3d inf = Eigen::Matrix3d::Identity();
   inf(2, 2) = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(f.update(Eigen::Vector3d::Zero(), inf), InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Vector3d::Zero(), inf), common::InvalidInput);
   EXPECT_EQ(f.covariance(), P);
   EXPECT_EQ(f.position(), p);
 }
@@ -331,10 +331,10 @@ TEST(OrientationFilter, VariableDtLargeRotationsAndGating) {
 
 TEST(OrientationFilter, RefusesBadInputsWithoutChangingState) {
   OrientationFilter f;
-  EXPECT_THROW(f.update(Eigen::Quaterniond::Identity()), InvalidInput);
-  EXPECT_THROW(f.orientation(), InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Quaterniond::Identity()), common::InvalidInput);
+  EXPECT_THROW(f.orientation(), common::InvalidInput);
   EXPECT_THROW(f.initialize(Eigen::Quaterniond(0, 0, 0, 0), Eigen::Matrix3d::Identity(), 0.0),
-               InvalidInput);
+               common::InvalidInput);
   EXPECT_FALSE(f.initialized());
   // A non-unit input quaternion is normalised.
   f.initialize(Eigen::Quaterniond(2, 0, 0, 0), Eigen::Matrix3d::Identity() * 1e-4, 1.0);
@@ -342,10 +342,11 @@ TEST(OrientationFilter, RefusesBadInputsWithoutChangingState) {
   f.predict(1.1);
   const auto P = f.covariance();
   const Eigen::Quaterniond q = f.orientation();
-  EXPECT_THROW(f.update(Eigen::Quaterniond(kNaN, 0, 0, 0)), InvalidInput);
-  EXPECT_THROW(f.update(Eigen::Quaterniond::Identity(), Eigen::Matrix3d::Zero()), InvalidInput);
-  EXPECT_THROW(f.predict(1.0), InvalidInput);
-  EXPECT_THROW(f.predictedOrientation(1.0), InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Quaterniond(kNaN, 0, 0, 0)), common::InvalidInput);
+  EXPECT_THROW(f.update(Eigen::Quaterniond::Identity(), Eigen::Matrix3d::Zero()),
+               common::InvalidInput);
+  EXPECT_THROW(f.predict(1.0), common::InvalidInput);
+  EXPECT_THROW(f.predictedOrientation(1.0), common::InvalidInput);
   EXPECT_EQ(f.covariance(), P);
   EXPECT_EQ(f.orientation().coeffs(), q.coeffs());
   f.reset();
@@ -471,7 +472,7 @@ TEST(PoseFilter, PredictsConstantTwistMotion) {
   const auto Cp = f.predictedCovariance(t + 0.2);
   EXPECT_GT(Cp(0, 0), f.covariance()(0, 0));
   EXPECT_GT(Cp(5, 5), f.covariance()(5, 5));
-  EXPECT_THROW(f.predict(t - 0.1), InvalidInput);
+  EXPECT_THROW(f.predict(t - 0.1), common::InvalidInput);
   // The estimate is a proper rigid transform.
   const Eigen::Matrix3d Rm = f.estimate().linear();
   EXPECT_LT((Rm.transpose() * Rm - Eigen::Matrix3d::Identity()).norm(), 1e-12);
@@ -577,7 +578,7 @@ TEST(PoseFilter, PredictToBridgesShortLossesAndResetsOnLongOnes) {
   // Time going backwards in predictTo resets.
   f.predictTo(t - 0.1);
   EXPECT_FALSE(f.initialized());
-  EXPECT_THROW(f.estimate(), InvalidInput);
+  EXPECT_THROW(f.estimate(), common::InvalidInput);
   EXPECT_EQ(f.update(t, noisy(track.at(t), rng, sp, sr), cov), PoseFilter::Update::kInitialized);
   // predictTo beyond max_dt since the last measurement resets too.
   f.predictTo(t + 0.5);
@@ -634,7 +635,7 @@ TEST(PoseFilter, NonFiniteMeasurementRefusedWithoutChangingState) {
   // Uninitialised: refused, still uninitialised.
   Eigen::Isometry3d bad = track.at(0.0);
   bad.translation().x() = kNaN;
-  EXPECT_THROW(f.update(0.0, bad, cov), InvalidInput);
+  EXPECT_THROW(f.update(0.0, bad, cov), common::InvalidInput);
   EXPECT_FALSE(f.initialized());
 
   const double t = runTrack(f, track, rng, 30, sp, sr);
@@ -644,21 +645,21 @@ TEST(PoseFilter, NonFiniteMeasurementRefusedWithoutChangingState) {
   const double time = f.time();
   const int rejected = f.rejectedCount();
   const double t1 = t + 1.0 / 30.0;
-  EXPECT_THROW(f.update(t1, bad, cov), InvalidInput);
+  EXPECT_THROW(f.update(t1, bad, cov), common::InvalidInput);
   Eigen::Isometry3d bad_rot = track.at(t1);
   bad_rot.linear()(1, 2) = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(f.update(t1, bad_rot, cov), InvalidInput);
+  EXPECT_THROW(f.update(t1, bad_rot, cov), common::InvalidInput);
   Eigen::Isometry3d not_rot = track.at(t1);
   not_rot.linear() *= 2.0;
-  EXPECT_THROW(f.update(t1, not_rot, cov), InvalidInput);
+  EXPECT_THROW(f.update(t1, not_rot, cov), common::InvalidInput);
   auto bad_cov = cov;
   bad_cov(3, 3) = kNaN;
-  EXPECT_THROW(f.update(t1, track.at(t1), bad_cov), InvalidInput);
+  EXPECT_THROW(f.update(t1, track.at(t1), bad_cov), common::InvalidInput);
   bad_cov = cov;
   bad_cov(4, 4) = -1.0;
-  EXPECT_THROW(f.update(t1, track.at(t1), bad_cov), InvalidInput);
-  EXPECT_THROW(f.update(kNaN, track.at(t1), cov), InvalidInput);
-  EXPECT_THROW(f.predictTo(kNaN), InvalidInput);
+  EXPECT_THROW(f.update(t1, track.at(t1), bad_cov), common::InvalidInput);
+  EXPECT_THROW(f.update(kNaN, track.at(t1), cov), common::InvalidInput);
+  EXPECT_THROW(f.predictTo(kNaN), common::InvalidInput);
   EXPECT_TRUE(f.estimate().isApprox(est, 0.0));
   EXPECT_EQ(f.covariance(), C);
   EXPECT_EQ(f.twist(), tw);
@@ -708,5 +709,4 @@ TEST(PoseFilter, RefusesBadParams) {
 }
 
 }  // namespace
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

@@ -12,14 +12,13 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/tracking/relative_pose.h"
 
-namespace ir_terrain {
-namespace tracking {
+namespace ir_terrain::tracking {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-CameraIntrinsics roverCamera() {
-  CameraIntrinsics k;
+common::CameraIntrinsics roverCamera() {
+  common::CameraIntrinsics k;
   k.width = 640;
   k.height = 512;
   k.fx = k.fy = 686.0;
@@ -52,7 +51,7 @@ struct SceneSpec {
 };
 
 Scene plantScene(const SceneSpec& spec) {
-  const CameraIntrinsics K = roverCamera();
+  const common::CameraIntrinsics K = roverCamera();
   std::mt19937 rng(spec.seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::normal_distribution<double> noise(0.0, spec.noise_px);
@@ -366,21 +365,22 @@ TEST(RelativePose, ScaleFollowsCameraHeight) {
 TEST(RelativePose, InvalidInput) {
   const RelativePoseEstimator estimator{RelativePoseParams()};
   const std::vector<cv::Point2f> a(20, {1, 1}), b(19, {1, 1});
-  EXPECT_THROW(estimator.estimate(a, b, {}, roverCamera()), InvalidInput);
-  EXPECT_THROW(estimator.estimate(a, a, std::vector<int>(3, 1), roverCamera()), InvalidInput);
+  EXPECT_THROW(estimator.estimate(a, b, {}, roverCamera()), common::InvalidInput);
+  EXPECT_THROW(estimator.estimate(a, a, std::vector<int>(3, 1), roverCamera()),
+               common::InvalidInput);
   std::vector<cv::Point2f> nan = a;
   nan[4].x = std::nanf("");
-  EXPECT_THROW(estimator.estimate(nan, a, {}, roverCamera()), InvalidInput);
-  CameraIntrinsics bad = roverCamera();
+  EXPECT_THROW(estimator.estimate(nan, a, {}, roverCamera()), common::InvalidInput);
+  common::CameraIntrinsics bad = roverCamera();
   bad.fx = 0;
-  EXPECT_THROW(estimator.estimate(a, a, {}, bad), InvalidParameter);
+  EXPECT_THROW(estimator.estimate(a, a, {}, bad), common::InvalidParameter);
 }
 
 void expectInvalid(const RelativePoseParams& params, const std::string& field) {
   try {
     RelativePoseEstimator estimator(params);
     ADD_FAILURE() << "no exception for " << field;
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
   }
 }
@@ -389,7 +389,7 @@ TEST(RelativePose, InvalidParameters) {
   try {
     robustEstimatorFromString("lmeds");
     ADD_FAILURE() << "no exception for estimator";
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find("estimator"), std::string::npos) << e.what();
   }
   RelativePoseParams p;
@@ -429,5 +429,4 @@ TEST(RelativePose, InvalidParameters) {
 }
 
 }  // namespace
-}  // namespace tracking
-}  // namespace ir_terrain
+}  // namespace ir_terrain::tracking

@@ -12,7 +12,7 @@
 
 namespace fs = std::filesystem;
 
-namespace ir_terrain {
+namespace ir_terrain::offline::dataset {
 namespace {
 
 std::string freshDir(const std::string& name) {
@@ -21,8 +21,8 @@ std::string freshDir(const std::string& name) {
   return dir.string();
 }
 
-StampedPose poseOf(int i) {
-  StampedPose p;
+common::StampedPose poseOf(int i) {
+  common::StampedPose p;
   p.stamp = 100.0 + i / 30.0;
   p.world_T_camera.linear() =
       Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
@@ -32,7 +32,7 @@ StampedPose poseOf(int i) {
 
 std::string writeSmallDataset(const std::string& name) {
   const std::string dir = freshDir(name);
-  const auto k = CameraIntrinsics::fromFieldOfView(32, 24, 50.0);
+  const auto k = common::CameraIntrinsics::fromFieldOfView(32, 24, 50.0);
   DatasetWriter writer(dir, k);
   for (int i = 0; i < 5; ++i) {
     cv::Mat image(24, 32, CV_8UC1, cv::Scalar(10 * i)), labels(24, 32, CV_8UC1, cv::Scalar(i % 4));
@@ -54,7 +54,7 @@ TEST(Dataset, RoundTrip) {
   EXPECT_EQ(d.labels("000003").at<std::uint8_t>(3, 3), 3);
   ASSERT_TRUE(d.intrinsics().has_value());
   EXPECT_EQ(d.intrinsics()->width, 32);
-  EXPECT_NEAR(d.intrinsics()->fx, CameraIntrinsics::fromFieldOfView(32, 24, 50.0).fx, 1e-9);
+  EXPECT_NEAR(d.intrinsics()->fx, common::CameraIntrinsics::fromFieldOfView(32, 24, 50.0).fx, 1e-9);
   for (int i = 0; i < 5; ++i) {
     const auto pose = d.pose(frameName(i));
     ASSERT_TRUE(pose.has_value());
@@ -72,7 +72,7 @@ TEST(Dataset, BadLabelsAreRefusedWithTheFileName) {
   auto message = [&](const std::string& name) {
     try {
       d.labels(name);
-    } catch (const FileFormatError& e) {
+    } catch (const common::FileFormatError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -86,24 +86,24 @@ TEST(Dataset, BadLabelsAreRefusedWithTheFileName) {
 TEST(Dataset, MalformedFilesAreRefused) {
   const std::string dir = writeSmallDataset("malformed");
   { std::ofstream(dir + "/train.txt") << "000000\n000099\n"; }
-  EXPECT_THROW(Dataset::open(dir).split("train"), FileFormatError);
+  EXPECT_THROW(Dataset::open(dir).split("train"), common::FileFormatError);
   { std::ofstream(dir + "/poses.txt") << "1.0 2.0 3.0\n"; }
-  EXPECT_THROW(Dataset::open(dir), FileFormatError);
+  EXPECT_THROW(Dataset::open(dir), common::FileFormatError);
   fs::remove(dir + "/poses.txt");
   { std::ofstream(dir + "/camera.yaml") << "image_width: 32\nimage_height: 24\n"; }
   try {
     Dataset::open(dir);
     FAIL() << "camera.yaml without camera_matrix accepted";
-  } catch (const FileFormatError& e) {
+  } catch (const common::FileFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(Dataset::open(freshDir("nothing_here")), FileFormatError);
+  EXPECT_THROW(Dataset::open(freshDir("nothing_here")), common::FileFormatError);
 }
 
 std::string readError(const std::function<void()>& read) {
   try {
     read();
-  } catch (const FileFormatError& e) {
+  } catch (const common::FileFormatError& e) {
     return e.what();
   }
   return "no error";
@@ -248,8 +248,8 @@ TEST(DriveSplit, SpreadAlongTheDriveWithGuardBands) {
   EXPECT_GT(s.test.back(), 216);
   EXPECT_LT(s.train.front(), 10);
   EXPECT_GT(s.train.back(), 225);
-  EXPECT_THROW(makeDriveSplit(10, 8, 5, 0), InvalidParameter);
+  EXPECT_THROW(makeDriveSplit(10, 8, 5, 0), common::InvalidParameter);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::dataset

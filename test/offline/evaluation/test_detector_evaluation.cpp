@@ -8,7 +8,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 namespace {
 
 std::string writeTemp(const std::string& name, const std::string& text) {
@@ -38,7 +38,7 @@ TEST(DetectorEvaluation, LoadHomographyErrorsNameTheFile) {
     try {
       loadHomography(path);
       FAIL() << path;
-    } catch (const FileFormatError& e) {
+    } catch (const common::FileFormatError& e) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
   }
@@ -56,7 +56,7 @@ TEST(DetectorEvaluation, RepeatabilityIsOneToOneOverTheOverlap) {
   EXPECT_EQ(r.points2_in_overlap, 2);  // (3, 3) maps to x = -7, outside image 1
   EXPECT_EQ(r.correspondences, 2);     // (50,50) and (51,50) compete for (61,51)
   EXPECT_DOUBLE_EQ(r.repeatability, 1.0);
-  EXPECT_THROW(repeatability(a, b, shift, {100, 100}, {100, 100}, 0.0), InvalidParameter);
+  EXPECT_THROW(repeatability(a, b, shift, {100, 100}, {100, 100}, 0.0), common::InvalidParameter);
 }
 
 TEST(DetectorEvaluation, MatchingAndPrecision) {
@@ -78,9 +78,9 @@ TEST(DetectorEvaluation, MatchingAndPrecision) {
   const PrecisionResult p = matchingPrecision(k1, k2, all, cv::Matx33d::eye(), 3.0);
   EXPECT_EQ(p.matches, 3);
   EXPECT_EQ(p.correct, 1);  // only 0 -> 0 lands within 3 px
-  EXPECT_THROW(matchDescriptors(d1, cv::Mat(2, 3, CV_32F, cv::Scalar(0))), InvalidInput);
+  EXPECT_THROW(matchDescriptors(d1, cv::Mat(2, 3, CV_32F, cv::Scalar(0))), common::InvalidInput);
   EXPECT_THROW(matchingPrecision(k1, k2, {cv::DMatch(0, 7, 0.f)}, cv::Matx33d::eye()),
-               InvalidInput);
+               common::InvalidInput);
 }
 
 TEST(DetectorEvaluation, SameClassMatchingRejectsOppositeSign) {
@@ -103,8 +103,8 @@ TEST(DetectorEvaluation, SameClassMatchingRejectsOppositeSign) {
   EXPECT_EQ(same[0].trainIdx, 1);
   // With the ratio test and a single candidate of the right sign, the test is skipped.
   EXPECT_EQ(matchDescriptorsSameClass(d1, k1, d2, k2, 10.f, 0.8f).size(), 1u);
-  EXPECT_THROW(matchDescriptorsSameClass(d1, {k1[0]}, d2, k2), InvalidInput);
+  EXPECT_THROW(matchDescriptorsSameClass(d1, {k1[0]}, d2, k2), common::InvalidInput);
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

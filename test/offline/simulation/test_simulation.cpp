@@ -9,7 +9,7 @@
 #include "ir_terrain/offline/simulation/drive_simulation.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 namespace {
 
 // A camera at `height` looking along +x, level: optical z = world x, x = -y, y = -z.
@@ -30,7 +30,7 @@ WorldParams emptyWorld() {
 
 TEST(TerrainWorld, GroundHitWhereGeometrySays) {
   const TerrainWorld world(emptyWorld());
-  const auto k = CameraIntrinsics::fromFieldOfView(640, 512, 50.0);
+  const auto k = common::CameraIntrinsics::fromFieldOfView(640, 512, 50.0);
   const double h = 1.6;
   const Eigen::Isometry3d pose = levelCameraAt({5.0, 0.3, h});
   // Rows below the principal point see the ground at distance h / tan(angle below horizon).
@@ -54,7 +54,7 @@ TEST(TerrainWorld, TreeProjectsWhereTheRayCasterPutsIt) {
   TerrainWorld world(emptyWorld());
   Tree tree{{30.0, -4.0}, 0.3, 2.0, 2.0, 2.5, 3.5, 7};
   world.addTree(tree);
-  const auto k = CameraIntrinsics::fromFieldOfView(640, 512, 50.0);
+  const auto k = common::CameraIntrinsics::fromFieldOfView(640, 512, 50.0);
   const Eigen::Isometry3d pose = levelCameraAt({5.0, 0.0, 1.6});
   // Project the crown's centre and silhouette edge through the pinhole model.
   Eigen::Vector2d centre, edge;
@@ -83,7 +83,7 @@ TEST(TerrainWorld, TreeProjectsWhereTheRayCasterPutsIt) {
 
 SimulationParams smallDrive(std::uint32_t seed) {
   SimulationParams p;
-  p.intrinsics = CameraIntrinsics::fromFieldOfView(160, 128, 50.0);
+  p.intrinsics = common::CameraIntrinsics::fromFieldOfView(160, 128, 50.0);
   p.setSeed(seed);
   p.fitWorldToDrive(10);
   return p;
@@ -92,20 +92,20 @@ SimulationParams smallDrive(std::uint32_t seed) {
 TEST(DriveSimulation, LabelsAgreeWithTheWorld) {
   DriveSimulation sim(smallDrive(2));
   cv::Mat image, labels;
-  StampedPose pose;
+  common::StampedPose pose;
   sim.renderFrame(3, image, labels, pose);
   const auto& k = sim.intrinsics();
   int checked = 0;
   for (int v = 0; v < labels.rows; v += 7) {
     for (int u = 0; u < labels.cols; u += 5) {
-      const RayHit hit = sim.world().castRay(
-          pose.world_T_camera.translation(),
-          (pose.world_T_camera.linear() * k.ray(u, v)).normalized(), 300.0);
-      TerrainClass expected = TerrainClass::kUnknown;
+      const RayHit hit =
+          sim.world().castRay(pose.world_T_camera.translation(),
+                              (pose.world_T_camera.linear() * k.ray(u, v)).normalized(), 300.0);
+      common::TerrainClass expected = common::TerrainClass::kUnknown;
       if (hit.kind == SurfaceKind::kGround) {
         expected = sim.world().groundClass(hit.point.x(), hit.point.y());
       } else if (hit.kind != SurfaceKind::kSky) {
-        expected = TerrainClass::kTrees;
+        expected = common::TerrainClass::kTrees;
       }
       ASSERT_EQ(labels.at<std::uint8_t>(v, u), static_cast<int>(expected)) << u << "," << v;
       ++checked;
@@ -114,7 +114,7 @@ TEST(DriveSimulation, LabelsAgreeWithTheWorld) {
   EXPECT_GT(checked, 400);
   // The camera drives on the road: the bottom centre of the image is road.
   EXPECT_EQ(labels.at<std::uint8_t>(labels.rows - 1, labels.cols / 2),
-            static_cast<int>(TerrainClass::kRoad));
+            static_cast<int>(common::TerrainClass::kRoad));
   // All three classes and the sky appear in a frame of the default world.
   std::array<int, 4> counts{};
   for (int v = 0; v < labels.rows; ++v) {
@@ -131,7 +131,7 @@ TEST(DriveSimulation, IrAppearanceOrdersTheClasses) {
   p.sensor.vignetting = 0;
   DriveSimulation sim(p);
   cv::Mat image, labels;
-  StampedPose pose;
+  common::StampedPose pose;
   double sum[4] = {0, 0, 0, 0};
   int n[4] = {0, 0, 0, 0};
   for (int f = 0; f < 10; f += 3) {
@@ -155,7 +155,7 @@ TEST(DriveSimulation, IrAppearanceOrdersTheClasses) {
 
 TEST(DriveSimulation, SameSeedSameBytes) {
   cv::Mat a_img, a_lab, b_img, b_lab, c_img, c_lab;
-  StampedPose pose;
+  common::StampedPose pose;
   DriveSimulation a(smallDrive(5)), b(smallDrive(5)), c(smallDrive(6));
   a.renderFrame(4, a_img, a_lab, pose);
   b.renderFrame(4, b_img, b_lab, pose);
@@ -171,7 +171,7 @@ TEST(DriveSimulation, ConsecutiveFramesAdvanceBySpeedOverFps) {
   p.drive.fps = 30.0;
   DriveSimulation sim(p);
   for (int f = 0; f < 60; f += 10) {
-    const StampedPose a = sim.trajectory().frame(f), b = sim.trajectory().frame(f + 1);
+    const common::StampedPose a = sim.trajectory().frame(f), b = sim.trajectory().frame(f + 1);
     // A double holds a 1.7e9 s stamp to about 0.24 us.
     EXPECT_NEAR(b.stamp - a.stamp, 1.0 / 30.0, 1e-6);
     const Eigen::Vector3d d = b.world_T_camera.translation() - a.world_T_camera.translation();
@@ -188,7 +188,7 @@ TEST(DriveSimulation, SixteenBitModeUsesANarrowBand) {
   p.sensor.bit_depth = 16;
   DriveSimulation sim(p);
   cv::Mat image, labels;
-  StampedPose pose;
+  common::StampedPose pose;
   sim.renderFrame(0, image, labels, pose);
   ASSERT_EQ(image.type(), CV_16UC1);
   double lo = 0, hi = 0;
@@ -208,7 +208,7 @@ TEST(DriveSimulation, TextureOverrideReplacesTheClassTexture) {
   p.texture_files[0] = path;  // grass
   DriveSimulation sim(p);
   cv::Mat image, labels;
-  StampedPose pose;
+  common::StampedPose pose;
   sim.renderFrame(0, image, labels, pose);
   int grass = 0;
   for (int v = labels.rows / 2; v < labels.rows; ++v) {
@@ -221,7 +221,7 @@ TEST(DriveSimulation, TextureOverrideReplacesTheClassTexture) {
   }
   EXPECT_GT(grass, 50);
   p.texture_files[0] = "/nonexistent/texture.png";
-  EXPECT_THROW({ DriveSimulation bad(p); }, InvalidParameter);
+  EXPECT_THROW({ DriveSimulation bad(p); }, common::InvalidParameter);
 }
 
 TEST(ImageTexture, DistanceFilteringConvergesToTheMean) {
@@ -255,7 +255,7 @@ TEST(SimulationParams, BadValuesAreRefusedByName) {
   try {
     TerrainWorld world(w);
     FAIL() << "tree_density 1.5 accepted";
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find("tree_density"), std::string::npos) << e.what();
   }
   SimulationParams p = smallDrive(1);
@@ -263,7 +263,7 @@ TEST(SimulationParams, BadValuesAreRefusedByName) {
   try {
     DriveSimulation sim(p);
     FAIL() << "fps 0 accepted";
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find("fps"), std::string::npos) << e.what();
   }
   p = smallDrive(1);
@@ -271,13 +271,13 @@ TEST(SimulationParams, BadValuesAreRefusedByName) {
   try {
     DriveSimulation sim(p);
     FAIL() << "NaN fx accepted";
-  } catch (const InvalidParameter& e) {
+  } catch (const common::InvalidParameter& e) {
     EXPECT_NE(std::string(e.what()).find("fx"), std::string::npos) << e.what();
   }
   p = smallDrive(1);
   p.sensor.bit_depth = 12;
-  EXPECT_THROW(DriveSimulation{p}, InvalidParameter);
+  EXPECT_THROW(DriveSimulation{p}, common::InvalidParameter);
 }
 
 }  // namespace
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

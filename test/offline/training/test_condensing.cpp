@@ -9,7 +9,7 @@
 #include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/offline/training/condensing.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 namespace {
 
 // Two tight, far-apart Gaussian clusters in 36-D: class 1 around 0, class 2 around 0.5 in
@@ -43,7 +43,7 @@ void halfPlanes(int count, std::uint32_t seed, cv::Mat& points, std::vector<int>
 // The label of each query's nearest row of `rows`.
 std::vector<int> nearestLabels(const cv::Mat& rows, const std::vector<int>& labels,
                                const cv::Mat& queries) {
-  ExactNearestNeighbors search;
+  learning::ExactNearestNeighbors search;
   search.build(rows);
   cv::Mat indices, distances;
   search.knn(queries, 1, indices, distances);
@@ -152,12 +152,13 @@ TEST(Condensing, RefusesBadInput) {
   cv::Mat points;
   std::vector<int> labels;
   halfPlanes(50, 6, points, labels);
-  EXPECT_THROW(condensePrototypes(points, labels, CondensingParams{-0.1, 1}), InvalidParameter);
-  EXPECT_THROW(condensePrototypes(cv::Mat(), {}, CondensingParams{}), InvalidInput);
+  EXPECT_THROW(condensePrototypes(points, labels, CondensingParams{-0.1, 1}),
+               common::InvalidParameter);
+  EXPECT_THROW(condensePrototypes(cv::Mat(), {}, CondensingParams{}), common::InvalidInput);
   std::vector<int> short_labels(labels.begin(), labels.begin() + 10);
-  EXPECT_THROW(condensePrototypes(points, short_labels, CondensingParams{}), InvalidInput);
+  EXPECT_THROW(condensePrototypes(points, short_labels, CondensingParams{}), common::InvalidInput);
   labels[3] = 4;
-  EXPECT_THROW(condensePrototypes(points, labels, CondensingParams{}), InvalidInput);
+  EXPECT_THROW(condensePrototypes(points, labels, CondensingParams{}), common::InvalidInput);
 }
 
 // Trained through the shared entry point, the NN keeps the prototypes and measures d0 from every
@@ -166,10 +167,10 @@ TEST(Condensing, NearestNeighborOnPrototypesMeasuresD0OnTheTrainingFeatures) {
   TrainingSet set;
   halfPlanes(2000, 7, set.descriptors, set.labels);
   ClassifierTrainingParams params;
-  params.classifier = ClassifierKind::kNearestNeighbor;
+  params.classifier = learning::ClassifierKind::kNearestNeighbor;
   CondensingReport report;
   const auto classifier = trainClassifier(set, params, {}, nullptr, &report);
-  const auto& nn = dynamic_cast<const NearestNeighborClassifier&>(*classifier);
+  const auto& nn = dynamic_cast<const learning::NearestNeighborClassifier&>(*classifier);
   ASSERT_EQ(nn.descriptors().rows, report.after[0] + report.after[1]);
   ASSERT_LT(nn.descriptors().rows, set.size() / 3);
 
@@ -187,11 +188,12 @@ TEST(Condensing, NearestNeighborOnPrototypesMeasuresD0OnTheTrainingFeatures) {
 
   params.condense = false;
   const auto full = trainClassifier(set, params);
-  EXPECT_EQ(dynamic_cast<const NearestNeighborClassifier&>(*full).descriptors().rows, set.size());
+  EXPECT_EQ(dynamic_cast<const learning::NearestNeighborClassifier&>(*full).descriptors().rows,
+            set.size());
   // Prototypes lie farther apart than the features of the whole set.
   EXPECT_GT(nn.typicalDistance(),
-            2 * dynamic_cast<const NearestNeighborClassifier&>(*full).typicalDistance());
+            2 * dynamic_cast<const learning::NearestNeighborClassifier&>(*full).typicalDistance());
 }
 
 }  // namespace
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

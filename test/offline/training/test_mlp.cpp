@@ -9,13 +9,12 @@
 #include <opencv2/core.hpp>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/offline/training/levenberg_marquardt_trainer.h"
 #include "ir_terrain/learning/mlp.h"
+#include "ir_terrain/offline/training/levenberg_marquardt_trainer.h"
 #include "ir_terrain/offline/training/mlp_training.h"
 #include "ir_terrain/offline/training/rprop_trainer.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 namespace {
 
 /// Runs f and returns the message of the exception E it must throw.
@@ -77,15 +76,16 @@ void twoSpirals(Eigen::MatrixXd& X, Eigen::MatrixXd& T) {
   }
 }
 
-double accuracyOneOutput(const Mlp& mlp, const Eigen::MatrixXd& X, const Eigen::MatrixXd& T) {
+double accuracyOneOutput(const learning::Mlp& mlp, const Eigen::MatrixXd& X,
+                         const Eigen::MatrixXd& T) {
   const Eigen::MatrixXd Y = mlp.forward(mlp.standardize(X));
   int right = 0;
   for (int i = 0; i < X.rows(); ++i) right += (Y(i, 0) > 0.5) == (T(i, 0) > 0.5);
   return double(right) / X.rows();
 }
 
-Mlp initializedMlp(std::vector<int> sizes, std::uint32_t seed) {
-  Mlp mlp(std::move(sizes));
+learning::Mlp initializedMlp(std::vector<int> sizes, std::uint32_t seed) {
+  learning::Mlp mlp(std::move(sizes));
   mlp.initialize(seed);
   return mlp;
 }
@@ -93,7 +93,7 @@ Mlp initializedMlp(std::vector<int> sizes, std::uint32_t seed) {
 // --- Model ------------------------------------------------------------------------------------
 
 TEST(Mlp, ShapeAndWeightCount) {
-  const Mlp mlp;
+  const learning::Mlp mlp;
   EXPECT_EQ(mlp.layerSizes(), (std::vector<int>{36, 40, 20, 3}));
   EXPECT_EQ(mlp.inputSize(), 36);
   EXPECT_EQ(mlp.outputSize(), 3);
@@ -103,24 +103,24 @@ TEST(Mlp, ShapeAndWeightCount) {
 }
 
 TEST(Mlp, RefusesBadShapes) {
-  EXPECT_THROW_WITH(InvalidParameter, Mlp({36}), "layer_sizes");
-  EXPECT_THROW_WITH(InvalidParameter, Mlp({36, 0, 3}), "layer_sizes[1] = 0");
-  Mlp mlp({2, 3, 1});
-  EXPECT_THROW_WITH(InvalidInput, mlp.setWeights(Eigen::VectorXd::Zero(5)), "13");
-  EXPECT_THROW_WITH(InvalidInput, mlp.forward(Eigen::MatrixXd::Zero(4, 3)), "3 columns");
-  EXPECT_THROW_WITH(InvalidInput,
+  EXPECT_THROW_WITH(common::InvalidParameter, learning::Mlp({36}), "layer_sizes");
+  EXPECT_THROW_WITH(common::InvalidParameter, learning::Mlp({36, 0, 3}), "layer_sizes[1] = 0");
+  learning::Mlp mlp({2, 3, 1});
+  EXPECT_THROW_WITH(common::InvalidInput, mlp.setWeights(Eigen::VectorXd::Zero(5)), "13");
+  EXPECT_THROW_WITH(common::InvalidInput, mlp.forward(Eigen::MatrixXd::Zero(4, 3)), "3 columns");
+  EXPECT_THROW_WITH(common::InvalidInput,
                     mlp.sumSquaredError(Eigen::MatrixXd::Zero(4, 2), Eigen::MatrixXd::Zero(3, 1)),
                     "3 x 1");
-  EXPECT_THROW_WITH(InvalidParameter,
+  EXPECT_THROW_WITH(common::InvalidParameter,
                     mlp.setStandardization(Eigen::VectorXd::Zero(2), Eigen::Vector2d(1.0, 0.0)),
                     "scale[1] = 0");
-  EXPECT_THROW_WITH(InvalidInput,
+  EXPECT_THROW_WITH(common::InvalidInput,
                     mlp.setStandardization(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Ones(3)),
                     "3");
 }
 
 TEST(Mlp, InitializationIsDeterministicAndPortable) {
-  Mlp a, b, c;
+  learning::Mlp a, b, c;
   a.initialize(7);
   b.initialize(7);
   c.initialize(8);
@@ -128,7 +128,7 @@ TEST(Mlp, InitializationIsDeterministicAndPortable) {
   EXPECT_EQ(a.weights(), b.weights());
   EXPECT_NE(a.weights(), c.weights());
   // Values come from raw mt19937 output, so they are fixed across platforms.
-  Mlp d({2, 1});
+  learning::Mlp d({2, 1});
   d.initialize(1);
   std::mt19937 rng(1);
   const std::uint32_t hi = rng() >> 5, lo = rng() >> 6;
@@ -140,7 +140,7 @@ TEST(Mlp, InitializationIsDeterministicAndPortable) {
 }
 
 TEST(Mlp, FitStandardization) {
-  Mlp mlp({3, 2});
+  learning::Mlp mlp({3, 2});
   Eigen::MatrixXd X(4, 3);
   X << 1, 5, 2, 3, 5, -2, 5, 5, 2, 7, 5, -2;
   mlp.fitStandardization(X);
@@ -151,11 +151,11 @@ TEST(Mlp, FitStandardization) {
   const Eigen::MatrixXd S = mlp.standardize(X);
   EXPECT_NEAR(S.col(0).mean(), 0.0, 1e-12);
   EXPECT_NEAR(S.col(2).squaredNorm() / 4, 1.0, 1e-12);
-  EXPECT_THROW_WITH(InvalidInput, mlp.fitStandardization(Eigen::MatrixXd(0, 3)), "0 x 3");
+  EXPECT_THROW_WITH(common::InvalidInput, mlp.fitStandardization(Eigen::MatrixXd(0, 3)), "0 x 3");
 }
 
 TEST(Mlp, PredictFloatAgreesWithForwardDouble) {
-  Mlp mlp = initializedMlp({36, 40, 20, 3}, 3);
+  learning::Mlp mlp = initializedMlp({36, 40, 20, 3}, 3);
   const Eigen::MatrixXd X = randomMatrix(1000, 36, 11, 2.0).array() + 0.5;
   mlp.fitStandardization(randomMatrix(200, 36, 12, 1.5));
   const Eigen::MatrixXd Y = mlp.forward(mlp.standardize(X));
@@ -180,12 +180,14 @@ TEST(Mlp, PredictFloatAgreesWithForwardDouble) {
   cv::Mat wide(1000, 40, CV_32F, cv::Scalar(9.0f));
   descriptors.copyTo(wide.colRange(2, 38));
   cv::Mat again;
-  PredictWorkspace ws;
+  learning::PredictWorkspace ws;
   mlp.predict(wide.colRange(2, 38), again, ws);
   EXPECT_EQ(cv::norm(again, memberships, cv::NORM_INF), 0.0);
 
-  EXPECT_THROW_WITH(InvalidInput, mlp.predict(cv::Mat(5, 35, CV_32F), memberships), "5 x 35");
-  EXPECT_THROW_WITH(InvalidInput, mlp.predict(cv::Mat(5, 36, CV_64F), memberships), "CV_32FC1");
+  EXPECT_THROW_WITH(common::InvalidInput, mlp.predict(cv::Mat(5, 35, CV_32F), memberships),
+                    "5 x 35");
+  EXPECT_THROW_WITH(common::InvalidInput, mlp.predict(cv::Mat(5, 36, CV_64F), memberships),
+                    "CV_32FC1");
   mlp.predict(cv::Mat(0, 36, CV_32F), memberships);
   EXPECT_EQ(memberships.rows, 0);
 }
@@ -193,7 +195,7 @@ TEST(Mlp, PredictFloatAgreesWithForwardDouble) {
 // --- Derivatives ------------------------------------------------------------------------------
 
 TEST(Mlp, GradientMatchesFiniteDifferencesAndJtr) {
-  Mlp mlp = initializedMlp({5, 6, 4, 3}, 5);
+  learning::Mlp mlp = initializedMlp({5, 6, 4, 3}, 5);
   const Eigen::MatrixXd X = randomMatrix(9, 5, 21, 1.5);
   const Eigen::MatrixXd T = randomOneHot(9, 3, 22);
   Eigen::VectorXd grad;
@@ -224,7 +226,7 @@ TEST(Mlp, GradientMatchesFiniteDifferencesAndJtr) {
 TEST(Mlp, JacobianMatchesFiniteDifferences) {
   for (const std::vector<int>& sizes :
        {std::vector<int>{5, 6, 4, 3}, std::vector<int>{36, 40, 20, 3}, std::vector<int>{3, 2}}) {
-    Mlp mlp = initializedMlp(sizes, 9);
+    learning::Mlp mlp = initializedMlp(sizes, 9);
     const int K = sizes.back();
     const Eigen::MatrixXd X = randomMatrix(4, sizes.front(), 31, 1.5);
     const Eigen::MatrixXd T = randomOneHot(4, K, 32);
@@ -258,7 +260,7 @@ TEST(Mlp, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(LevenbergMarquardt, ChunkedNormalEquationsEqualFullJacobian) {
-  const Mlp mlp = initializedMlp({6, 7, 5, 3}, 4);
+  const learning::Mlp mlp = initializedMlp({6, 7, 5, 3}, 4);
   const Eigen::MatrixXd X = randomMatrix(50, 6, 41, 1.5);
   const Eigen::MatrixXd T = randomOneHot(50, 3, 42);
   Eigen::MatrixXd J;
@@ -337,7 +339,8 @@ TEST(Rprop, SignRules) {
   EXPECT_GE(f.delta[0], p.delta_min);
   EXPECT_NEAR(f.delta[0], p.delta_min, 1e-15);
 
-  EXPECT_THROW_WITH(InvalidInput, RpropTrainer::step(p, s, Eigen::VectorXd::Zero(3), 1.0, w), "3");
+  EXPECT_THROW_WITH(common::InvalidInput,
+                    RpropTrainer::step(p, s, Eigen::VectorXd::Zero(3), 1.0, w), "3");
 }
 
 // --- Parameters -------------------------------------------------------------------------------
@@ -345,49 +348,53 @@ TEST(Rprop, SignRules) {
 TEST(Training, RefusesBadParameters) {
   RpropParams rp;
   rp.eta_plus = 0.9;
-  EXPECT_THROW_WITH(InvalidParameter, rp.validate(), "RpropParams.eta_plus = 0.9: must be > 1");
+  EXPECT_THROW_WITH(common::InvalidParameter, rp.validate(),
+                    "RpropParams.eta_plus = 0.9: must be > 1");
   rp = RpropParams{};
   rp.eta_minus = 1.0;
-  EXPECT_THROW_WITH(InvalidParameter, RpropTrainer(rp, {}), "RpropParams.eta_minus = 1");
+  EXPECT_THROW_WITH(common::InvalidParameter, RpropTrainer(rp, {}), "RpropParams.eta_minus = 1");
   rp = RpropParams{};
   rp.delta_min = 0;
-  EXPECT_THROW_WITH(InvalidParameter, rp.validate(), "RpropParams.delta_min = 0");
+  EXPECT_THROW_WITH(common::InvalidParameter, rp.validate(), "RpropParams.delta_min = 0");
 
   LevenbergMarquardtParams lp;
   lp.mu_increase = 1.0;
-  EXPECT_THROW_WITH(InvalidParameter, lp.validate(), "LevenbergMarquardtParams.mu_increase = 1");
+  EXPECT_THROW_WITH(common::InvalidParameter, lp.validate(),
+                    "LevenbergMarquardtParams.mu_increase = 1");
   lp = LevenbergMarquardtParams{};
   lp.mu_decrease = 2;
-  EXPECT_THROW_WITH(InvalidParameter, LevenbergMarquardtTrainer(lp, {}), "mu_decrease = 2");
+  EXPECT_THROW_WITH(common::InvalidParameter, LevenbergMarquardtTrainer(lp, {}), "mu_decrease = 2");
   lp = LevenbergMarquardtParams{};
   lp.max_trials_per_epoch = 0;
-  EXPECT_THROW_WITH(InvalidParameter, lp.validate(), "max_trials_per_epoch = 0");
+  EXPECT_THROW_WITH(common::InvalidParameter, lp.validate(), "max_trials_per_epoch = 0");
   lp = LevenbergMarquardtParams{};
   lp.chunk_samples = 0;
-  EXPECT_THROW_WITH(InvalidParameter, lp.validate(), "chunk_samples = 0");
+  EXPECT_THROW_WITH(common::InvalidParameter, lp.validate(), "chunk_samples = 0");
 
   TrainingOptions o;
   o.validation_fraction = 1.0;
-  EXPECT_THROW_WITH(InvalidParameter, o.validate(), "TrainingOptions.validation_fraction = 1");
+  EXPECT_THROW_WITH(common::InvalidParameter, o.validate(),
+                    "TrainingOptions.validation_fraction = 1");
   o = TrainingOptions{};
   o.max_epochs = 0;
-  EXPECT_THROW_WITH(InvalidParameter, RpropTrainer({}, o), "TrainingOptions.max_epochs = 0");
+  EXPECT_THROW_WITH(common::InvalidParameter, RpropTrainer({}, o),
+                    "TrainingOptions.max_epochs = 0");
   o = TrainingOptions{};
   o.patience = -1;
-  EXPECT_THROW_WITH(InvalidParameter, o.validate(), "TrainingOptions.patience = -1");
+  EXPECT_THROW_WITH(common::InvalidParameter, o.validate(), "TrainingOptions.patience = -1");
 }
 
 TEST(Training, RefusesWrongInputSizes) {
-  Mlp mlp({4, 3, 2});
+  learning::Mlp mlp({4, 3, 2});
   const RpropTrainer rprop;
   const LevenbergMarquardtTrainer lm;
-  EXPECT_THROW_WITH(InvalidInput,
+  EXPECT_THROW_WITH(common::InvalidInput,
                     rprop.train(mlp, Eigen::MatrixXd::Zero(10, 5), Eigen::MatrixXd::Zero(10, 2)),
                     "10 x 5");
-  EXPECT_THROW_WITH(InvalidInput,
+  EXPECT_THROW_WITH(common::InvalidInput,
                     lm.train(mlp, Eigen::MatrixXd::Zero(10, 4), Eigen::MatrixXd::Zero(9, 2)),
                     "9 x 2, need 10 x 2");
-  EXPECT_THROW_WITH(InvalidInput,
+  EXPECT_THROW_WITH(common::InvalidInput,
                     lm.train(mlp, Eigen::MatrixXd::Zero(10, 4), Eigen::MatrixXd::Zero(10, 3)),
                     "10 x 3");
 }
@@ -437,7 +444,7 @@ TEST(Training, EarlyStoppingRestoresBestValidationWeights) {
   o.max_epochs = 200;
   o.patience = 4;
   o.seed = 5;
-  Mlp mlp({4, 12, 2});
+  learning::Mlp mlp({4, 12, 2});
   int calls = 0;
   const TrainingReport report =
       LevenbergMarquardtTrainer({}, o).train(mlp, X, T, [&](const EpochRecord& r) {
@@ -474,7 +481,7 @@ TEST(Training, XorWithBothTrainers) {
   o.target_mse = 1e-3;
   for (const bool use_lm : {true, false}) {
     o.max_epochs = use_lm ? 200 : 2000;
-    Mlp mlp({2, 4, 1});
+    learning::Mlp mlp({2, 4, 1});
     const TrainingReport report = use_lm ? LevenbergMarquardtTrainer({}, o).train(mlp, X, T)
                                          : RpropTrainer({}, o).train(mlp, X, T);
     const Eigen::MatrixXd Y = mlp.forward(mlp.standardize(X));
@@ -494,7 +501,7 @@ TEST(Training, TwoSpiralsWithBothTrainers) {
   o.seed = 2;
   for (const bool use_lm : {true, false}) {
     o.max_epochs = use_lm ? 300 : 20000;
-    Mlp mlp({2, 16, 16, 1});
+    learning::Mlp mlp({2, 16, 16, 1});
     const auto t0 = std::chrono::steady_clock::now();
     const TrainingReport report = use_lm ? LevenbergMarquardtTrainer({}, o).train(mlp, X, T)
                                          : RpropTrainer({}, o).train(mlp, X, T);
@@ -520,7 +527,7 @@ TEST(Training, SameSeedSameModelDifferentSeedDifferent) {
   for (const bool use_lm : {true, false}) {
     auto run = [&](std::uint32_t seed) {
       o.seed = seed;
-      Mlp mlp({5, 8, 6, 3});
+      learning::Mlp mlp({5, 8, 6, 3});
       if (use_lm) {
         LevenbergMarquardtTrainer({}, o).train(mlp, X, T);
       } else {
@@ -528,7 +535,7 @@ TEST(Training, SameSeedSameModelDifferentSeedDifferent) {
       }
       return mlp;
     };
-    const Mlp a = run(3), b = run(3), c = run(4);
+    const learning::Mlp a = run(3), b = run(3), c = run(4);
     EXPECT_EQ(a.weights(), b.weights());
     EXPECT_EQ(a.inputMean(), b.inputMean());
     EXPECT_NE(a.weights(), c.weights());
@@ -541,7 +548,7 @@ TEST(Training, ContinuesFromCallerWeights) {
   TrainingOptions o;
   o.validation_fraction = 0.0;
   o.max_epochs = 1;
-  Mlp mlp({2, 4, 1});
+  learning::Mlp mlp({2, 4, 1});
   mlp.initialize(99);
   const Eigen::VectorXd w0 = mlp.weights();
   RpropTrainer({}, o).train(mlp, X, T);
@@ -553,5 +560,4 @@ TEST(Training, ContinuesFromCallerWeights) {
 }
 
 }  // namespace
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

@@ -20,7 +20,7 @@
 #include "ir_terrain/common/camera_intrinsics.h"
 #include "ir_terrain/common/stamped_pose.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::dataset {
 
 /// Zero-padded frame name of an index: 12 -> "000012".
 std::string frameName(int index);
@@ -44,31 +44,32 @@ class Dataset {
   /// naming the file for a missing label, another size or an unknown label value.
   cv::Mat labels(const std::string& name) const;
 
-  const std::optional<CameraIntrinsics>& intrinsics() const { return intrinsics_; }
+  const std::optional<common::CameraIntrinsics>& intrinsics() const { return intrinsics_; }
   /// Pose of a frame, if poses.txt has one.
-  std::optional<StampedPose> pose(const std::string& name) const;
+  std::optional<common::StampedPose> pose(const std::string& name) const;
 
  private:
   std::string dir_;
   std::vector<std::string> frames_;
-  std::optional<CameraIntrinsics> intrinsics_;
-  std::map<std::string, StampedPose> poses_;
+  std::optional<common::CameraIntrinsics> intrinsics_;
+  std::map<std::string, common::StampedPose> poses_;
 };
 
 /// Writes a dataset folder frame by frame.
 class DatasetWriter {
  public:
   /// Creates dir/images and dir/labels and writes camera.yaml.
-  DatasetWriter(const std::string& dir, const CameraIntrinsics& intrinsics);
+  DatasetWriter(const std::string& dir, const common::CameraIntrinsics& intrinsics);
 
-  void addFrame(int index, const cv::Mat& image, const cv::Mat& labels, const StampedPose& pose);
+  void addFrame(int index, const cv::Mat& image, const cv::Mat& labels,
+                const common::StampedPose& pose);
   void writeSplit(const std::string& split, const std::vector<int>& indices) const;
   /// Writes poses.txt for the frames added so far, in index order.
   void writePoses() const;
 
  private:
   std::string dir_;
-  std::map<int, StampedPose> poses_;
+  std::map<int, common::StampedPose> poses_;
 };
 
 /// A default split of a drive of `frames` frames: `test` frames spread evenly along it, and
@@ -82,4 +83,4 @@ DriveSplit makeDriveSplit(int frames, int train, int test, int guard);
 /// Reads a label PNG and checks it against an image size (tests and tools share this).
 cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::dataset

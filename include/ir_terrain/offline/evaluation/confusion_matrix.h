@@ -10,7 +10,7 @@
 
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 class ConfusionMatrix {
  public:
@@ -32,7 +32,7 @@ class ConfusionMatrix {
   cv::Mat draw(const std::string& title, int cell_px = 110) const;
 
  private:
-  std::array<std::array<std::int64_t, kNumClasses + 1>, kNumClasses + 1> counts_{};
+  std::array<std::array<std::int64_t, common::kNumClasses + 1>, common::kNumClasses + 1> counts_{};
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 struct RepeatabilityResult {
   /// correspondences / min(points1_in_overlap, points2_in_overlap); 0 if either is 0.
@@ -67,4 +67,4 @@ PrecisionResult matchingPrecision(const std::vector<cv::KeyPoint>& keypoints1,
 /// Throws FileFormatError naming the file if it is missing, unreadable or not a 3x3 matrix.
 cv::Matx33d loadHomography(const std::string& path);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

@@ -11,7 +11,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 struct ImageScore {
   std::string frame;
@@ -37,4 +37,4 @@ ErrorStatistics summarizeScores(const std::vector<ImageScore>& scores);
 cv::Mat drawSegmentationComparison(const cv::Mat& image, const cv::Mat& truth,
                                    const cv::Mat& predicted, const std::string& caption);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

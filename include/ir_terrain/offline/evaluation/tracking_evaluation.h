@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::evaluation {
 
 struct TrackingEvaluation {
   int frames = 0;
@@ -39,9 +39,10 @@ struct TrackingEvaluation {
 
 /// Runs the evaluation on up to `max_frames` consecutive frames (0 = all). Throws
 /// FileFormatError when the dataset has no camera.yaml or no poses.txt.
-TrackingEvaluation evaluateTracking(const Dataset& dataset,
+TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
                                     std::shared_ptr<const learning::TerrainModel> model,
-                                    const TerrainPipelineParams& params, int max_frames = 0,
+                                    const pipeline::TerrainPipelineParams& params,
+                                    int max_frames = 0,
                                     const std::function<void(int, int)>& progress = {});
 
 /// The figures as JSON (the keys of tracking.json) and as text.
@@ -53,4 +54,4 @@ cv::Mat plotSeries(const std::vector<std::vector<double>>& series,
                    const std::vector<std::string>& names, const std::string& title,
                    const std::string& y_label, int width = 900, int height = 360);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::evaluation

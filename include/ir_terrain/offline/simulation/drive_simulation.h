@@ -13,10 +13,10 @@
 #include "ir_terrain/offline/simulation/sensor_model.h"
 #include "ir_terrain/offline/simulation/terrain_world.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 struct SimulationParams {
-  CameraIntrinsics intrinsics = CameraIntrinsics::fromFieldOfView(640, 512, 50.0);
+  common::CameraIntrinsics intrinsics = common::CameraIntrinsics::fromFieldOfView(640, 512, 50.0);
   WorldParams world;
   DriveParams drive;
   AppearanceParams appearance;
@@ -24,7 +24,7 @@ struct SimulationParams {
   RenderParams render;
   /// Per class (index = label - 1): a grayscale image tiled in world coordinates instead of
   /// the procedural texture, and the metres its width covers.
-  std::array<std::string, kNumClasses> texture_files;
+  std::array<std::string, common::kNumClasses> texture_files;
   double texture_tile_m = 2.0;
 
   /// One seed for everything (world, bumps, textures, noise).
@@ -50,11 +50,11 @@ class DriveSimulation {
   explicit DriveSimulation(const SimulationParams& params);
 
   /// Renders frame `index`: image (CV_8UC1 or CV_16UC1), labels (CV_8UC1) and its pose.
-  void renderFrame(int index, cv::Mat& image, cv::Mat& labels, StampedPose& pose);
+  void renderFrame(int index, cv::Mat& image, cv::Mat& labels, common::StampedPose& pose);
 
   const TerrainWorld& world() const { return *world_; }
   const DriveTrajectory& trajectory() const { return *trajectory_; }
-  const CameraIntrinsics& intrinsics() const { return params_.intrinsics; }
+  const common::CameraIntrinsics& intrinsics() const { return params_.intrinsics; }
 
  private:
   SimulationParams params_;
@@ -65,4 +65,4 @@ class DriveSimulation {
   std::unique_ptr<IrRenderer> renderer_;
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

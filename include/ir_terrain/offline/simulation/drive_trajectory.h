@@ -9,7 +9,7 @@
 #include "ir_terrain/common/stamped_pose.h"
 #include "ir_terrain/offline/simulation/terrain_world.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 struct DriveParams {
   double speed_mps = 4.0;         ///< along the road
@@ -32,7 +32,7 @@ class DriveTrajectory {
   DriveTrajectory(const TerrainWorld& world, const DriveParams& params);
 
   /// Camera pose at frame `index` (0-based), stamped start_stamp + index / fps.
-  StampedPose frame(int index) const;
+  common::StampedPose frame(int index) const;
   /// Camera pose at `seconds` after the start.
   Eigen::Isometry3d worldTcameraAt(double seconds) const;
   /// x reached after `seconds`, integrating the speed along the curved road.
@@ -43,4 +43,4 @@ class DriveTrajectory {
   DriveParams params_;
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

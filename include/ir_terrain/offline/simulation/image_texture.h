@@ -7,7 +7,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 class ImageTexture {
  public:
@@ -29,4 +29,4 @@ class ImageTexture {
   double mean_ = 0;
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -11,17 +11,17 @@
 #include "ir_terrain/offline/simulation/image_texture.h"
 #include "ir_terrain/offline/simulation/terrain_world.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 struct AppearanceParams {
-  double grass_level = 145;   ///< mean radiance of grass
-  double shrub_boost = 30;    ///< shrubs are this much brighter than grass
-  double road_level = 92;     ///< mean radiance of the road
-  double crown_level = 192;   ///< sunlit foliage
-  double gap_level = 88;      ///< gaps between foliage clusters
+  double grass_level = 145;  ///< mean radiance of grass
+  double shrub_boost = 30;   ///< shrubs are this much brighter than grass
+  double road_level = 92;    ///< mean radiance of the road
+  double crown_level = 192;  ///< sunlit foliage
+  double gap_level = 88;     ///< gaps between foliage clusters
   double trunk_level = 118;
-  double sky_horizon = 64;    ///< sky just above the horizon
-  double sky_zenith = 26;     ///< sky straight up
+  double sky_horizon = 64;          ///< sky just above the horizon
+  double sky_zenith = 26;           ///< sky straight up
   double atmosphere_range_m = 400;  ///< e-folding distance of the haze
   double atmosphere_level = 72;     ///< radiance of the haze
   std::uint32_t seed = 1;
@@ -30,13 +30,13 @@ struct AppearanceParams {
 class IrAppearance {
  public:
   /// Image textures replace a class's procedural texture; index = label - 1.
-  using TextureOverrides = std::array<std::optional<ImageTexture>, kNumClasses>;
+  using TextureOverrides = std::array<std::optional<ImageTexture>, common::kNumClasses>;
 
   IrAppearance(const TerrainWorld& world, const AppearanceParams& params,
                TextureOverrides overrides = {});
 
   /// Radiance of a surface hit seen along unit `dir` with a pixel footprint in metres.
-  double radiance(const RayHit& hit, TerrainClass label, const Eigen::Vector3d& dir,
+  double radiance(const RayHit& hit, common::TerrainClass label, const Eigen::Vector3d& dir,
                   double footprint_m) const;
   /// Radiance of the sky in direction `dir` (unit, world frame).
   double sky(const Eigen::Vector3d& dir) const;
@@ -52,4 +52,4 @@ class IrAppearance {
   TextureOverrides overrides_;
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -11,7 +11,7 @@
 #include "ir_terrain/offline/simulation/sensor_model.h"
 #include "ir_terrain/offline/simulation/terrain_world.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 struct RenderParams {
   double max_range_m = 300;  ///< rays that hit nothing closer see the sky
@@ -20,7 +20,7 @@ struct RenderParams {
 class IrRenderer {
  public:
   IrRenderer(const TerrainWorld& world, const IrAppearance& appearance, const SensorModel& sensor,
-             const CameraIntrinsics& intrinsics, const RenderParams& params = {});
+             const common::CameraIntrinsics& intrinsics, const RenderParams& params = {});
 
   /// Renders the frame seen from `pose`; `seconds` since the start drives the sensor's drift.
   /// Rows are rendered in parallel (cv::parallel_for_); the result does not depend on threads.
@@ -34,9 +34,9 @@ class IrRenderer {
   const TerrainWorld& world_;
   const IrAppearance& appearance_;
   const SensorModel& sensor_;
-  CameraIntrinsics intrinsics_;
+  common::CameraIntrinsics intrinsics_;
   RenderParams params_;
   cv::Mat radiance_;
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -10,13 +10,15 @@
 
 #include <cstdint>
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 /// 32-bit integer hash of a lattice point and a seed (avalanching, platform independent).
 std::uint32_t hashLattice(std::int32_t x, std::int32_t y, std::int32_t z, std::uint32_t seed);
 
 /// Uniform value in [0, 1) from a hash.
-inline double hashToUnit(std::uint32_t h) { return (h >> 8) * (1.0 / 16777216.0); }
+inline double hashToUnit(std::uint32_t h) {
+  return (h >> 8) * (1.0 / 16777216.0);
+}
 
 /// Value noise in [-1, 1], quintic interpolation between lattice values at integer points.
 double valueNoise2(double x, double y, std::uint32_t seed);
@@ -40,4 +42,4 @@ double octaveWeight(double wavelength_m, double footprint_m);
 /// Hermite step: 0 below edge0, 1 above edge1.
 double smoothstep(double edge0, double edge1, double x);
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 struct SensorParams {
   double noise_sigma = 1.5;           ///< grey levels (8-bit scale), 0 = off
@@ -36,4 +36,4 @@ class SensorModel {
   SensorParams params_;
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -14,7 +14,7 @@
 
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain::simulation {
+namespace ir_terrain::offline::simulation {
 
 struct WorldParams {
   std::uint32_t seed = 1;
@@ -66,9 +66,9 @@ class TerrainWorld {
   double roadHalfWidth(double x) const;
 
   /// The ground class at a ground point: road or grass.
-  TerrainClass groundClass(double x, double y) const;
+  common::TerrainClass groundClass(double x, double y) const;
   /// The ground-truth class of a hit.
-  TerrainClass classify(const RayHit& hit) const;
+  common::TerrainClass classify(const RayHit& hit) const;
 
   /// Nearest surface along origin + t dir, 0 < t <= max_range_m; dir must be a unit vector.
   RayHit castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
@@ -91,4 +91,4 @@ class TerrainWorld {
   std::vector<std::vector<int>> grid_;  // per cell: indices into trees_
 };
 
-}  // namespace ir_terrain::simulation
+}  // namespace ir_terrain::offline::simulation

@@ -15,7 +15,7 @@
 #include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/offline/training/training_set.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 struct SeparationParams {
   /// Mean distances are computed over all pairs of at most this many features per class, drawn
@@ -27,10 +27,10 @@ struct SeparationParams {
 
 struct SeparationTable {
   std::string subset;  ///< "all", "dense3", "rest3", "dense5", "rest5"
-  std::array<int, kNumClasses> size{};
+  std::array<int, common::kNumClasses> size{};
   /// distance[a][b]: mean distance between classes a and b (a == b: within the class);
   /// NaN where a class has too few features.
-  std::array<std::array<double, kNumClasses>, kNumClasses> distance{};
+  std::array<std::array<double, common::kNumClasses>, common::kNumClasses> distance{};
 };
 
 struct SeparationAnalysis {
@@ -51,4 +51,4 @@ std::string separationCsv(const SeparationAnalysis& analysis);
 cv::Mat drawPcaScatter(const SeparationAnalysis& analysis, size_t table_index,
                        const std::vector<int>& labels, int size_px = 640);
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

@@ -15,11 +15,11 @@
 #include "ir_terrain/offline/training/rprop_trainer.h"
 #include "ir_terrain/offline/training/training_set.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 struct ClassifierTrainingParams {
-  ClassifierKind classifier = ClassifierKind::kMlpLm;
-  NearestNeighborParams nn;
+  learning::ClassifierKind classifier = learning::ClassifierKind::kMlpLm;
+  learning::NearestNeighborParams nn;
   bool condense = true;  ///< nn: keep only the prototypes that condensing chooses
   CondensingParams condensing;
   std::vector<int> hidden_layers = {40, 20};  ///< the method's 36-40-20-3
@@ -32,14 +32,14 @@ struct ClassifierTrainingParams {
 /// Trains the classifier named by params.classifier. For the MLPs, `report` receives the epochs
 /// and `on_epoch` is called after each one; for the NN, `condensing` receives the prototypes per
 /// class (when params.condense is set).
-std::shared_ptr<TerrainClassifier> trainClassifier(const TrainingSet& set,
-                                                   const ClassifierTrainingParams& params,
-                                                   const EpochCallback& on_epoch = {},
-                                                   TrainingReport* report = nullptr,
-                                                   CondensingReport* condensing = nullptr);
+std::shared_ptr<learning::TerrainClassifier> trainClassifier(
+    const TrainingSet& set, const ClassifierTrainingParams& params,
+    const EpochCallback& on_epoch = {}, TrainingReport* report = nullptr,
+    CondensingReport* condensing = nullptr);
 
 /// Feature-level scores: each feature of `set` is given the class of its largest membership
 /// and counted against its label.
-ConfusionMatrix scoreFeatures(const TerrainClassifier& classifier, const TrainingSet& set);
+offline::evaluation::ConfusionMatrix scoreFeatures(const learning::TerrainClassifier& classifier,
+                                                   const TrainingSet& set);
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

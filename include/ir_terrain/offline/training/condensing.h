@@ -24,7 +24,7 @@
 
 #include "ir_terrain/common/terrain_class.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 struct CondensingParams {
   double margin = 0.1;     ///< absorption margin, in [0, 10]; 0 is Hart's rule
@@ -33,7 +33,7 @@ struct CondensingParams {
 };
 
 struct CondensingReport {
-  std::array<int, kNumClasses> before{}, after{};  ///< features and prototypes per class
+  std::array<int, common::kNumClasses> before{}, after{};  ///< features and prototypes per class
   int passes = 0;
 };
 
@@ -43,4 +43,4 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
                                     const CondensingParams& params,
                                     CondensingReport* report = nullptr);
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

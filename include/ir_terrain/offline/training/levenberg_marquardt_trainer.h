@@ -21,8 +21,7 @@
 #include "ir_terrain/learning/mlp.h"
 #include "ir_terrain/offline/training/mlp_training.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 
 struct LevenbergMarquardtParams {
   double mu_initial = 1e-2;       // in [mu_min, mu_max]
@@ -50,12 +49,12 @@ class LevenbergMarquardtTrainer {
 
   /// Trains with the shared procedure of mlp_training.h; one epoch = one H, g and up to
   /// max_trials_per_epoch solves. The stop reason "mu exceeded mu_max" ends training early.
-  TrainingReport train(Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
+  TrainingReport train(learning::Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
                        const EpochCallback& callback = {}) const;
 
   /// H = J^T J (only the lower triangle is written; the upper is left as is), g = J^T r over
   /// standardised inputs, chunk by chunk; returns E = 1/2 |r|^2.
-  static double normalEquations(const Mlp& mlp, const Eigen::MatrixXd& X_std,
+  static double normalEquations(const learning::Mlp& mlp, const Eigen::MatrixXd& X_std,
                                 const Eigen::MatrixXd& T, const LevenbergMarquardtParams& params,
                                 Eigen::MatrixXd& H, Eigen::VectorXd& g);
 
@@ -67,5 +66,4 @@ class LevenbergMarquardtTrainer {
   TrainingOptions options_;
 };
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

@@ -28,8 +28,7 @@
 
 #include "ir_terrain/learning/mlp.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 
 struct TrainingOptions {
   /// Fraction of the samples held out for validation, in [0, 1). 0: no validation set.
@@ -107,13 +106,12 @@ struct EpochOutcome {
   std::string stop_reason;
 };
 /// One epoch of an optimiser: updates mlp's weights using the standardised training set.
-using EpochStep =
-    std::function<EpochOutcome(Mlp& mlp, const Eigen::MatrixXd& X_std, const Eigen::MatrixXd& T)>;
+using EpochStep = std::function<EpochOutcome(learning::Mlp& mlp, const Eigen::MatrixXd& X_std,
+                                             const Eigen::MatrixXd& T)>;
 
 /// The shared train() procedure described in the file comment, with `step` as the optimiser.
-TrainingReport runTraining(Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
-                           const TrainingOptions& options, const EpochCallback& callback,
-                           const EpochStep& step);
+TrainingReport runTraining(learning::Mlp& mlp, const Eigen::MatrixXd& X_raw,
+                           const Eigen::MatrixXd& T, const TrainingOptions& options,
+                           const EpochCallback& callback, const EpochStep& step);
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

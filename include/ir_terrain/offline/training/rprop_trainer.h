@@ -14,8 +14,7 @@
 #include "ir_terrain/learning/mlp.h"
 #include "ir_terrain/offline/training/mlp_training.h"
 
-namespace ir_terrain {
-namespace learning {
+namespace ir_terrain::offline::training {
 
 struct RpropParams {
   double eta_plus = 1.2;       // > 1
@@ -45,7 +44,7 @@ class RpropTrainer {
 
   /// Trains with the shared procedure of mlp_training.h; one epoch = one full-batch gradient
   /// and one iRPROP+ update.
-  TrainingReport train(Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
+  TrainingReport train(learning::Mlp& mlp, const Eigen::MatrixXd& X_raw, const Eigen::MatrixXd& T,
                        const EpochCallback& callback = {}) const;
 
   /// One iRPROP+ update of `weights` given the gradient and error E at those weights. Throws
@@ -61,5 +60,4 @@ class RpropTrainer {
   TrainingOptions options_;
 };
 
-}  // namespace learning
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::training

@@ -11,10 +11,10 @@
 #include <opencv2/core.hpp>
 
 #include "ir_terrain/common/terrain_class.h"
-#include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/features/usurf.h"
+#include "ir_terrain/offline/dataset/dataset.h"
 
-namespace ir_terrain::learning {
+namespace ir_terrain::offline::training {
 
 struct TrainingSet {
   cv::Mat descriptors;                   ///< CV_32F, one row per feature
@@ -25,13 +25,13 @@ struct TrainingSet {
 
   int size() const { return descriptors.rows; }
   /// Features per class, index = label - 1.
-  std::array<int, kNumClasses> countPerClass() const;
+  std::array<int, common::kNumClasses> countPerClass() const;
   /// The rows whose `keep` flag is set, in order.
   TrainingSet subset(const std::vector<bool>& keep) const;
 };
 
 struct ExtractionParams {
-  USurfParams features;  ///< the detector, selection and descriptor settings
+  features::USurfParams features;  ///< the detector, selection and descriptor settings
   /// Drop a feature whose support (a disc of radius support_radius_scale * s around it, s the
   /// feature's scale) holds less than this share of its own class; 0 keeps every feature.
   double min_label_purity = 0.0;
@@ -43,11 +43,12 @@ using FrameCallback = std::function<void(int done, int total)>;
 
 /// Extracts the labelled features of `frames` of a dataset. Unlabelled features (label 0 under
 /// the centre) are skipped. Throws FileFormatError for a missing or malformed frame.
-TrainingSet extractTrainingSet(const Dataset& dataset, const std::vector<std::string>& frames,
+TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
+                               const std::vector<std::string>& frames,
                                const ExtractionParams& params, const FrameCallback& progress = {});
 
 /// Labelled features of one frame (the work of extractTrainingSet for one image).
-void extractLabelledFeatures(USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
+void extractLabelledFeatures(features::USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
                              const ExtractionParams& params, int frame, TrainingSet& out);
 
 struct EditingParams {
@@ -58,7 +59,7 @@ struct EditingParams {
 };
 
 struct EditingReport {
-  std::array<int, kNumClasses> before{}, after{};
+  std::array<int, common::kNumClasses> before{}, after{};
 };
 
 /// Wilson editing: keeps the features of which at least min_agreeing of the k nearest other
@@ -66,4 +67,4 @@ struct EditingReport {
 TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
                             EditingReport* report = nullptr);
 
-}  // namespace ir_terrain::learning
+}  // namespace ir_terrain::offline::training

@@ -8,7 +8,7 @@
 
 #include "ir_terrain/visualization/label_overlay.h"
 
-namespace ir_terrain {
+namespace ir_terrain::offline::visualization {
 
 /// One tile per frame: the image and its label map side by side, captioned; `columns` tiles per
 /// row, each tile scaled to `tile_width` pixels wide.
@@ -16,4 +16,4 @@ cv::Mat makeContactSheet(const std::vector<cv::Mat>& images, const std::vector<c
                          const std::vector<std::string>& captions, int columns = 2,
                          int tile_width = 640);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::offline::visualization
