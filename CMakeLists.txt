@@ -85,15 +85,19 @@ endif()
 add_library(ir_terrain_core
   src/core/common/camera_intrinsics.cpp
   src/core/common/parameter_checks.cpp
+  src/core/common/simd_level.cpp
   src/core/common/terrain_class.cpp
   src/core/common/yaml_text_check.cpp
   src/core/features/integral_image.cpp
   src/core/features/fast_hessian.cpp
+  src/core/features/fast_hessian_kernels_baseline.cpp
   src/core/features/grid_selection.cpp
   src/core/features/usurf_descriptor.cpp
+  src/core/features/usurf_descriptor_kernels_baseline.cpp
   src/core/features/usurf.cpp
   src/core/learning/descriptor_index.cpp
   src/core/learning/exact_nearest_neighbors.cpp
+  src/core/learning/exact_nearest_neighbors_kernels_baseline.cpp
   src/core/learning/nearest_neighbor_classifier.cpp
   src/core/learning/mlp.cpp
   src/core/learning/mlp_classifier.cpp
@@ -117,6 +121,24 @@ target_include_directories(ir_terrain_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 set_target_properties(ir_terrain_core PROPERTIES EXPORT_NAME core)
+# Vector kernels (include/ir_terrain/common/simd_level.h): each *_kernels_baseline.cpp is built
+# for the target's baseline (SSE2, NEON); on x86-64 its *_kernels_avx2.cpp twin is built with
+# AVX2 and FMA and picked at run time. The detector's kernels are built without FMA contraction:
+# their responses are then the same at every level and on every target.
+set(IR_TERRAIN_KERNEL_UNITS features/fast_hessian_kernels features/usurf_descriptor_kernels
+  learning/exact_nearest_neighbors_kernels)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  foreach(unit ${IR_TERRAIN_KERNEL_UNITS})
+    target_sources(ir_terrain_core PRIVATE src/core/${unit}_avx2.cpp)
+    set_property(SOURCE src/core/${unit}_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -mfma)
+    set_property(SOURCE src/core/${unit}_avx2.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+      IR_TERRAIN_SIMD_AVX2)
+  endforeach()
+  target_compile_definitions(ir_terrain_core PRIVATE IR_TERRAIN_AVX2_KERNELS)
+endif()
+set_property(SOURCE src/core/features/fast_hessian_kernels_baseline.cpp
+  src/core/features/fast_hessian_kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS
+  -ffp-contract=off)
 
 # --- Offline: what the tools need around it (datasets, the simulator, training, evaluation,
 # contact sheets). Headers: include/ir_terrain/offline/.
@@ -271,13 +293,17 @@ endif()
 # --- Core gtests: the same sources in both builds (catkin_add_gtest, or ctest) -------------
 set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/common/test_name_table.cpp
+  test/core/common/test_simd_level.cpp
   test/core/features/test_integral_image.cpp
   test/core/features/test_fast_hessian.cpp
+  test/core/features/test_fast_hessian_kernels.cpp
+  test/core/features/test_feature_simd_levels.cpp
   test/core/features/test_grid_selection.cpp
   test/core/features/test_usurf_descriptor.cpp
   test/core/features/test_graffiti.cpp
   test/core/learning/test_nearest_neighbor.cpp
   test/core/learning/test_exact_nearest_neighbors.cpp
+  test/core/learning/test_exact_nearest_neighbors_kernels.cpp
   test/core/learning/test_terrain_model.cpp
   test/core/learning/test_shipped_models.cpp
   test/core/segmentation/test_membership_segmenter.cpp
@@ -296,8 +322,10 @@ set(IR_TERRAIN_OFFLINE_TEST_SOURCES
   test/offline/training/test_mlp.cpp
 )
 # Tests of the runtime core may use the simulator and the trainers to make their data.
+# They may include the kernels' internal headers (src/core/...) to test every SIMD level.
 function(ir_terrain_configure_gtest target)
   target_link_libraries(${target} ir_terrain_offline)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${target} PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
@@ -315,6 +343,12 @@ if(NOT IR_TERRAIN_WITH_ROS)
       # emulator only when it tests.
       gtest_discover_tests(ir_terrain_${suite}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
     endforeach()
+    # The vector code's tests once more with the baseline forced the way a user forces it.
+    add_test(NAME SimdLevel.EnvironmentForcesBaseline COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR}
+      $<TARGET_FILE:ir_terrain_core_tests>
+      --gtest_filter=SimdLevel.*:FeatureSimdLevels.*:ExactNearestNeighbors.*:FastHessian.*)
+    set_tests_properties(SimdLevel.EnvironmentForcesBaseline PROPERTIES
+      ENVIRONMENT IR_TERRAIN_SIMD=baseline)
     add_executable(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
     target_link_libraries(ir_terrain_cli_tests GTest::gtest)
     # The test starts the program itself: through the emulator in a cross build.

@@ -32,9 +32,10 @@
 //  - Border: a Haar box that would leave the image is shifted (clamped) to the nearest position
 //    inside it, i.e. samples near the border repeat the nearest valid response. No keypoint is
 //    dropped: descriptor row i always belongs to keypoints[i].
-//  - Arithmetic: Haar sums are exact (integers); weighting and pooling in float. On x86-64 the
-//    kernel exists for the baseline and for x86-64-v3 (AVX2, FMA), chosen at load time; their
-//    values may differ in the last bits (fused multiply-adds).
+//  - Arithmetic: Haar sums are exact (integers); weighting and pooling in float. The kernel is
+//    compiled per SIMD level (ir_terrain/common/simd_level.h: the baseline, and AVX2 with FMA on
+//    x86-64), chosen at run time; their values may differ in the last bits (fused
+//    multiply-adds).
 #pragma once
 
 #include <vector>

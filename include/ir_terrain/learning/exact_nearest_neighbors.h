@@ -19,8 +19,10 @@
 // 45-49 % of the rows (57-60 % in the first coordinate's order alone), continues it for about
 // 28 groups and measures about 9.5 rows in full, 8 of them first guesses (the first bound alone
 // passed about 125). Without a row budget the answer is the brute force's, up to float rounding
-// (the bounds allow for theirs). AVX2 and FMA are used when the CPU has them (checked at run time),
-// plain C++ otherwise. The cells are built at load time (about 25 ms for those prototypes).
+// (the bounds allow for theirs). The kernels are vector code at the SIMD level in use when build()
+// runs (ir_terrain/common/simd_level.h: 128-bit at the baseline, 256-bit with AVX2 and FMA), or
+// plain C++ (use_simd = false). The cells are built at load time (about 25 ms for those
+// prototypes).
 #pragma once
 
 #include <vector>
@@ -28,6 +30,8 @@
 #include <opencv2/core.hpp>
 
 namespace ir_terrain::learning {
+
+struct ExactSearchKernels;
 
 struct ExactSearchParams {
   int bound_dims = 10;  ///< coordinates of the first lower bound, in [1, 16] (capped at columns)
@@ -38,7 +42,8 @@ struct ExactSearchParams {
   /// On the default drive's 6,953 prototypes a budget of 1,500 rows gives 96.81 % held-out
   /// accuracy against the exact search's 96.92 %, in about 0.7 of its time (doc/benchmarks.md).
   int row_budget = 0;
-  /// AVX2 and FMA when the CPU has them; false forces the plain C++ code (same answers).
+  /// Vector code at the SIMD level in use (simd_level.h); false: plain C++, one row at a time
+  /// (same answers up to float rounding).
   bool use_simd = true;
   void validate() const;  ///< throws InvalidParameter naming the field and value
 };
@@ -94,7 +99,7 @@ class ExactNearestNeighbors {
   /// coordinate bound_dims_ + e; rest_norms_: blocks_ x stages_ x 8, squared norm per stage.
   std::vector<float> rest_, rest_norms_;
   float max_norm_ = 0;  ///< largest squared norm of a row: scales the rounding slack
-  bool simd_ = false;   ///< AVX2 and FMA in use
+  const ExactSearchKernels* kernels_ = nullptr;  ///< chosen at build()
 };
 
 }  // namespace ir_terrain::learning

@@ -8,12 +8,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
-#include <opencv2/core/hal/intrin.hpp>
-#if defined(__GNUC__) && defined(__x86_64__)
-#include <immintrin.h>
-#endif
 
-#include "../common/cpu_clones.h"
+#include "fast_hessian_kernels.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 
@@ -67,55 +63,18 @@ struct PhaseView {
   }
 };
 
-// dst[phase * phase_len + q] = src[q * kStep + phase] for the `stride` entries of one table row.
-template <int kStep, typename Sum>
-inline void deinterleave(const Sum* __restrict src, int stride, Sum* __restrict dst,
-                         int phase_len) {
-  const int groups = stride / kStep;
-  for (int q = 0; q < groups; ++q)
-    for (int phase = 0; phase < kStep; ++phase)
-      dst[static_cast<size_t>(phase) * phase_len + q] = src[q * kStep + phase];
-  for (int c = groups * kStep; c < stride; ++c)
-    dst[static_cast<size_t>(c % kStep) * phase_len + c / kStep] = src[c];
+void deinterleaveTable(const FastHessianKernels& kernels, const uint32_t* table, int stride,
+                       int rows, int step, uint32_t* buffer, size_t row_len, int phase_len) {
+  kernels.deinterleave32(table, stride, rows, step, buffer, row_len, phase_len);
 }
-
-// Phase copies of `rows` table rows for steps 2, 4 and 8 (the octaves 1 to 3 of step 1): strided
-// loads for the auto-vectoriser (see cpu_clones.h).
-template <typename Sum>
-__attribute__((always_inline)) inline void deinterleaveRows(const Sum* table, int stride, int rows,
-                                                            int step, Sum* buffer, size_t row_len,
-                                                            int phase_len) {
-  for (int r = 0; r < rows; ++r) {
-    const Sum* src = table + static_cast<size_t>(r) * stride;
-    Sum* dst = buffer + static_cast<size_t>(r) * row_len;
-    switch (step) {
-      case 2:
-        deinterleave<2>(src, stride, dst, phase_len);
-        break;
-      case 4:
-        deinterleave<4>(src, stride, dst, phase_len);
-        break;
-      case 8:
-        deinterleave<8>(src, stride, dst, phase_len);
-        break;
-      default:
-        for (int c = 0; c < stride; ++c)
-          dst[static_cast<size_t>(c % step) * phase_len + c / step] = src[c];
-    }
-  }
-}
-IR_TERRAIN_CPU_CLONES void deinterleaveTable(const uint32_t* table, int stride, int rows, int step,
-                                             uint32_t* buffer, size_t row_len, int phase_len) {
-  deinterleaveRows(table, stride, rows, step, buffer, row_len, phase_len);
-}
-IR_TERRAIN_CPU_CLONES void deinterleaveTable(const int64_t* table, int stride, int rows, int step,
-                                             int64_t* buffer, size_t row_len, int phase_len) {
-  deinterleaveRows(table, stride, rows, step, buffer, row_len, phase_len);
+void deinterleaveTable(const FastHessianKernels& kernels, const int64_t* table, int stride,
+                       int rows, int step, int64_t* buffer, size_t row_len, int phase_len) {
+  kernels.deinterleave64(table, stride, rows, step, buffer, row_len, phase_len);
 }
 
 template <typename Sum>
-PhaseView<Sum> makePhaseView(const Sum* table, int stride, int rows, int step,
-                             std::vector<Sum>& buffer) {
+PhaseView<Sum> makePhaseView(const FastHessianKernels& kernels, const Sum* table, int stride,
+                             int rows, int step, std::vector<Sum>& buffer) {
   PhaseView<Sum> v;
   v.step = step;
   if (step == 1) {
@@ -128,7 +87,7 @@ PhaseView<Sum> makePhaseView(const Sum* table, int stride, int rows, int step,
   v.row_len = static_cast<size_t>(v.phase_len) * step;
   const size_t need = v.row_len * rows;
   if (buffer.size() < need) buffer.resize(need);
-  deinterleaveTable(table, stride, rows, step, buffer.data(), v.row_len, v.phase_len);
+  deinterleaveTable(kernels, table, stride, rows, step, buffer.data(), v.row_len, v.phase_len);
   v.base = buffer.data();
   return v;
 }
@@ -167,128 +126,25 @@ FilterTaps filterTaps(const PhaseView<Sum>& v, const LayerGeometry& g) {
   return t;
 }
 
-// Scalar kernel: det(H) for samples [from, n) of a row segment.
-template <typename Sum>
-void hessianRowScalar(const Sum* const p[32], int from, int n, float norm, float* out) {
-  using S = std::make_signed_t<Sum>;
-  for (int j = from; j < n; ++j) {
-    auto box = [&](int k) { return p[k + 3][j] - p[k + 1][j] - p[k + 2][j] + p[k][j]; };
-    auto quad = [&](int a, int c) {  // Dxy square between grid rows a, a+1 and cols c, c+1
-      const int k = 16 + 4 * a + c;
-      return p[k + 5][j] - p[k + 1][j] - p[k + 4][j] + p[k][j];
-    };
-    const float dyy = static_cast<float>(static_cast<S>(box(0) - Sum(3) * box(4))) * norm;
-    const float dxx = static_cast<float>(static_cast<S>(box(8) - Sum(3) * box(12))) * norm;
-    const float dxy =
-        static_cast<float>(static_cast<S>(quad(0, 0) + quad(2, 2) - quad(0, 2) - quad(2, 0))) *
-        norm;
-    out[j] = dxx * dyy - 0.81f * (dxy * dxy);  // rounded as the SIMD kernels
-  }
+void hessianRow(const FastHessianKernels& kernels, const uint32_t* const p[32], int n, float norm,
+                float* out) {
+  kernels.hessian_row32(p, n, norm, out);
 }
-
-template <typename Sum>
-void hessianRow(const Sum* const p[32], int n, float norm, float* out) {
-  hessianRowScalar<Sum>(p, 0, n, norm, out);
-}
-
-#if CV_SIMD128
-// 4 samples at a time with 32-bit modular integer arithmetic (exact, see integral_image.h).
-template <>
-void hessianRow<uint32_t>(const uint32_t* const p[32], int n, float norm, float* out) {
-  const cv::v_float32x4 vnorm = cv::v_setall_f32(norm), w = cv::v_setall_f32(0.81f);
-  int j = 0;
-  for (; j + 4 <= n; j += 4) {
-    auto ld = [&](int k) { return cv::v_load(p[k] + j); };
-    auto box = [&](int k) { return ld(k + 3) - ld(k + 1) - ld(k + 2) + ld(k); };
-    auto quad = [&](int a, int c) {
-      const int k = 16 + 4 * a + c;
-      return ld(k + 5) - ld(k + 1) - ld(k + 4) + ld(k);
-    };
-    auto tof = [&](const cv::v_uint32x4& u) {
-      return cv::v_cvt_f32(cv::v_reinterpret_as_s32(u)) * vnorm;
-    };
-    const cv::v_uint32x4 my = box(4), mx = box(12);
-    const cv::v_float32x4 dyy = tof(box(0) - my - my - my);
-    const cv::v_float32x4 dxx = tof(box(8) - mx - mx - mx);
-    const cv::v_float32x4 dxy = tof(quad(0, 0) + quad(2, 2) - quad(0, 2) - quad(2, 0));
-    cv::v_store(out + j, dxx * dyy - w * (dxy * dxy));
-  }
-  hessianRowScalar<uint32_t>(p, j, n, norm, out);
-}
-#endif
-
-#if defined(__GNUC__) && defined(__x86_64__)
-#define IR_TERRAIN_AVX2_KERNEL 1
-// Same computation, 8 samples at a time; compiled for AVX2 whatever the project's flags and used
-// only if the CPU supports it (checked at run time).
-#define IRT_LD(k) _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p[k] + j))
-#define IRT_BOX(k)  \
-  _mm256_add_epi32( \
-      _mm256_sub_epi32(_mm256_sub_epi32(IRT_LD(k + 3), IRT_LD(k + 1)), IRT_LD(k + 2)), IRT_LD(k))
-#define IRT_QUAD(a, c) IRT_BOX2(16 + 4 * (a) + (c))
-#define IRT_BOX2(k) \
-  _mm256_add_epi32( \
-      _mm256_sub_epi32(_mm256_sub_epi32(IRT_LD(k + 5), IRT_LD(k + 1)), IRT_LD(k + 4)), IRT_LD(k))
-__attribute__((target("avx2"))) void hessianRowAvx2(const uint32_t* const p[32], int n, float norm,
-                                                    float* out) {
-  const __m256 vnorm = _mm256_set1_ps(norm), w = _mm256_set1_ps(0.81f);
-  int j = 0;
-  for (; j + 8 <= n; j += 8) {
-    const __m256i my = IRT_BOX(4);
-    const __m256i ry = _mm256_sub_epi32(IRT_BOX(0), _mm256_add_epi32(_mm256_add_epi32(my, my), my));
-    const __m256 dyy = _mm256_mul_ps(_mm256_cvtepi32_ps(ry), vnorm);
-    const __m256i mx = IRT_BOX(12);
-    const __m256i rx = _mm256_sub_epi32(IRT_BOX(8), _mm256_add_epi32(_mm256_add_epi32(mx, mx), mx));
-    const __m256 dxx = _mm256_mul_ps(_mm256_cvtepi32_ps(rx), vnorm);
-    const __m256i rxy = _mm256_sub_epi32(_mm256_add_epi32(IRT_QUAD(0, 0), IRT_QUAD(2, 2)),
-                                         _mm256_add_epi32(IRT_QUAD(0, 2), IRT_QUAD(2, 0)));
-    const __m256 dxy = _mm256_mul_ps(_mm256_cvtepi32_ps(rxy), vnorm);
-    _mm256_storeu_ps(
-        out + j, _mm256_sub_ps(_mm256_mul_ps(dxx, dyy), _mm256_mul_ps(w, _mm256_mul_ps(dxy, dxy))));
-  }
-  hessianRowScalar<uint32_t>(p, j, n, norm, out);
-}
-#undef IRT_LD
-#undef IRT_BOX
-#undef IRT_BOX2
-#undef IRT_QUAD
-#endif
-
-template <typename Sum>
-void hessianRowDispatch(const Sum* const p[32], int n, float norm, float* out, bool /*avx2*/) {
-  hessianRow<Sum>(p, n, norm, out);
-}
-template <>
-void hessianRowDispatch<uint32_t>(const uint32_t* const p[32], int n, float norm, float* out,
-                                  bool avx2) {
-#ifdef IR_TERRAIN_AVX2_KERNEL
-  if (avx2) {
-    hessianRowAvx2(p, n, norm, out);
-    return;
-  }
-#endif
-  (void)avx2;
-  hessianRow<uint32_t>(p, n, norm, out);
-}
-
-bool cpuHasAvx2() {
-#ifdef IR_TERRAIN_AVX2_KERNEL
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
+void hessianRow(const FastHessianKernels& kernels, const int64_t* const p[32], int n, float norm,
+                float* out) {
+  kernels.hessian_row64(p, n, norm, out);
 }
 
 // det(H) of the samples j_begin..j_end (inclusive) of the sample row at table row y of one layer
 // into out[j].
 template <typename Sum>
 void computeRow(const PhaseView<Sum>& view, const FilterTaps& taps, float norm, int y, int j_begin,
-                int j_end, float* out, bool avx2) {
+                int j_end, float* out, const FastHessianKernels& kernels) {
   const Sum* p[32];
   const Sum* centre =
       view.base + static_cast<ptrdiff_t>(y) * static_cast<ptrdiff_t>(view.row_len) + j_begin;
   for (int k = 0; k < 32; ++k) p[k] = centre + taps.offset[k];
-  hessianRowDispatch<Sum>(p, j_end - j_begin + 1, norm, out + j_begin, avx2);
+  hessianRow(kernels, p, j_end - j_begin + 1, norm, out + j_begin);
 }
 
 // Response rows of the current octave: a ring of kRingRows rows per layer. Searching sample row i
@@ -371,19 +227,15 @@ bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int lay
   }
 }
 
-// mask[j] = 1 for the samples j in [0, n) of `row` above the threshold and above their left,
-// right, upper and lower neighbours (a cheap first test; most samples fail it), else 0. Plain
-// loops for the auto-vectoriser (see cpu_clones.h).
-IR_TERRAIN_CPU_CLONES void markCandidates(const float* row, const float* up, const float* down,
-                                          int n, float threshold, uint8_t* mask) {
-  for (int j = 0; j < n; ++j) {
-    const float c = row[j];
-    mask[j] = static_cast<uint8_t>((c > threshold) & (c > row[j - 1]) & (c > row[j + 1]) &
-                                   (c > up[j]) & (c > down[j]));
-  }
-}
-
 }  // namespace
+
+const FastHessianKernels& fastHessianKernels(SimdLevel level) {
+#ifdef IR_TERRAIN_AVX2_KERNELS
+  if (level == SimdLevel::kAvx2) return kernels_avx2::kFastHessianKernels;
+#endif
+  (void)level;
+  return kernels_baseline::kFastHessianKernels;
+}
 
 void FastHessianParams::validate() const {
   if (!(hessian_threshold >= 0.0f) || !std::isfinite(hessian_threshold))
@@ -432,7 +284,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
 
   LayerGeometry geom[8];
   // Offsets in samples / layers: re-fit beyond 0.5 (Bay et al.), keep the last fit within 1.
-  const bool avx2 = cpuHasAvx2();
+  const FastHessianKernels& kernels = fastHessianKernels(simdLevel());
   if (candidates_.size() < static_cast<size_t>(gw0) + 8) candidates_.resize(gw0 + 8);
   const int lazy_blocks = (gw0 + kLazyBlock - 1) / kLazyBlock;
   const size_t ready_size = static_cast<size_t>(lazy_blocks) * kRingRows * layers;
@@ -456,7 +308,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
     if (geom[2].j1 - geom[2].j0 < 2 || geom[2].i1 - geom[2].i0 < 2) break;
 
     const PhaseView<Sum> view =
-        makePhaseView<Sum>(table, stride, height + 1, step, phaseBuffer<Sum>());
+        makePhaseView<Sum>(kernels, table, stride, height + 1, step, phaseBuffer<Sum>());
     const ResponseRing ring{responses_.data(), gw};
     // All reads (search and refinement) stay inside the valid range of layer 2, the largest
     // filter of the first detection triplet, so no layer is computed outside it.
@@ -488,7 +340,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
           if (ready[b]) continue;
           const int c0 = col_begin[l] + b * kLazyBlock;
           computeRow<Sum>(view, taps[l], norm[l], r * step, c0,
-                          std::min(c0 + kLazyBlock - 1, col_end[l]), ring.row(l, r), avx2);
+                          std::min(c0 + kLazyBlock - 1, col_end[l]), ring.row(l, r), kernels);
           ready[b] = 1;
         }
       }
@@ -502,7 +354,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
             std::memset(readyFlags(l, next_row[l]), 0, lazy_blocks);
           else
             computeRow<Sum>(view, taps[l], norm[l], next_row[l] * step, col_begin[l], col_end[l],
-                            ring.row(l, next_row[l]), avx2);
+                            ring.row(l, next_row[l]), kernels);
         }
       }
       for (int m = 1; m + 1 < layers; ++m) {
@@ -517,8 +369,8 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
         const int j_begin = gu.j0 + 1, j_end = gu.j1;  // exclusive
         if (j_end <= j_begin) continue;
         uint8_t* mask = candidates_.data();
-        markCandidates(row + j_begin, planes[1][0] + j_begin, planes[1][2] + j_begin,
-                       j_end - j_begin, threshold, mask);
+        kernels.mark_candidates(row + j_begin, planes[1][0] + j_begin, planes[1][2] + j_begin,
+                                j_end - j_begin, threshold, mask);
         std::memset(mask + (j_end - j_begin), 0, 8);
         // Visit the samples that passed, 8 mask bytes at a time.
         for (int base = j_begin; base < j_end; base += 8) {

@@ -7,26 +7,15 @@
 
 #include <Eigen/Dense>
 
+#include "exact_nearest_neighbors_kernels.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
-
-#include "../common/cpu_clones.h"
-
-#if defined(__GNUC__) && defined(__x86_64__)
-#include <immintrin.h>
-#define IR_TERRAIN_AVX2_SEARCH 1
-#endif
 
 namespace ir_terrain::learning {
 
 namespace {
 
-constexpr int kLanes = 8;
-constexpr int kGroupBlocks = 4;  ///< blocks per group: the scan for candidates skips whole groups
-constexpr int kGroupRows = kLanes * kGroupBlocks;
 constexpr int kMaxBoundDims = 16;
-constexpr int kStageDims = 8;  ///< coordinates added to the bound per stage after the first
-constexpr int kMaxStages = 32;
 // Cells: up to 4 by the second coordinate and 2 by the third, each at least this many rows (a
 // cell's search has a fixed cost; on the default drive's prototypes 8 cells of ~870 rows were
 // fastest of the splits tried).
@@ -39,10 +28,7 @@ const float kSkip = std::numeric_limits<float>::quiet_NaN();
 
 using RowMatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// partial[j] = |q|^2 + |p_j|^2 - 2 q.p_j over the first m coordinates, for every row j of the
-// `groups` groups of blocks; group_min[8 g + l] = the smallest partial of lane l over the blocks
-// of group g; best[l] (if not null) = the row of lane l with the smallest partial (-1 if none).
-// minus_2q holds -2 q_d eight times for each d.
+// The plain C++ kernels (exact_nearest_neighbors_kernels.h says what each does).
 void boundGroupsPlain(const float* lanes, const float* lane_norms, int groups, int m,
                       const float* minus_2q, float q_norm, float* partial, float* group_min,
                       int* best) {
@@ -94,15 +80,6 @@ float squaredDistancePlain(const float* a, const float* b, int n) {
   return sum;
 }
 
-// What a query adds to the bound per stage: -2 q_d for its 8 coordinates and their squared norm.
-struct StageTerms {
-  float minus_2q[kMaxStages * kStageDims];
-  float norm[kMaxStages];
-};
-
-// Continues the bounds of the 32 rows of one group, `start` (over the first coordinates), by
-// the stages of `rest` (the group's part of rest_) while some row is still <= limit. Returns
-// the rows <= limit after the last stage (bit 8 block + lane), 0 once none is.
 unsigned extendGroupPlain(const float* rest, const float* rest_norms, int stages,
                           const StageTerms& q, const float* start, float limit) {
   float acc[kGroupRows];
@@ -125,221 +102,27 @@ unsigned extendGroupPlain(const float* rest, const float* rest_norms, int stages
   return mask;
 }
 
-#ifdef IR_TERRAIN_AVX2_SEARCH
-// Lane by lane, the smallest partial distance seen and its row.
-struct LaneBest {
-  __m256 value;
-  __m256i row;
-};
-
-__attribute__((target("avx2"))) inline LaneBest laneBestStart() {
-  return {_mm256_set1_ps(std::numeric_limits<float>::infinity()), _mm256_set1_epi32(-1)};
-}
-
-// `first` is the row of lane 0.
-__attribute__((target("avx2"))) inline void keepLaneBest(__m256 value, int first, LaneBest& best) {
-  const __m256 better = _mm256_cmp_ps(value, best.value, _CMP_LT_OQ);
-  best.value = _mm256_blendv_ps(best.value, value, better);
-  const __m256i rows =
-      _mm256_add_epi32(_mm256_set1_epi32(first), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-  best.row = _mm256_blendv_epi8(best.row, rows, _mm256_castps_si256(better));
-}
-
-__attribute__((target("avx2"))) inline void mergeLaneBest(const LaneBest& other, LaneBest& best) {
-  const __m256 better = _mm256_cmp_ps(other.value, best.value, _CMP_LT_OQ);
-  best.value = _mm256_blendv_ps(best.value, other.value, better);
-  best.row = _mm256_blendv_epi8(best.row, other.row, _mm256_castps_si256(better));
-}
-
-// The same, 8 rows per instruction. The four blocks of a group are handled side by side, each
-// with its own accumulator and lane minimum: one chain of dependent instructions would wait on
-// their latency.
-template <bool kTrackBest>
-__attribute__((target("avx2,fma"))) void boundGroupsAvx2(const float* lanes,
-                                                         const float* lane_norms, int groups, int m,
-                                                         const float* minus_2q, float q_norm,
-                                                         float* partial, float* group_min,
-                                                         int* best) {
-  const __m256 vq_norm = _mm256_set1_ps(q_norm);
-  LaneBest b0 = laneBestStart(), b1 = b0, b2 = b0, b3 = b0;
-  const size_t block_size = static_cast<size_t>(m) * kLanes;
-  for (int g = 0; g < groups; ++g) {
-    const int b = g * kGroupBlocks;
-    const float* p = lanes + b * block_size;
-    const float* n = lane_norms + b * kLanes;
-    __m256 a0 = _mm256_add_ps(_mm256_loadu_ps(n), vq_norm);
-    __m256 a1 = _mm256_add_ps(_mm256_loadu_ps(n + kLanes), vq_norm);
-    __m256 a2 = _mm256_add_ps(_mm256_loadu_ps(n + 2 * kLanes), vq_norm);
-    __m256 a3 = _mm256_add_ps(_mm256_loadu_ps(n + 3 * kLanes), vq_norm);
-    for (int d = 0; d < m; ++d) {
-      const __m256 w = _mm256_loadu_ps(minus_2q + d * kLanes);
-      const float* pd = p + d * kLanes;
-      a0 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd), a0);
-      a1 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd + block_size), a1);
-      a2 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd + 2 * block_size), a2);
-      a3 = _mm256_fmadd_ps(w, _mm256_loadu_ps(pd + 3 * block_size), a3);
-    }
-    float* out = partial + b * kLanes;
-    _mm256_storeu_ps(out, a0);
-    _mm256_storeu_ps(out + kLanes, a1);
-    _mm256_storeu_ps(out + 2 * kLanes, a2);
-    _mm256_storeu_ps(out + 3 * kLanes, a3);
-    // min_ps returns its second operand when one is NaN; padding (NaN) only ever follows real
-    // rows, so the later block goes first.
-    _mm256_storeu_ps(group_min + g * kLanes,
-                     _mm256_min_ps(a3, _mm256_min_ps(a2, _mm256_min_ps(a1, a0))));
-    if (kTrackBest) {
-      keepLaneBest(a0, b * kLanes, b0);
-      keepLaneBest(a1, (b + 1) * kLanes, b1);
-      keepLaneBest(a2, (b + 2) * kLanes, b2);
-      keepLaneBest(a3, (b + 3) * kLanes, b3);
-    }
-  }
-  if (kTrackBest) {
-    mergeLaneBest(b1, b0);
-    mergeLaneBest(b2, b0);
-    mergeLaneBest(b3, b0);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(best), b0.row);
-  }
-}
-
-__attribute__((target("avx2"))) inline unsigned groupMask(const __m256* acc, __m256 limit) {
-  unsigned mask = 0;
-  for (int b = 0; b < kGroupBlocks; ++b) {
-    mask |= static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(acc[b], limit, _CMP_LE_OQ)))
-            << (b * kLanes);
-  }
-  return mask;
-}
-
-// The same, the four blocks side by side (independent chains, as in boundGroupsAvx2).
-__attribute__((target("avx2,fma"))) unsigned extendGroupAvx2(const float* rest,
-                                                             const float* rest_norms, int stages,
-                                                             const StageTerms& q,
-                                                             const float* start, float limit) {
-  const __m256 vlimit = _mm256_set1_ps(limit);
-  const size_t block_size = static_cast<size_t>(stages) * kStageDims * kLanes;
-  __m256 acc[kGroupBlocks];
-  for (int b = 0; b < kGroupBlocks; ++b) acc[b] = _mm256_loadu_ps(start + b * kLanes);
-  unsigned mask = groupMask(acc, vlimit);
-  for (int s = 0; s < stages && mask; ++s) {
-    const __m256 q_norm = _mm256_set1_ps(q.norm[s]);
-    for (int b = 0; b < kGroupBlocks; ++b) {
-      const __m256 n = _mm256_loadu_ps(rest_norms + (b * stages + s) * kLanes);
-      acc[b] = _mm256_add_ps(acc[b], _mm256_add_ps(n, q_norm));
-    }
-    const float* p = rest + s * kStageDims * kLanes;
-    for (int e = 0; e < kStageDims; ++e) {
-      const __m256 w = _mm256_set1_ps(q.minus_2q[s * kStageDims + e]);
-      for (int b = 0; b < kGroupBlocks; ++b) {
-        acc[b] = _mm256_fmadd_ps(w, _mm256_loadu_ps(p + b * block_size + e * kLanes), acc[b]);
-      }
-    }
-    mask = groupMask(acc, vlimit);
-  }
-  return mask;
-}
-
-__attribute__((target("avx2"))) int nextGroupAvx2(const float* group_min, int group, int groups,
-                                                  float limit) {
-  const __m256 vlimit = _mm256_set1_ps(limit);
-  for (; group < groups; ++group) {
-    if (_mm256_movemask_ps(
-            _mm256_cmp_ps(_mm256_loadu_ps(group_min + group * kLanes), vlimit, _CMP_LE_OQ))) {
-      return group;
-    }
-  }
-  return groups;
-}
-
-// n is a multiple of 8.
-__attribute__((target("avx2,fma"))) float squaredDistanceAvx2(const float* a, const float* b,
-                                                              int n) {
-  __m256 sum = _mm256_setzero_ps();
-  for (int i = 0; i < n; i += kLanes) {
-    const __m256 t = _mm256_sub_ps(_mm256_loadu_ps(a + i), _mm256_loadu_ps(b + i));
-    sum = _mm256_fmadd_ps(t, t, sum);
-  }
-  const __m128 half = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
-  const __m128 quarter = _mm_add_ps(half, _mm_movehl_ps(half, half));
-  return _mm_cvtss_f32(_mm_add_ss(quarter, _mm_shuffle_ps(quarter, quarter, 1)));
-}
-#endif
-
-bool cpuHasAvx2Fma() {
-#ifdef IR_TERRAIN_AVX2_SEARCH
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-#else
-  return false;
-#endif
-}
-
-void boundGroups(bool simd, const float* lanes, const float* lane_norms, int groups, int m,
-                 const float* minus_2q, float q_norm, float* partial, float* group_min, int* best) {
-#ifdef IR_TERRAIN_AVX2_SEARCH
-  if (simd) {
-    if (best) {
-      boundGroupsAvx2<true>(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min,
-                            best);
-    } else {
-      boundGroupsAvx2<false>(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min,
-                             best);
-    }
-    return;
-  }
-#endif
-  (void)simd;
-  boundGroupsPlain(lanes, lane_norms, groups, m, minus_2q, q_norm, partial, group_min, best);
-}
-
-unsigned extendGroup(bool simd, const float* rest, const float* rest_norms, int stages,
-                     const StageTerms& q, const float* start, float limit) {
-#ifdef IR_TERRAIN_AVX2_SEARCH
-  if (simd) return extendGroupAvx2(rest, rest_norms, stages, q, start, limit);
-#endif
-  (void)simd;
-  return extendGroupPlain(rest, rest_norms, stages, q, start, limit);
-}
-
-int nextGroup(bool simd, const float* group_min, int group, int groups, float limit) {
-#ifdef IR_TERRAIN_AVX2_SEARCH
-  if (simd) return nextGroupAvx2(group_min, group, groups, limit);
-#endif
-  (void)simd;
-  return nextGroupPlain(group_min, group, groups, limit);
-}
-
-float squaredDistance(bool simd, const float* a, const float* b, int n) {
-#ifdef IR_TERRAIN_AVX2_SEARCH
-  if (simd) return squaredDistanceAvx2(a, b, n);
-#endif
-  (void)simd;
-  return squaredDistancePlain(a, b, n);
-}
-
 // Groups whose bounds a search computes first, around the query, and then per step outwards.
 constexpr int kStartGroups = 4;
 constexpr int kStepGroups = 4;
 
-// Row `row` of `m` (CV_32F) in the principal axes: out = x A^T - mu A^T, with `axes_by_column`
-// = A^T (dims x dims, row d = coordinate d of every axis) and `mean_in_axes` = mu A^T. One fixed
-// order of operations for every row, so that equal rows come out bit-identical (a matrix
-// product may round a row differently by where it falls in its blocks) and a row's distance to
-// its own copy is exactly 0 (rows and queries go through the same clone). Vectorised for AVX2
-// (cpu_clones.h): 1,296 multiply-adds per query, about a tenth of its time in SSE2.
-IR_TERRAIN_CPU_CLONES
-void toAxes(const cv::Mat& m, int row, const std::vector<float>& axes_by_column,
-            const std::vector<float>& mean_in_axes, int dims, float* out) {
-  const float* x = m.ptr<float>(row);
-  for (int r = 0; r < dims; ++r) out[r] = -mean_in_axes[r];
-  for (int d = 0; d < dims; ++d) {
-    const float* column = axes_by_column.data() + static_cast<size_t>(d) * dims;
-    for (int r = 0; r < dims; ++r) out[r] += x[d] * column[r];
-  }
+}  // namespace
+
+const ExactSearchKernels& exactSearchKernels(SimdLevel level) {
+#ifdef IR_TERRAIN_AVX2_KERNELS
+  if (level == SimdLevel::kAvx2) return kernels_avx2::kExactSearchKernels;
+#endif
+  (void)level;
+  return kernels_baseline::kExactSearchKernels;
 }
 
-}  // namespace
+const ExactSearchKernels& plainExactSearchKernels() {
+  // The rotation is plain loops at every level: the baseline's.
+  static const ExactSearchKernels plain = {boundGroupsPlain, extendGroupPlain, nextGroupPlain,
+                                           squaredDistancePlain,
+                                           kernels_baseline::kExactSearchKernels.to_axes};
+  return plain;
+}
 
 void ExactSearchParams::validate() const {
   requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "ExactSearchParams",
@@ -365,7 +148,9 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   padded_dims_ = (dims_ + kLanes - 1) / kLanes * kLanes;
   bound_dims_ = std::min(params_.bound_dims, dims_);
   stages_ = (dims_ - bound_dims_ + kStageDims - 1) / kStageDims;
-  simd_ = params_.use_simd && cpuHasAvx2Fma();
+  // Chosen once: rows and queries go through the same rotation, so that a row's distance to its
+  // own copy is exactly 0.
+  kernels_ = params_.use_simd ? &exactSearchKernels(simdLevel()) : &plainExactSearchKernels();
 
   // Principal axes by decreasing variance: the bound's few coordinates then carry most of every
   // distance. Any orthonormal axes keep the bound valid; these make it tight.
@@ -394,8 +179,8 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   }
   std::vector<float> rotated(static_cast<size_t>(size_) * padded_dims_, 0.0f);
   for (int j = 0; j < size_; ++j) {
-    toAxes(rows, j, axes_by_column_, mean_in_axes_, dims_,
-           rotated.data() + static_cast<size_t>(j) * padded_dims_);
+    kernels_->to_axes(rows.ptr<float>(j), axes_by_column_.data(), mean_in_axes_.data(), dims_,
+                      rotated.data() + static_cast<size_t>(j) * padded_dims_);
   }
   auto coordinate = [&](int row, int d) {
     return d < dims_ ? rotated[static_cast<size_t>(row) * padded_dims_ + d] : 0.0f;
@@ -498,9 +283,9 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
   auto bound = [&](int first, int last, int* lane_best) {
     bounded += (last - first) * kGroupRows;
     const int block = first * kGroupBlocks;
-    boundGroups(simd_, lanes_.data() + static_cast<size_t>(block) * bound_dims_ * kLanes,
-                lane_norms_.data() + block * kLanes, last - first, bound_dims_, minus_2q, q_norm,
-                partial + block * kLanes, group_min + first * kLanes, lane_best);
+    kernels_->bound_groups(lanes_.data() + static_cast<size_t>(block) * bound_dims_ * kLanes,
+                           lane_norms_.data() + block * kLanes, last - first, bound_dims_, minus_2q,
+                           q_norm, partial + block * kLanes, group_min + first * kLanes, lane_best);
     if (!lane_best) return;
     for (int l = 0; l < kLanes; ++l) {
       if (lane_best[l] >= 0) lane_best[l] += block * kLanes;
@@ -509,8 +294,8 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
 
   int count = 0;
   auto measure = [&](int row) {
-    const float d = squaredDistance(
-        simd_, query, rotated_.data() + static_cast<size_t>(row) * padded_dims_, padded_dims_);
+    const float d = kernels_->squared_distance(
+        query, rotated_.data() + static_cast<size_t>(row) * padded_dims_, padded_dims_);
     partial[row] = kSkip;
     if (count == k && !(d < squared[k - 1])) return;
     int pos = count < k ? count++ : k - 1;
@@ -531,11 +316,11 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
   // exceed the limit. A measured row's partial is kSkip, so it is never measured again.
   auto scan = [&](int first, int last) {
     for (int group = first; group < last; ++group) {
-      group = nextGroup(simd_, group_min, group, last, current);
+      group = kernels_->next_group(group_min, group, last, current);
       if (group >= last) break;
       const int block = group * kGroupBlocks;
-      for (unsigned mask = extendGroup(
-               simd_, rest_.data() + static_cast<size_t>(block) * stages_ * kStageDims * kLanes,
+      for (unsigned mask = kernels_->extend_group(
+               rest_.data() + static_cast<size_t>(block) * stages_ * kStageDims * kLanes,
                rest_norms_.data() + static_cast<size_t>(block) * stages_ * kLanes, stages_,
                rest_terms, partial + block * kLanes, current);
            mask; mask &= mask - 1) {
@@ -687,8 +472,8 @@ void ExactNearestNeighbors::knn(const cv::Mat& queries, int k, cv::Mat& indices,
   std::vector<float> rotated(static_cast<size_t>(queries.rows) * padded_dims_, 0.0f);
   std::vector<int> order(queries.rows);
   for (int i = 0; i < queries.rows; ++i) {
-    toAxes(queries, i, axes_by_column_, mean_in_axes_, dims_,
-           rotated.data() + static_cast<size_t>(i) * padded_dims_);
+    kernels_->to_axes(queries.ptr<float>(i), axes_by_column_.data(), mean_in_axes_.data(), dims_,
+                      rotated.data() + static_cast<size_t>(i) * padded_dims_);
     order[i] = i;
   }
   // Queries in the order of their first coordinate (NaN last): consecutive ones then visit

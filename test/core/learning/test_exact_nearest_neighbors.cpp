@@ -5,6 +5,7 @@
 #include <random>
 #include <set>
 
+#include "../common/simd_levels.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/exact_nearest_neighbors.h"
 
@@ -303,6 +304,37 @@ TEST(ExactNearestNeighbors, CapsKAndRefusesBadInput) {
   EXPECT_THROW(ExactNearestNeighbors{bad}, InvalidParameter);
   bad.bound_dims = 17;
   EXPECT_THROW(ExactNearestNeighbors{bad}, InvalidParameter);
+}
+
+// Every SIMD level this machine runs (the kernels are chosen at build()), exact and with a
+// row budget: the brute force's answer, and the same rows at every level.
+TEST(ExactNearestNeighbors, EverySimdLevelAgreesWithBruteForce) {
+  const cv::Mat data = clusteredRows(3001, 36, 50);
+  const cv::Mat queries = clusteredRows(200, 36, 51);
+  const int k = 4;
+  cv::Mat expected_indices, expected_distances;
+  bruteForce(data, queries, k, expected_indices, expected_distances);
+  for (const int budget : {0, 500}) {
+    cv::Mat first;
+    for (const SimdLevel level : supportedSimdLevels()) {
+      SCOPED_TRACE(std::string(simdLevelName(level)) + " budget " + std::to_string(budget));
+      ExactSearchParams params;
+      params.row_budget = budget;
+      ExactNearestNeighbors search(params);
+      {
+        ScopedSimdLevel scoped(level);
+        search.build(data);
+      }
+      cv::Mat indices, distances;
+      search.knn(queries, k, indices, distances);
+      if (budget == 0) {
+        EXPECT_EQ(cv::countNonZero(indices != expected_indices), 0);
+        EXPECT_LE(cv::norm(distances, expected_distances, cv::NORM_INF), 1e-5);
+      }
+      if (first.empty()) first = indices.clone();
+      EXPECT_EQ(cv::countNonZero(indices != first), 0);
+    }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,4 @@
+// The pruned k-NN search's kernels for the baseline level (exact_nearest_neighbors_kernels.h).
+#include "../common/simd_mode.h"
+
+#include "exact_nearest_neighbors_kernels.impl.h"
