@@ -7,7 +7,7 @@
 // responses are bit-identical.
 #pragma once
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 enum class SimdLevel {
   kBaseline,  ///< SSE2 on x86-64, NEON on arm64
@@ -28,4 +28,4 @@ SimdLevel simdLevel();
 /// build()) keep them.
 void setSimdLevel(SimdLevel level);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

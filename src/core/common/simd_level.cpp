@@ -9,7 +9,7 @@
 
 #include "ir_terrain/common/errors.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 namespace {
 
@@ -56,4 +56,4 @@ void setSimdLevel(SimdLevel level) {
   current_level.store(static_cast<int>(level), std::memory_order_relaxed);
 }
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

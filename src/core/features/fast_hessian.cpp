@@ -229,9 +229,9 @@ bool refineExtremum(const ResponseRing& ring, const LayerGeometry* geom, int lay
 
 }  // namespace
 
-const FastHessianKernels& fastHessianKernels(SimdLevel level) {
+const FastHessianKernels& fastHessianKernels(common::SimdLevel level) {
 #ifdef IR_TERRAIN_AVX2_KERNELS
-  if (level == SimdLevel::kAvx2) return kernels_avx2::kFastHessianKernels;
+  if (level == common::SimdLevel::kAvx2) return kernels_avx2::kFastHessianKernels;
 #endif
   (void)level;
   return kernels_baseline::kFastHessianKernels;
@@ -284,7 +284,7 @@ void FastHessianDetector::detectImpl(const IntegralImage& integral,
 
   LayerGeometry geom[8];
   // Offsets in samples / layers: re-fit beyond 0.5 (Bay et al.), keep the last fit within 1.
-  const FastHessianKernels& kernels = fastHessianKernels(simdLevel());
+  const FastHessianKernels& kernels = fastHessianKernels(common::simdLevel());
   if (candidates_.size() < static_cast<size_t>(gw0) + 8) candidates_.resize(gw0 + 8);
   const int lazy_blocks = (gw0 + kLazyBlock - 1) / kLazyBlock;
   const size_t ready_size = static_cast<size_t>(lazy_blocks) * kRingRows * layers;

@@ -9,7 +9,7 @@
 
 #include "ir_terrain/common/simd_level.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 struct FastHessianKernels {
   /// out[j] = det(H) for the samples j in [0, n) of a row segment; p[k] + j is the entry of
@@ -36,6 +36,6 @@ extern const FastHessianKernels kFastHessianKernels;
 }
 
 /// The table of `level`, which must be supported (simdLevelSupported).
-const FastHessianKernels& fastHessianKernels(SimdLevel level);
+const FastHessianKernels& fastHessianKernels(common::SimdLevel level);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -8,7 +8,7 @@
 
 #include "fast_hessian_kernels.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace IR_TERRAIN_SIMD_NAMESPACE {
 namespace {
 
@@ -116,4 +116,4 @@ const FastHessianKernels kFastHessianKernels = {hessianRow32, hessianRow64, mark
                                                 deinterleaveTable<int64_t>};
 
 }  // namespace IR_TERRAIN_SIMD_NAMESPACE
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

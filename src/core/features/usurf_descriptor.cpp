@@ -35,9 +35,9 @@ void runKernel(const USurfDescriptorKernels& kernels, const DescribeJob<int64_t>
 
 }  // namespace
 
-const USurfDescriptorKernels& usurfDescriptorKernels(SimdLevel level) {
+const USurfDescriptorKernels& usurfDescriptorKernels(common::SimdLevel level) {
 #ifdef IR_TERRAIN_AVX2_KERNELS
-  if (level == SimdLevel::kAvx2) return kernels_avx2::kUSurfDescriptorKernels;
+  if (level == common::SimdLevel::kAvx2) return kernels_avx2::kUSurfDescriptorKernels;
 #endif
   (void)level;
   return kernels_baseline::kUSurfDescriptorKernels;
@@ -120,7 +120,7 @@ void USurfDescriptor::describeImpl(const IntegralImage& integral,
                        column_weights_,
                        descriptors.ptr<float>(0),
                        descriptors.step1()};
-  const USurfDescriptorKernels& kernels = usurfDescriptorKernels(simdLevel());
+  const USurfDescriptorKernels& kernels = usurfDescriptorKernels(common::simdLevel());
   runKernel(kernels, job, n_);
 }
 

@@ -10,7 +10,7 @@
 #include "ir_terrain/common/simd_level.h"
 #include "ir_terrain/features/usurf_descriptor.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 
 /// Samples per subregion side (the header's 5 x 5).
 constexpr int kSamplesPerSubregion = 5;
@@ -47,6 +47,6 @@ extern const USurfDescriptorKernels kUSurfDescriptorKernels;
 }
 
 /// The table of `level`, which must be supported (simdLevelSupported).
-const USurfDescriptorKernels& usurfDescriptorKernels(SimdLevel level);
+const USurfDescriptorKernels& usurfDescriptorKernels(common::SimdLevel level);
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -8,7 +8,7 @@
 
 #include "usurf_descriptor_kernels.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace IR_TERRAIN_SIMD_NAMESPACE {
 namespace {
 
@@ -135,4 +135,4 @@ const USurfDescriptorKernels kUSurfDescriptorKernels = {
     describeKeypoints<4, int64_t>};
 
 }  // namespace IR_TERRAIN_SIMD_NAMESPACE
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -108,9 +108,9 @@ constexpr int kStepGroups = 4;
 
 }  // namespace
 
-const ExactSearchKernels& exactSearchKernels(SimdLevel level) {
+const ExactSearchKernels& exactSearchKernels(common::SimdLevel level) {
 #ifdef IR_TERRAIN_AVX2_KERNELS
-  if (level == SimdLevel::kAvx2) return kernels_avx2::kExactSearchKernels;
+  if (level == common::SimdLevel::kAvx2) return kernels_avx2::kExactSearchKernels;
 #endif
   (void)level;
   return kernels_baseline::kExactSearchKernels;
@@ -151,7 +151,8 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   stages_ = (dims_ - bound_dims_ + kStageDims - 1) / kStageDims;
   // Chosen once: rows and queries go through the same rotation, so that a row's distance to its
   // own copy is exactly 0.
-  kernels_ = params_.use_simd ? &exactSearchKernels(simdLevel()) : &plainExactSearchKernels();
+  kernels_ =
+      params_.use_simd ? &exactSearchKernels(common::simdLevel()) : &plainExactSearchKernels();
 
   // Principal axes by decreasing variance: the bound's few coordinates then carry most of every
   // distance. Any orthonormal axes keep the bound valid; these make it tight.

@@ -54,7 +54,7 @@ extern const ExactSearchKernels kExactSearchKernels;
 }
 
 /// The table of `level`, which must be supported (simdLevelSupported).
-const ExactSearchKernels& exactSearchKernels(SimdLevel level);
+const ExactSearchKernels& exactSearchKernels(common::SimdLevel level);
 /// Plain C++, one row at a time.
 const ExactSearchKernels& plainExactSearchKernels();
 

@@ -6,7 +6,7 @@
 
 #include "ir_terrain/common/simd_level.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 
 inline std::vector<SimdLevel> supportedSimdLevels() {
   std::vector<SimdLevel> levels;
@@ -26,4 +26,4 @@ class ScopedSimdLevel {
   SimdLevel previous_;
 };
 
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

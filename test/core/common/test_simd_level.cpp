@@ -8,7 +8,7 @@
 #include "ir_terrain/common/errors.h"
 #include "simd_levels.h"
 
-namespace ir_terrain {
+namespace ir_terrain::common {
 namespace {
 
 TEST(SimdLevel, BaselineAlwaysSupportedAndSettable) {
@@ -48,4 +48,4 @@ TEST(SimdLevel, DefaultIsBestUnlessForced) {
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::common

@@ -13,7 +13,7 @@
 #include "../common/simd_levels.h"
 #include "core/features/fast_hessian_kernels.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 const int kLengths[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 100};
@@ -50,8 +50,8 @@ void checkHessianRows(void (*FastHessianKernels::*row)(const Sum* const*, int, f
     for (int k = 0; k < 32; ++k) p[k] = taps[k].data();
     const float norm = 1.0f / (255.0f * 81.0f);
     std::vector<float> first;
-    for (const SimdLevel level : supportedSimdLevels()) {
-      SCOPED_TRACE(std::string(simdLevelName(level)) + " n " + std::to_string(n));
+    for (const common::SimdLevel level : common::supportedSimdLevels()) {
+      SCOPED_TRACE(std::string(common::simdLevelName(level)) + " n " + std::to_string(n));
       std::vector<float> out(n + 1, -1.0f);
       (fastHessianKernels(level).*row)(p, n, norm, out.data());
       for (int j = 0; j < n; ++j) {
@@ -84,8 +84,8 @@ TEST(FastHessianKernels, MarkCandidatesAgreesWithReference) {
     for (auto& v : up) v = 0.25f * level_of(rng);
     for (auto& v : down) v = 0.25f * level_of(rng);
     const float threshold = 0.3f;
-    for (const SimdLevel level : supportedSimdLevels()) {
-      SCOPED_TRACE(std::string(simdLevelName(level)) + " n " + std::to_string(n));
+    for (const common::SimdLevel level : common::supportedSimdLevels()) {
+      SCOPED_TRACE(std::string(common::simdLevelName(level)) + " n " + std::to_string(n));
       std::vector<uint8_t> mask(n + 1, 7);
       fastHessianKernels(level).mark_candidates(row.data() + 1, up.data(), down.data(), n,
                                                 threshold, mask.data());
@@ -111,9 +111,10 @@ void checkDeinterleave(void (*FastHessianKernels::*deinterleave)(const Sum*, int
         for (auto& v : table) v = static_cast<Sum>(rng());
         const int phase_len = (stride + step - 1) / step;
         const size_t row_len = static_cast<size_t>(phase_len) * step;
-        for (const SimdLevel level : supportedSimdLevels()) {
-          SCOPED_TRACE(std::string(simdLevelName(level)) + " stride " + std::to_string(stride) +
-                       " rows " + std::to_string(rows) + " step " + std::to_string(step));
+        for (const common::SimdLevel level : common::supportedSimdLevels()) {
+          SCOPED_TRACE(std::string(common::simdLevelName(level)) + " stride " +
+                       std::to_string(stride) + " rows " + std::to_string(rows) + " step " +
+                       std::to_string(step));
           std::vector<Sum> buffer(row_len * rows + 1, Sum(12345));
           (fastHessianKernels(level).*deinterleave)(table.data(), stride, rows, step, buffer.data(),
                                                     row_len, phase_len);
@@ -138,4 +139,4 @@ TEST(FastHessianKernels, DeinterleaveGivesPhaseCopies64) {
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

@@ -11,7 +11,7 @@
 #include "ir_terrain/features/fast_hessian.h"
 #include "ir_terrain/features/usurf_descriptor.h"
 
-namespace ir_terrain {
+namespace ir_terrain::features {
 namespace {
 
 cv::Mat texture(cv::Size size, int depth, int seed) {
@@ -30,8 +30,8 @@ struct Features {
   cv::Mat descriptors;
 };
 
-Features detectAndDescribe(const cv::Mat& img, int subregions, SimdLevel level) {
-  ScopedSimdLevel scoped(level);
+Features detectAndDescribe(const cv::Mat& img, int subregions, common::SimdLevel level) {
+  common::ScopedSimdLevel scoped(level);
   IntegralImage integral;
   integral.compute(img);
   FastHessianParams detector_params;
@@ -47,17 +47,17 @@ Features detectAndDescribe(const cv::Mat& img, int subregions, SimdLevel level) 
 }
 
 TEST(FeatureSimdLevels, EveryLevelGivesTheSameFeatures) {
-  const std::vector<SimdLevel> levels = supportedSimdLevels();
+  const std::vector<common::SimdLevel> levels = common::supportedSimdLevels();
   for (const int depth : {CV_8U, CV_16U}) {
     for (const cv::Size size : {cv::Size(157, 93), cv::Size(64, 37), cv::Size(321, 240)}) {
       const cv::Mat img = texture(size, depth, size.width);
       for (const int subregions : {3, 4}) {
         const Features first = detectAndDescribe(img, subregions, levels.front());
         ASSERT_FALSE(first.keypoints.empty());
-        for (const SimdLevel level : levels) {
-          SCOPED_TRACE(std::string(simdLevelName(level)) + " depth " + std::to_string(depth) +
-                       " width " + std::to_string(size.width) + " subregions " +
-                       std::to_string(subregions));
+        for (const common::SimdLevel level : levels) {
+          SCOPED_TRACE(std::string(common::simdLevelName(level)) + " depth " +
+                       std::to_string(depth) + " width " + std::to_string(size.width) +
+                       " subregions " + std::to_string(subregions));
           const Features f = detectAndDescribe(img, subregions, level);
           ASSERT_EQ(f.keypoints.size(), first.keypoints.size());
           for (size_t i = 0; i < f.keypoints.size(); ++i) {
@@ -76,7 +76,7 @@ TEST(FeatureSimdLevels, EveryLevelGivesTheSameFeatures) {
 
 // Keypoints at and beyond the borders (boxes clamped) and of many sizes; one keypoint; none.
 TEST(FeatureSimdLevels, DescriptorAgreesAtBordersAndForFewKeypoints) {
-  const std::vector<SimdLevel> levels = supportedSimdLevels();
+  const std::vector<common::SimdLevel> levels = common::supportedSimdLevels();
   const cv::Mat img = texture({97, 61}, CV_8U, 3);
   std::vector<cv::KeyPoint> border;
   for (float size : {9.f, 15.f, 27.f, 51.f, 99.f})
@@ -91,10 +91,10 @@ TEST(FeatureSimdLevels, DescriptorAgreesAtBordersAndForFewKeypoints) {
       USurfDescriptorParams params;
       params.subregions = subregions;
       cv::Mat first;
-      for (const SimdLevel level : levels) {
-        SCOPED_TRACE(std::string(simdLevelName(level)) + " keypoints " +
+      for (const common::SimdLevel level : levels) {
+        SCOPED_TRACE(std::string(common::simdLevelName(level)) + " keypoints " +
                      std::to_string(keypoints.size()));
-        ScopedSimdLevel scoped(level);
+        common::ScopedSimdLevel scoped(level);
         USurfDescriptor descriptor(params);
         cv::Mat out;
         descriptor.describe(integral, keypoints, out);
@@ -109,4 +109,4 @@ TEST(FeatureSimdLevels, DescriptorAgreesAtBordersAndForFewKeypoints) {
 }
 
 }  // namespace
-}  // namespace ir_terrain
+}  // namespace ir_terrain::features

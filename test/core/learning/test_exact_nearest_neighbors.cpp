@@ -319,13 +319,13 @@ TEST(ExactNearestNeighbors, EverySimdLevelAgreesWithBruteForce) {
   bruteForce(data, queries, k, expected_indices, expected_distances);
   for (const int budget : {0, 500}) {
     cv::Mat first;
-    for (const SimdLevel level : supportedSimdLevels()) {
-      SCOPED_TRACE(std::string(simdLevelName(level)) + " budget " + std::to_string(budget));
+    for (const common::SimdLevel level : common::supportedSimdLevels()) {
+      SCOPED_TRACE(std::string(common::simdLevelName(level)) + " budget " + std::to_string(budget));
       ExactSearchParams params;
       params.row_budget = budget;
       ExactNearestNeighbors search(params);
       {
-        ScopedSimdLevel scoped(level);
+        common::ScopedSimdLevel scoped(level);
         search.build(data);
       }
       cv::Mat indices, distances;

@@ -63,9 +63,10 @@ TEST(ExactSearchKernels, BoundGroupsAgreeWithPlain) {
         std::vector<int> best(kLanes, -2);
         plain.bound_groups(lanes.data(), norms.data(), groups, m, minus_2q.data(), q_norm,
                            partial.data(), group_min.data(), track_best ? best.data() : nullptr);
-        for (const SimdLevel level : supportedSimdLevels()) {
-          SCOPED_TRACE(std::string(simdLevelName(level)) + " groups " + std::to_string(groups) +
-                       " m " + std::to_string(m) + " best " + std::to_string(track_best));
+        for (const common::SimdLevel level : common::supportedSimdLevels()) {
+          SCOPED_TRACE(std::string(common::simdLevelName(level)) + " groups " +
+                       std::to_string(groups) + " m " + std::to_string(m) + " best " +
+                       std::to_string(track_best));
           std::vector<float> p(rows, -1.0f), g(groups * kLanes, -1.0f);
           std::vector<int> b(kLanes, -2);
           exactSearchKernels(level).bound_groups(lanes.data(), norms.data(), groups, m,
@@ -97,9 +98,9 @@ TEST(ExactSearchKernels, ExtendGroupAgreesWithPlain) {
       for (const float limit : {-1.0f, 50.5f, 150.5f, 400.5f, kInf}) {
         const unsigned expected =
             plain.extend_group(rest.data(), rest_norms.data(), stages, q, start.data(), limit);
-        for (const SimdLevel level : supportedSimdLevels()) {
-          SCOPED_TRACE(std::string(simdLevelName(level)) + " stages " + std::to_string(stages) +
-                       " limit " + std::to_string(limit));
+        for (const common::SimdLevel level : common::supportedSimdLevels()) {
+          SCOPED_TRACE(std::string(common::simdLevelName(level)) + " stages " +
+                       std::to_string(stages) + " limit " + std::to_string(limit));
           EXPECT_EQ(exactSearchKernels(level).extend_group(rest.data(), rest_norms.data(), stages,
                                                            q, start.data(), limit),
                     expected);
@@ -119,8 +120,9 @@ TEST(ExactSearchKernels, NextGroupAgreesWithPlain) {
     for (int from = 0; from <= groups; ++from) {
       for (const float limit : {-1.0f, 3.5f, 20.5f, 99.5f, kInf}) {
         const int expected = plain.next_group(group_min.data(), from, groups, limit);
-        for (const SimdLevel level : supportedSimdLevels()) {
-          SCOPED_TRACE(std::string(simdLevelName(level)) + " groups " + std::to_string(groups));
+        for (const common::SimdLevel level : common::supportedSimdLevels()) {
+          SCOPED_TRACE(std::string(common::simdLevelName(level)) + " groups " +
+                       std::to_string(groups));
           EXPECT_EQ(exactSearchKernels(level).next_group(group_min.data(), from, groups, limit),
                     expected);
         }
@@ -136,8 +138,8 @@ TEST(ExactSearchKernels, SquaredDistanceAndRotationAgreeWithPlain) {
     std::vector<float> a(n), b(n);
     for (auto& v : a) v = random(-50, 50);
     for (auto& v : b) v = random(-50, 50);
-    for (const SimdLevel level : supportedSimdLevels()) {
-      SCOPED_TRACE(std::string(simdLevelName(level)) + " n " + std::to_string(n));
+    for (const common::SimdLevel level : common::supportedSimdLevels()) {
+      SCOPED_TRACE(std::string(common::simdLevelName(level)) + " n " + std::to_string(n));
       EXPECT_EQ(exactSearchKernels(level).squared_distance(a.data(), b.data(), n),
                 plain.squared_distance(a.data(), b.data(), n));
     }
@@ -154,8 +156,8 @@ TEST(ExactSearchKernels, SquaredDistanceAndRotationAgreeWithPlain) {
       for (int d = 0; d < dims; ++d) sum += x[d] * axes[d * dims + r];
       EXPECT_EQ(expected[r], sum);
     }
-    for (const SimdLevel level : supportedSimdLevels()) {
-      SCOPED_TRACE(std::string(simdLevelName(level)) + " dims " + std::to_string(dims));
+    for (const common::SimdLevel level : common::supportedSimdLevels()) {
+      SCOPED_TRACE(std::string(common::simdLevelName(level)) + " dims " + std::to_string(dims));
       std::vector<float> out(dims + 1, -1.0f);
       exactSearchKernels(level).to_axes(x.data(), axes.data(), mean.data(), dims, out.data());
       EXPECT_EQ(out[dims], -1.0f) << "wrote past the row";
