@@ -357,13 +357,13 @@ if(NOT IR_TERRAIN_WITH_ROS)
     target_compile_definitions(ir_terrain_cli_tests PRIVATE
       IR_TERRAIN_CLI="${IR_TERRAIN_CLI_COMMAND}")
     gtest_discover_tests(ir_terrain_cli_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
-    # Another CMake project links the installed core (README's example program).
-    if(NOT CMAKE_CROSSCOMPILING)
-      add_test(NAME Package.FindPackageFromInstallTree COMMAND ${CMAKE_COMMAND}
-        -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-        -DCLI=$<TARGET_FILE:ir_terrain_cli> -DWORK=${PROJECT_BINARY_DIR}/find_package_test
-        -P ${PROJECT_SOURCE_DIR}/cmake/test_find_package.cmake)
-    endif()
+    # Another CMake project links the installed core (README's example program); a cross build
+    # builds it with the same toolchain and runs it through the emulator.
+    add_test(NAME Package.FindPackageFromInstallTree COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DCLI=$<TARGET_FILE:ir_terrain_cli> -DWORK=${PROJECT_BINARY_DIR}/find_package_test
+      -DTOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE} "-DEMULATOR=${IR_TERRAIN_EMULATOR}"
+      -P ${PROJECT_SOURCE_DIR}/cmake/test_find_package.cmake)
   endif()
   return()
 endif()
@@ -372,8 +372,8 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
-  # The gtests of the core and the command line; scripts/test runs them in the plain build instead
-  # (-DIR_TERRAIN_CORE_GTESTS=OFF here), the sanitizer build here.
+  # The gtests of the core and the command line (scripts/test runs them here, in the Release and
+  # the sanitizer builds; OFF leaves them to a plain CMake build).
   option(IR_TERRAIN_CORE_GTESTS "catkin: build and run the core and command-line gtests" ON)
   if(IR_TERRAIN_CORE_GTESTS)
     catkin_add_gtest(ir_terrain_core_tests test/gtest_main.cpp ${IR_TERRAIN_CORE_TEST_SOURCES})
