@@ -96,8 +96,8 @@ add_library(ir_terrain_core
   src/core/features/usurf_descriptor_kernels_baseline.cpp
   src/core/features/usurf.cpp
   src/core/learning/descriptor_index.cpp
-  src/core/learning/exact_nearest_neighbors.cpp
-  src/core/learning/exact_nearest_neighbors_kernels_baseline.cpp
+  src/core/learning/pruned_prototype_search.cpp
+  src/core/learning/pruned_prototype_search_kernels_baseline.cpp
   src/core/learning/nearest_neighbor_classifier.cpp
   src/core/learning/mlp.cpp
   src/core/learning/mlp_classifier.cpp
@@ -126,7 +126,7 @@ set_target_properties(ir_terrain_core PROPERTIES EXPORT_NAME core)
 # AVX2 and FMA and picked at run time. The detector's kernels are built without FMA contraction:
 # their responses are then the same at every level and on every target.
 set(IR_TERRAIN_KERNEL_UNITS features/fast_hessian_kernels features/usurf_descriptor_kernels
-  learning/exact_nearest_neighbors_kernels)
+  learning/pruned_prototype_search_kernels)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   foreach(unit ${IR_TERRAIN_KERNEL_UNITS})
     target_sources(ir_terrain_core PRIVATE src/core/${unit}_avx2.cpp)
@@ -302,8 +302,8 @@ set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/features/test_usurf_descriptor.cpp
   test/core/features/test_graffiti.cpp
   test/core/learning/test_nearest_neighbor.cpp
-  test/core/learning/test_exact_nearest_neighbors.cpp
-  test/core/learning/test_exact_nearest_neighbors_kernels.cpp
+  test/core/learning/test_pruned_prototype_search.cpp
+  test/core/learning/test_pruned_prototype_search_kernels.cpp
   test/core/learning/test_terrain_model.cpp
   test/core/learning/test_shipped_models.cpp
   test/core/segmentation/test_membership_segmenter.cpp
@@ -346,7 +346,7 @@ if(NOT IR_TERRAIN_WITH_ROS)
     # The vector code's tests once more with the baseline forced the way a user forces it.
     add_test(NAME SimdLevel.EnvironmentForcesBaseline COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR}
       $<TARGET_FILE:ir_terrain_core_tests>
-      --gtest_filter=SimdLevel.*:FeatureSimdLevels.*:ExactNearestNeighbors.*:FastHessian.*)
+      --gtest_filter=SimdLevel.*:FeatureSimdLevels.*:PrunedPrototypeSearch.*:FastHessian.*)
     set_tests_properties(SimdLevel.EnvironmentForcesBaseline PROPERTIES
       ENVIRONMENT IR_TERRAIN_SIMD=baseline)
     add_executable(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)

@@ -136,7 +136,7 @@ std::shared_ptr<learning::TerrainClassifier> defaultDriveNn(learning::NeighborSe
     offline::training::ClassifierTrainingParams params;
     params.classifier = learning::ClassifierKind::kNearestNeighbor;
     params.nn.search = search;
-    params.nn.exact.row_budget = row_budget;
+    params.nn.pruned.row_budget = row_budget;
     params.condense = margin >= 0;
     params.condensing.margin = std::max(0.0, margin);
     classifier = offline::training::trainClassifier(defaultDriveTrainingSet(), params);

@@ -72,7 +72,7 @@ int runTrain(const Arguments& args) {
   p.addOption("nn-search", "nn: exact, or flann (randomised k-d trees, approximate)", "exact");
   p.addOption("nn-row-budget",
               "nn: rows the exact search bounds per query before it answers (0 = exact)",
-              common::formatValue(learning::NearestNeighborParams().exact.row_budget));
+              common::formatValue(learning::NearestNeighborParams().pruned.row_budget));
   p.addOption("hidden", "mlp: hidden layer sizes", "40,20");
   p.addOption("max-epochs", "mlp: epoch limit (default: 300 for rprop, 60 for lm)", "", true);
   p.addOption("patience", "mlp: stop after this many epochs without validation gain", "", true);
@@ -104,7 +104,7 @@ int runTrain(const Arguments& args) {
   } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain train: --nn-search: ") + e.what());
   }
-  tp.nn.exact.row_budget = p.getInt("nn-row-budget");
+  tp.nn.pruned.row_budget = p.getInt("nn-row-budget");
   tp.hidden_layers = parseLayers(p.get("hidden"));
   const bool lm = tp.classifier == learning::ClassifierKind::kMlpLm;
   tp.options.max_epochs = p.has("max-epochs") ? p.getInt("max-epochs") : (lm ? 60 : 300);

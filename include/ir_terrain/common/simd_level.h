@@ -24,7 +24,7 @@ bool simdLevelSupported(SimdLevel level);
 SimdLevel simdLevel();
 
 /// Makes `level` the one in use (for tests and benchmarks of each path); throws InvalidParameter
-/// if it is not supported. Objects that chose their kernels already (ExactNearestNeighbors at
+/// if it is not supported. Objects that chose their kernels already (PrunedPrototypeSearch at
 /// build()) keep them.
 void setSimdLevel(SimdLevel level);
 

@@ -10,7 +10,7 @@
 // prototype as training features usually are gets a strength exp(-1 / (2 sigma_factor^2)) (0.80
 // for the default 1.5); one twice as far, 0.41.
 //
-// The neighbours come from the pruned search of exact_nearest_neighbors.h (the default; exact,
+// The neighbours come from the pruned search of pruned_prototype_search.h (the default; exact,
 // or with a row budget per query, the default, nearly so) or from FLANN's randomised k-d trees
 // (descriptor_index.h: approximate; what version 1 models used).
 // On the default drive the exact search is the faster of the two even over all 47,041 edited
@@ -21,11 +21,13 @@
 #include <vector>
 
 #include "ir_terrain/learning/descriptor_index.h"
-#include "ir_terrain/learning/exact_nearest_neighbors.h"
+#include "ir_terrain/learning/pruned_prototype_search.h"
 #include "ir_terrain/learning/terrain_classifier.h"
 
 namespace ir_terrain::learning {
 
+/// kExact: the pruned prototype search, named "exact" in model files and on the command line
+/// (exact without a row budget); kFlann: FLANN's randomised k-d trees.
 enum class NeighborSearch { kExact, kFlann };
 
 /// "exact" or "flann"; throws InvalidParameter naming the text for anything else.
@@ -39,7 +41,7 @@ struct NearestNeighborParams {
   /// For search = kExact. A classifier stops each query after 1,500 rows (row_budget): on the
   /// default drive that costs 0.11 points of held-out accuracy and takes about 0.7 of the exact
   /// search's time (doc/benchmarks.md); row_budget 0 makes it exact.
-  ExactSearchParams exact = {/*bound_dims=*/10, /*row_budget=*/1500, /*use_simd=*/true};
+  PrunedSearchParams pruned = {/*bound_dims=*/10, /*row_budget=*/1500, /*use_simd=*/true};
   DescriptorIndexParams index;  ///< FLANN's, for search = kFlann
   void validate() const;        ///< throws InvalidParameter naming the field and value
 };
@@ -75,7 +77,7 @@ class NearestNeighborClassifier : public TerrainClassifier {
   NearestNeighborParams params_;
   cv::Mat descriptors_;
   std::vector<int> labels_;
-  ExactNearestNeighbors exact_;
+  PrunedPrototypeSearch pruned_;
   DescriptorIndex flann_;
   double typical_distance_ = 1.0;
 };

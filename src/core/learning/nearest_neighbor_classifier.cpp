@@ -33,12 +33,12 @@ void NearestNeighborParams::validate() const {
   common::requireRange("NearestNeighborParams", "k", k, 1, 50);
   common::requireParameter(sigma_factor > 0 && std::isfinite(sigma_factor), "NearestNeighborParams",
                            "sigma_factor", sigma_factor, "must be finite and > 0");
-  exact.validate();
+  pruned.validate();
   index.validate();
 }
 
 NearestNeighborClassifier::NearestNeighborClassifier(const NearestNeighborParams& params)
-    : params_(params), exact_(params.exact), flann_(params.index) {
+    : params_(params), pruned_(params.pruned), flann_(params.index) {
   params_.validate();
 }
 
@@ -66,7 +66,7 @@ void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels
 
 void NearestNeighborClassifier::buildIndex() {
   if (params_.search == NeighborSearch::kExact) {
-    exact_.build(descriptors_);
+    pruned_.build(descriptors_);
   } else {
     flann_.build(descriptors_);
   }
@@ -75,7 +75,7 @@ void NearestNeighborClassifier::buildIndex() {
 void NearestNeighborClassifier::knn(const cv::Mat& queries, int k, cv::Mat& indices,
                                     cv::Mat& distances) const {
   if (params_.search == NeighborSearch::kExact) {
-    exact_.knn(queries, k, indices, distances);
+    pruned_.knn(queries, k, indices, distances);
   } else {
     flann_.knn(queries, k, indices, distances);
   }

@@ -226,10 +226,10 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int vers
     } catch (const common::InvalidParameter& e) {
       r.fail("nn.search", std::string("is invalid: ") + e.what());
     }
-    p.exact.bound_dims = r.integer("nn.bound_dims", 1, 16);
+    p.pruned.bound_dims = r.integer("nn.bound_dims", 1, 16);
   }
   // Older files were searched exactly (the default params have a budget).
-  p.exact.row_budget = version >= 3 ? r.integer("nn.row_budget", 0, 1 << 30) : 0;
+  p.pruned.row_budget = version >= 3 ? r.integer("nn.row_budget", 0, 1 << 30) : 0;
   // Plausible ranges, which also keep the strength's Gaussian finite (a width that underflows
   // gives NaN memberships).
   r.within("nn.sigma_factor", p.sigma_factor, 1e-3, 1e3);
@@ -380,8 +380,8 @@ void saveModel(const std::string& path, const TerrainModel& model) {
        << "{";
     fs << "k" << nn->params().k << "sigma_factor" << nn->params().sigma_factor;
     fs << "search" << neighborSearchName(nn->params().search);
-    fs << "bound_dims" << nn->params().exact.bound_dims << "row_budget"
-       << nn->params().exact.row_budget;
+    fs << "bound_dims" << nn->params().pruned.bound_dims << "row_budget"
+       << nn->params().pruned.row_budget;
     fs << "trees" << nn->params().index.trees << "checks" << nn->params().index.checks;
     fs << "typical_distance" << nn->typicalDistance();
     fs << "descriptors" << nn->descriptors();

@@ -9,7 +9,7 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/learning/exact_nearest_neighbors.h"
+#include "ir_terrain/learning/pruned_prototype_search.h"
 
 namespace ir_terrain::offline::training {
 
@@ -24,7 +24,7 @@ constexpr float kFar = std::numeric_limits<float>::infinity();
 // The prototypes of one class and an exact index over them.
 struct ClassPrototypes {
   std::vector<int> rows;
-  learning::ExactNearestNeighbors index;
+  learning::PrunedPrototypeSearch index;
   int indexed = 0;  ///< rows.size() when the index was built
 
   void rebuild(const cv::Mat& descriptors) {

@@ -337,8 +337,8 @@ TEST(TerrainModel, ReadsVersionTwoFilesAsExact) {
   v2.erase(at, v2.find('\n', at) - at + 1);
   writeText(path("v2_nn.yml"), v2);
   const TerrainModel loaded = loadModel(path("v2_nn.yml"));
-  EXPECT_EQ(nnOf(loaded).params().exact.row_budget, 0);
-  EXPECT_EQ(nnOf(loadModel(path("budget_nn.yml"))).params().exact.row_budget, 1500);
+  EXPECT_EQ(nnOf(loaded).params().pruned.row_budget, 0);
+  EXPECT_EQ(nnOf(loadModel(path("budget_nn.yml"))).params().pruned.row_budget, 1500);
   // In a version 3 file it is required, and checked.
   std::string v3 = slurp(path("budget_nn.yml"));
   writeText(path("v3_no_budget.yml"), withValue(v3, "row_budget", "-5"));

@@ -4,8 +4,8 @@
 #include <random>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/learning/exact_nearest_neighbors.h"
 #include "ir_terrain/learning/nearest_neighbor_classifier.h"
+#include "ir_terrain/learning/pruned_prototype_search.h"
 #include "ir_terrain/offline/training/classifier_training.h"
 #include "ir_terrain/offline/training/condensing.h"
 
@@ -43,7 +43,7 @@ void halfPlanes(int count, std::uint32_t seed, cv::Mat& points, std::vector<int>
 // The label of each query's nearest row of `rows`.
 std::vector<int> nearestLabels(const cv::Mat& rows, const std::vector<int>& labels,
                                const cv::Mat& queries) {
-  learning::ExactNearestNeighbors search;
+  learning::PrunedPrototypeSearch search;
   search.build(rows);
   cv::Mat indices, distances;
   search.knn(queries, 1, indices, distances);

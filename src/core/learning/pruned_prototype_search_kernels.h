@@ -1,7 +1,7 @@
-// The pruned k-NN search's kernels (exact_nearest_neighbors.h), one table per SIMD level
-// (simd_level.h): compiled from exact_nearest_neighbors_kernels.impl.h by
-// exact_nearest_neighbors_kernels_baseline.cpp and, on x86-64,
-// exact_nearest_neighbors_kernels_avx2.cpp; and a plain C++ table (ExactSearchParams::use_simd =
+// The pruned k-NN search's kernels (pruned_prototype_search.h), one table per SIMD level
+// (simd_level.h): compiled from pruned_prototype_search_kernels.impl.h by
+// pruned_prototype_search_kernels_baseline.cpp and, on x86-64,
+// pruned_prototype_search_kernels_avx2.cpp; and a plain C++ table (PrunedSearchParams::use_simd =
 // false, the tests' reference). Answers agree up to float rounding.
 #pragma once
 
@@ -21,7 +21,7 @@ struct StageTerms {
   float norm[kMaxStages];
 };
 
-struct ExactSearchKernels {
+struct PrunedSearchKernels {
   /// partial[j] = |q|^2 + |p_j|^2 - 2 q.p_j over the first m coordinates, for every row j of the
   /// `groups` groups of blocks (block b: coordinate d of its 8 rows at lanes[(b m + d) 8]);
   /// group_min[8 g + l] = the smallest partial of lane l over the blocks of group g (+inf if
@@ -47,15 +47,15 @@ struct ExactSearchKernels {
 };
 
 namespace kernels_baseline {
-extern const ExactSearchKernels kExactSearchKernels;
+extern const PrunedSearchKernels kPrunedSearchKernels;
 }
 namespace kernels_avx2 {
-extern const ExactSearchKernels kExactSearchKernels;
+extern const PrunedSearchKernels kPrunedSearchKernels;
 }
 
 /// The table of `level`, which must be supported (simdLevelSupported).
-const ExactSearchKernels& exactSearchKernels(common::SimdLevel level);
+const PrunedSearchKernels& prunedSearchKernels(common::SimdLevel level);
 /// Plain C++, one row at a time.
-const ExactSearchKernels& plainExactSearchKernels();
+const PrunedSearchKernels& plainPrunedSearchKernels();
 
 }  // namespace ir_terrain::learning

@@ -7,7 +7,7 @@
 
 #include "../common/simd_levels.h"
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/learning/exact_nearest_neighbors.h"
+#include "ir_terrain/learning/pruned_prototype_search.h"
 
 namespace ir_terrain::learning {
 namespace {
@@ -49,15 +49,15 @@ void bruteForce(const cv::Mat& rows, const cv::Mat& queries, int k, cv::Mat& ind
   }
 }
 
-TEST(ExactNearestNeighbors, AgreesWithBruteForce) {
+TEST(PrunedPrototypeSearch, AgreesWithBruteForce) {
   for (const bool simd : {true, false}) {
     for (const int rows : {1, 5, 31, 33, 500, 3001}) {
       for (const int cols : {3, 36}) {
         const cv::Mat data = clusteredRows(rows, cols, 10 + rows);
         const cv::Mat queries = clusteredRows(200, cols, 20 + rows);
-        ExactSearchParams params;
+        PrunedSearchParams params;
         params.use_simd = simd;
-        ExactNearestNeighbors search(params);
+        PrunedPrototypeSearch search(params);
         search.build(data);
         ASSERT_EQ(search.size(), rows);
         for (const int k : {1, 4, 12}) {
@@ -83,7 +83,7 @@ TEST(ExactNearestNeighbors, AgreesWithBruteForce) {
 // With a row budget the answer is the nearest of the rows looked at: real rows at their true
 // distances, nearest first, never nearer than the exact answer, and the exact answer once the
 // budget covers every row. A small budget gives other rows for some queries (it is in effect).
-TEST(ExactNearestNeighbors, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
+TEST(PrunedPrototypeSearch, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
   const cv::Mat data = clusteredRows(6000, 36, 71);
   const cv::Mat queries = clusteredRows(300, 36, 72);
   const int k = 3;
@@ -91,10 +91,10 @@ TEST(ExactNearestNeighbors, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
   bruteForce(data, queries, k, exact_indices, exact_distances);
   for (const bool simd : {true, false}) {
     for (const int budget : {1, 200, 1500, 6000 + 8 * 128}) {
-      ExactSearchParams params;
+      PrunedSearchParams params;
       params.use_simd = simd;
       params.row_budget = budget;
-      ExactNearestNeighbors search(params);
+      PrunedPrototypeSearch search(params);
       search.build(data);
       cv::Mat indices, distances;
       search.knn(queries, k, indices, distances);
@@ -121,21 +121,21 @@ TEST(ExactNearestNeighbors, RowBudgetGivesTrueDistancesOfRowsLookedAt) {
       }
     }
   }
-  ExactSearchParams negative;
+  PrunedSearchParams negative;
   negative.row_budget = -1;
   EXPECT_THROW(negative.validate(), common::InvalidParameter);
 }
 
 // Enough rows for all 8 cells (4 by the second coordinate, 2 by the third), and queries both
 // among the rows and far outside them (every cell's gap > 0).
-TEST(ExactNearestNeighbors, AgreesWithBruteForceOverAllCells) {
+TEST(PrunedPrototypeSearch, AgreesWithBruteForceOverAllCells) {
   const cv::Mat data = clusteredRows(9000, 36, 40);
   cv::Mat queries = clusteredRows(300, 36, 41);
   queries.rowRange(250, 300) *= 4.0;
   for (const bool simd : {true, false}) {
-    ExactSearchParams params;
+    PrunedSearchParams params;
     params.use_simd = simd;
-    ExactNearestNeighbors search(params);
+    PrunedPrototypeSearch search(params);
     search.build(data);
     for (const int k : {1, 5}) {
       cv::Mat indices, distances, expected_indices, expected_distances;
@@ -148,11 +148,11 @@ TEST(ExactNearestNeighbors, AgreesWithBruteForceOverAllCells) {
 }
 
 // One or two columns: no cells by the missing coordinates.
-TEST(ExactNearestNeighbors, AgreesWithBruteForceOnOneAndTwoColumns) {
+TEST(PrunedPrototypeSearch, AgreesWithBruteForceOnOneAndTwoColumns) {
   for (const int cols : {1, 2}) {
     const cv::Mat data = clusteredRows(3000, cols, 50 + cols);
     const cv::Mat queries = clusteredRows(100, cols, 60 + cols);
-    ExactNearestNeighbors search;
+    PrunedPrototypeSearch search;
     search.build(data);
     cv::Mat indices, distances, expected_indices, expected_distances;
     search.knn(queries, 3, indices, distances);
@@ -162,14 +162,14 @@ TEST(ExactNearestNeighbors, AgreesWithBruteForceOnOneAndTwoColumns) {
 }
 
 // A planted row just next to each query, in whichever cell: it is the nearest.
-TEST(ExactNearestNeighbors, FindsAPlantedNearestRow) {
+TEST(PrunedPrototypeSearch, FindsAPlantedNearestRow) {
   cv::Mat data = clusteredRows(6000, 36, 70);
   const cv::Mat queries = clusteredRows(60, 36, 71);
   for (int i = 0; i < queries.rows; ++i) {
     cv::Mat planted = queries.row(i) + 1e-3f;
     planted.copyTo(data.row(i * 97));
   }
-  ExactNearestNeighbors search;
+  PrunedPrototypeSearch search;
   search.build(data);
   cv::Mat indices, distances;
   search.knn(queries, 1, indices, distances);
@@ -181,7 +181,7 @@ TEST(ExactNearestNeighbors, FindsAPlantedNearestRow) {
 
 // Points of an integer lattice: many rows at exactly the same distance. Whichever of the tied
 // rows comes back, it is at the brute force's distance, and the k answers are distinct rows.
-TEST(ExactNearestNeighbors, TiesGiveTheNearestDistance) {
+TEST(PrunedPrototypeSearch, TiesGiveTheNearestDistance) {
   std::mt19937 rng(80);
   std::uniform_int_distribution<int> cell(-3, 3);
   cv::Mat data(4000, 12, CV_32F), queries(100, 12, CV_32F);
@@ -191,7 +191,7 @@ TEST(ExactNearestNeighbors, TiesGiveTheNearestDistance) {
   for (int i = 0; i < queries.rows; ++i) {
     for (int d = 0; d < queries.cols; ++d) queries.at<float>(i, d) = cell(rng) + 0.5f;
   }
-  ExactNearestNeighbors search;
+  PrunedPrototypeSearch search;
   search.build(data);
   cv::Mat indices, distances, expected_indices, expected_distances;
   search.knn(queries, 4, indices, distances);
@@ -210,11 +210,11 @@ TEST(ExactNearestNeighbors, TiesGiveTheNearestDistance) {
 
 // Every row three times, so that copies also straddle the cells' borders: the three copies are
 // the three nearest, at distance 0.
-TEST(ExactNearestNeighbors, FindsAllCopiesAcrossCells) {
+TEST(PrunedPrototypeSearch, FindsAllCopiesAcrossCells) {
   const cv::Mat distinct = clusteredRows(3000, 36, 90);
   cv::Mat data;
   cv::vconcat(std::vector<cv::Mat>{distinct, distinct, distinct}, data);
-  ExactNearestNeighbors search;
+  PrunedPrototypeSearch search;
   search.build(data);
   cv::Mat indices, distances;
   search.knn(distinct, 3, indices, distances);
@@ -230,13 +230,13 @@ TEST(ExactNearestNeighbors, FindsAllCopiesAcrossCells) {
 
 // A query holding NaN finds nothing (index -1, infinite distance); the others are not
 // disturbed by it, whatever order the search visits them in.
-TEST(ExactNearestNeighbors, QueriesHoldingNanFindNothing) {
+TEST(PrunedPrototypeSearch, QueriesHoldingNanFindNothing) {
   const cv::Mat data = clusteredRows(2000, 36, 100);
   cv::Mat queries = clusteredRows(40, 36, 101);
   for (int i = 0; i < queries.rows; i += 7) {
     queries.at<float>(i, i % 36) = std::numeric_limits<float>::quiet_NaN();
   }
-  ExactNearestNeighbors search;
+  PrunedPrototypeSearch search;
   search.build(data);
   cv::Mat indices, distances, expected_indices, expected_distances;
   search.knn(queries, 2, indices, distances);
@@ -253,10 +253,10 @@ TEST(ExactNearestNeighbors, QueriesHoldingNanFindNothing) {
   }
 }
 
-TEST(ExactNearestNeighbors, FindsExactCopiesAndDuplicates) {
+TEST(PrunedPrototypeSearch, FindsExactCopiesAndDuplicates) {
   cv::Mat data = clusteredRows(400, 36, 3);
   data.row(7).copyTo(data.row(300));  // a duplicate pair
-  ExactNearestNeighbors search;
+  PrunedPrototypeSearch search;
   search.build(data);
   cv::Mat indices, distances;
   search.knn(data.rowRange(0, 100), 1, indices, distances);
@@ -272,12 +272,12 @@ TEST(ExactNearestNeighbors, FindsExactCopiesAndDuplicates) {
   EXPECT_FLOAT_EQ(distances.at<float>(0, 1), 0.0f);
 }
 
-TEST(ExactNearestNeighbors, ReadsQueriesThatAreNotContinuous) {
+TEST(PrunedPrototypeSearch, ReadsQueriesThatAreNotContinuous) {
   const cv::Mat data = clusteredRows(300, 36, 4);
   const cv::Mat wide = clusteredRows(50, 40, 5);
   const cv::Mat queries = wide.colRange(2, 38);  // a view: rows are 40 floats apart
   ASSERT_FALSE(queries.isContinuous());
-  ExactNearestNeighbors search;
+  PrunedPrototypeSearch search;
   search.build(data);
   cv::Mat indices, distances, expected_indices, expected_distances;
   search.knn(queries, 3, indices, distances);
@@ -285,8 +285,8 @@ TEST(ExactNearestNeighbors, ReadsQueriesThatAreNotContinuous) {
   EXPECT_EQ(cv::norm(indices, expected_indices, cv::NORM_INF), 0.0);
 }
 
-TEST(ExactNearestNeighbors, CapsKAndRefusesBadInput) {
-  ExactNearestNeighbors search;
+TEST(PrunedPrototypeSearch, CapsKAndRefusesBadInput) {
+  PrunedPrototypeSearch search;
   cv::Mat indices, distances;
   EXPECT_THROW(search.knn(cv::Mat::zeros(1, 36, CV_32F), 1, indices, distances),
                common::InvalidInput);
@@ -302,16 +302,16 @@ TEST(ExactNearestNeighbors, CapsKAndRefusesBadInput) {
                common::InvalidInput);
   search.knn(cv::Mat(0, 36, CV_32F), 1, indices, distances);
   EXPECT_EQ(indices.rows, 0);
-  ExactSearchParams bad;
+  PrunedSearchParams bad;
   bad.bound_dims = 0;
-  EXPECT_THROW(ExactNearestNeighbors{bad}, common::InvalidParameter);
+  EXPECT_THROW(PrunedPrototypeSearch{bad}, common::InvalidParameter);
   bad.bound_dims = 17;
-  EXPECT_THROW(ExactNearestNeighbors{bad}, common::InvalidParameter);
+  EXPECT_THROW(PrunedPrototypeSearch{bad}, common::InvalidParameter);
 }
 
 // Every SIMD level this machine runs (the kernels are chosen at build()), exact and with a
 // row budget: the brute force's answer, and the same rows at every level.
-TEST(ExactNearestNeighbors, EverySimdLevelAgreesWithBruteForce) {
+TEST(PrunedPrototypeSearch, EverySimdLevelAgreesWithBruteForce) {
   const cv::Mat data = clusteredRows(3001, 36, 50);
   const cv::Mat queries = clusteredRows(200, 36, 51);
   const int k = 4;
@@ -321,9 +321,9 @@ TEST(ExactNearestNeighbors, EverySimdLevelAgreesWithBruteForce) {
     cv::Mat first;
     for (const common::SimdLevel level : common::supportedSimdLevels()) {
       SCOPED_TRACE(std::string(common::simdLevelName(level)) + " budget " + std::to_string(budget));
-      ExactSearchParams params;
+      PrunedSearchParams params;
       params.row_budget = budget;
-      ExactNearestNeighbors search(params);
+      PrunedPrototypeSearch search(params);
       {
         common::ScopedSimdLevel scoped(level);
         search.build(data);

@@ -1,4 +1,4 @@
-#include "ir_terrain/learning/exact_nearest_neighbors.h"
+#include "ir_terrain/learning/pruned_prototype_search.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 
 #include <Eigen/Dense>
 
-#include "exact_nearest_neighbors_kernels.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
+#include "pruned_prototype_search_kernels.h"
 
 namespace ir_terrain::learning {
 
@@ -28,7 +28,7 @@ const float kSkip = std::numeric_limits<float>::quiet_NaN();
 
 using RowMatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// The plain C++ kernels (exact_nearest_neighbors_kernels.h says what each does).
+// The plain C++ kernels (pruned_prototype_search_kernels.h says what each does).
 void boundGroupsPlain(const float* lanes, const float* lane_norms, int groups, int m,
                       const float* minus_2q, float q_norm, float* partial, float* group_min,
                       int* best) {
@@ -108,40 +108,40 @@ constexpr int kStepGroups = 4;
 
 }  // namespace
 
-const ExactSearchKernels& exactSearchKernels(common::SimdLevel level) {
+const PrunedSearchKernels& prunedSearchKernels(common::SimdLevel level) {
 #ifdef IR_TERRAIN_AVX2_KERNELS
-  if (level == common::SimdLevel::kAvx2) return kernels_avx2::kExactSearchKernels;
+  if (level == common::SimdLevel::kAvx2) return kernels_avx2::kPrunedSearchKernels;
 #endif
   (void)level;
-  return kernels_baseline::kExactSearchKernels;
+  return kernels_baseline::kPrunedSearchKernels;
 }
 
-const ExactSearchKernels& plainExactSearchKernels() {
+const PrunedSearchKernels& plainPrunedSearchKernels() {
   // The rotation is plain loops at every level: the baseline's.
-  static const ExactSearchKernels plain = {boundGroupsPlain, extendGroupPlain, nextGroupPlain,
-                                           squaredDistancePlain,
-                                           kernels_baseline::kExactSearchKernels.to_axes};
+  static const PrunedSearchKernels plain = {boundGroupsPlain, extendGroupPlain, nextGroupPlain,
+                                            squaredDistancePlain,
+                                            kernels_baseline::kPrunedSearchKernels.to_axes};
   return plain;
 }
 
-void ExactSearchParams::validate() const {
-  common::requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "ExactSearchParams",
+void PrunedSearchParams::validate() const {
+  common::requireParameter(bound_dims >= 1 && bound_dims <= kMaxBoundDims, "PrunedSearchParams",
                            "bound_dims", bound_dims, "must be in [1, 16]");
-  common::requireParameter(row_budget >= 0, "ExactSearchParams", "row_budget", row_budget,
+  common::requireParameter(row_budget >= 0, "PrunedSearchParams", "row_budget", row_budget,
                            "must be 0 (exact) or positive");
 }
 
-ExactNearestNeighbors::ExactNearestNeighbors(const ExactSearchParams& params) : params_(params) {
+PrunedPrototypeSearch::PrunedPrototypeSearch(const PrunedSearchParams& params) : params_(params) {
   params_.validate();
 }
 
-void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
+void PrunedPrototypeSearch::build(const cv::Mat& descriptors) {
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
     throw common::InvalidInput(
-        "ExactNearestNeighbors: descriptors must be a non-empty CV_32F matrix");
+        "PrunedPrototypeSearch: descriptors must be a non-empty CV_32F matrix");
   }
   if (descriptors.cols > kMaxStages * kStageDims) {
-    throw common::InvalidInput("ExactNearestNeighbors: at most " +
+    throw common::InvalidInput("PrunedPrototypeSearch: at most " +
                                std::to_string(kMaxStages * kStageDims) + " columns");
   }
   size_ = descriptors.rows;
@@ -152,7 +152,7 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   // Chosen once: rows and queries go through the same rotation, so that a row's distance to its
   // own copy is exactly 0.
   kernels_ =
-      params_.use_simd ? &exactSearchKernels(common::simdLevel()) : &plainExactSearchKernels();
+      params_.use_simd ? &prunedSearchKernels(common::simdLevel()) : &plainPrunedSearchKernels();
 
   // Principal axes by decreasing variance: the bound's few coordinates then carry most of every
   // distance. Any orthonormal axes keep the bound valid; these make it tight.
@@ -262,7 +262,7 @@ void ExactNearestNeighbors::build(const cv::Mat& descriptors) {
   }
 }
 
-void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial, float* group_min,
+void PrunedPrototypeSearch::searchOne(const float* query, int k, float* partial, float* group_min,
                                       int* indices, float* squared) const {
   float q_norm = 0;
   for (int d = 0; d < bound_dims_; ++d) q_norm += query[d] * query[d];
@@ -460,11 +460,11 @@ void ExactNearestNeighbors::searchOne(const float* query, int k, float* partial,
   finish();
 }
 
-void ExactNearestNeighbors::knn(const cv::Mat& queries, int k, cv::Mat& indices,
+void PrunedPrototypeSearch::knn(const cv::Mat& queries, int k, cv::Mat& indices,
                                 cv::Mat& distances) const {
-  if (empty()) throw common::InvalidInput("ExactNearestNeighbors: knn() before build()");
+  if (empty()) throw common::InvalidInput("PrunedPrototypeSearch: knn() before build()");
   if (queries.type() != CV_32F || queries.cols != dims_) {
-    throw common::InvalidInput("ExactNearestNeighbors: queries must be CV_32F with " +
+    throw common::InvalidInput("PrunedPrototypeSearch: queries must be CV_32F with " +
                                std::to_string(dims_) + " columns, got " +
                                std::to_string(queries.cols));
   }

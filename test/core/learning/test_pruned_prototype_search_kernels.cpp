@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "../common/simd_levels.h"
-#include "core/learning/exact_nearest_neighbors_kernels.h"
+#include "core/learning/pruned_prototype_search_kernels.h"
 
 namespace ir_terrain::learning {
 namespace {
@@ -42,9 +42,9 @@ void expectSame(const std::vector<float>& expected, const std::vector<float>& ac
   }
 }
 
-TEST(ExactSearchKernels, BoundGroupsAgreeWithPlain) {
+TEST(PrunedSearchKernels, BoundGroupsAgreeWithPlain) {
   Integers random(1);
-  const ExactSearchKernels& plain = plainExactSearchKernels();
+  const PrunedSearchKernels& plain = plainPrunedSearchKernels();
   for (const int groups : {0, 1, 2, 5}) {
     for (const int m : {1, 3, 8, 10, 16}) {
       const int rows = groups * kGroupRows;
@@ -69,9 +69,9 @@ TEST(ExactSearchKernels, BoundGroupsAgreeWithPlain) {
                        std::to_string(track_best));
           std::vector<float> p(rows, -1.0f), g(groups * kLanes, -1.0f);
           std::vector<int> b(kLanes, -2);
-          exactSearchKernels(level).bound_groups(lanes.data(), norms.data(), groups, m,
-                                                 minus_2q.data(), q_norm, p.data(), g.data(),
-                                                 track_best ? b.data() : nullptr);
+          prunedSearchKernels(level).bound_groups(lanes.data(), norms.data(), groups, m,
+                                                  minus_2q.data(), q_norm, p.data(), g.data(),
+                                                  track_best ? b.data() : nullptr);
           expectSame(partial, p, "partial");
           expectSame(group_min, g, "group_min");
           EXPECT_EQ(best, b);
@@ -81,9 +81,9 @@ TEST(ExactSearchKernels, BoundGroupsAgreeWithPlain) {
   }
 }
 
-TEST(ExactSearchKernels, ExtendGroupAgreesWithPlain) {
+TEST(PrunedSearchKernels, ExtendGroupAgreesWithPlain) {
   Integers random(2);
-  const ExactSearchKernels& plain = plainExactSearchKernels();
+  const PrunedSearchKernels& plain = plainPrunedSearchKernels();
   for (const int stages : {0, 1, 2, 5}) {
     for (int trial = 0; trial < 20; ++trial) {
       std::vector<float> rest(static_cast<size_t>(kGroupBlocks) * stages * kStageDims * kLanes);
@@ -101,8 +101,8 @@ TEST(ExactSearchKernels, ExtendGroupAgreesWithPlain) {
         for (const common::SimdLevel level : common::supportedSimdLevels()) {
           SCOPED_TRACE(std::string(common::simdLevelName(level)) + " stages " +
                        std::to_string(stages) + " limit " + std::to_string(limit));
-          EXPECT_EQ(exactSearchKernels(level).extend_group(rest.data(), rest_norms.data(), stages,
-                                                           q, start.data(), limit),
+          EXPECT_EQ(prunedSearchKernels(level).extend_group(rest.data(), rest_norms.data(), stages,
+                                                            q, start.data(), limit),
                     expected);
         }
       }
@@ -110,9 +110,9 @@ TEST(ExactSearchKernels, ExtendGroupAgreesWithPlain) {
   }
 }
 
-TEST(ExactSearchKernels, NextGroupAgreesWithPlain) {
+TEST(PrunedSearchKernels, NextGroupAgreesWithPlain) {
   Integers random(3);
-  const ExactSearchKernels& plain = plainExactSearchKernels();
+  const PrunedSearchKernels& plain = plainPrunedSearchKernels();
   for (const int groups : {0, 1, 2, 7, 20}) {
     std::vector<float> group_min(groups * kLanes);
     for (auto& v : group_min)
@@ -123,7 +123,7 @@ TEST(ExactSearchKernels, NextGroupAgreesWithPlain) {
         for (const common::SimdLevel level : common::supportedSimdLevels()) {
           SCOPED_TRACE(std::string(common::simdLevelName(level)) + " groups " +
                        std::to_string(groups));
-          EXPECT_EQ(exactSearchKernels(level).next_group(group_min.data(), from, groups, limit),
+          EXPECT_EQ(prunedSearchKernels(level).next_group(group_min.data(), from, groups, limit),
                     expected);
         }
       }
@@ -131,16 +131,16 @@ TEST(ExactSearchKernels, NextGroupAgreesWithPlain) {
   }
 }
 
-TEST(ExactSearchKernels, SquaredDistanceAndRotationAgreeWithPlain) {
+TEST(PrunedSearchKernels, SquaredDistanceAndRotationAgreeWithPlain) {
   Integers random(4);
-  const ExactSearchKernels& plain = plainExactSearchKernels();
+  const PrunedSearchKernels& plain = plainPrunedSearchKernels();
   for (const int n : {0, 8, 16, 40, 256}) {
     std::vector<float> a(n), b(n);
     for (auto& v : a) v = random(-50, 50);
     for (auto& v : b) v = random(-50, 50);
     for (const common::SimdLevel level : common::supportedSimdLevels()) {
       SCOPED_TRACE(std::string(common::simdLevelName(level)) + " n " + std::to_string(n));
-      EXPECT_EQ(exactSearchKernels(level).squared_distance(a.data(), b.data(), n),
+      EXPECT_EQ(prunedSearchKernels(level).squared_distance(a.data(), b.data(), n),
                 plain.squared_distance(a.data(), b.data(), n));
     }
   }
@@ -159,7 +159,7 @@ TEST(ExactSearchKernels, SquaredDistanceAndRotationAgreeWithPlain) {
     for (const common::SimdLevel level : common::supportedSimdLevels()) {
       SCOPED_TRACE(std::string(common::simdLevelName(level)) + " dims " + std::to_string(dims));
       std::vector<float> out(dims + 1, -1.0f);
-      exactSearchKernels(level).to_axes(x.data(), axes.data(), mean.data(), dims, out.data());
+      prunedSearchKernels(level).to_axes(x.data(), axes.data(), mean.data(), dims, out.data());
       EXPECT_EQ(out[dims], -1.0f) << "wrote past the row";
       out.pop_back();
       EXPECT_EQ(out, expected);

@@ -1,6 +1,7 @@
-// Exact k-nearest-neighbour search (Euclidean) over descriptor rows: a brute force over
-// contiguous float arrays, pruned by lower bounds so that most rows cost a few fused
-// multiply-adds, many none, and only a handful a full distance.
+// The pruned prototype search: k-nearest-neighbour search (Euclidean) over descriptor rows, a
+// brute force over contiguous float arrays pruned by lower bounds, so that most rows cost a few
+// fused multiply-adds, many none, and only a handful a full distance. Exact without a row
+// budget; with one (what the NN classifier uses) it answers approximately at a bounded cost.
 //
 // build() moves the rows into their principal axes (centred and rotated: distances do not
 // change) and splits them into up to 8 cells, by the second coordinate and then the third, each
@@ -31,9 +32,9 @@
 
 namespace ir_terrain::learning {
 
-struct ExactSearchKernels;
+struct PrunedSearchKernels;
 
-struct ExactSearchParams {
+struct PrunedSearchParams {
   int bound_dims = 10;  ///< coordinates of the first lower bound, in [1, 16] (capped at columns)
   /// 0: exact. Otherwise a query stops once the first bound was computed for this many rows
   /// (whole steps of 32-128 rows, so a few more) and returns the nearest rows found so far:
@@ -48,9 +49,9 @@ struct ExactSearchParams {
   void validate() const;  ///< throws InvalidParameter naming the field and value
 };
 
-class ExactNearestNeighbors {
+class PrunedPrototypeSearch {
  public:
-  explicit ExactNearestNeighbors(const ExactSearchParams& params = {});
+  explicit PrunedPrototypeSearch(const PrunedSearchParams& params = {});
 
   /// Indexes the rows of `descriptors` (CV_32F, non-empty; copied, rotated).
   void build(const cv::Mat& descriptors);
@@ -61,7 +62,7 @@ class ExactNearestNeighbors {
   /// both queries.rows x k, nearest first. k is capped at size().
   void knn(const cv::Mat& queries, int k, cv::Mat& indices, cv::Mat& distances) const;
 
-  const ExactSearchParams& params() const { return params_; }
+  const PrunedSearchParams& params() const { return params_; }
 
  private:
   /// A cell: groups [first_group, end_group) and the range of its rows' second and third
@@ -75,7 +76,7 @@ class ExactNearestNeighbors {
   void searchOne(const float* query, int k, float* partial, float* group_min, int* indices,
                  float* squared) const;
 
-  ExactSearchParams params_;
+  PrunedSearchParams params_;
   int size_ = 0;
   int dims_ = 0;         ///< descriptor columns
   int padded_dims_ = 0;  ///< dims_ rounded up to a multiple of 8 (zeros after dims_)
@@ -99,7 +100,7 @@ class ExactNearestNeighbors {
   /// coordinate bound_dims_ + e; rest_norms_: blocks_ x stages_ x 8, squared norm per stage.
   std::vector<float> rest_, rest_norms_;
   float max_norm_ = 0;  ///< largest squared norm of a row: scales the rounding slack
-  const ExactSearchKernels* kernels_ = nullptr;  ///< chosen at build()
+  const PrunedSearchKernels* kernels_ = nullptr;  ///< chosen at build()
 };
 
 }  // namespace ir_terrain::learning

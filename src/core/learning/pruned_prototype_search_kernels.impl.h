@@ -1,5 +1,5 @@
 // The pruned k-NN search's kernels, compiled once per SIMD level
-// (exact_nearest_neighbors_kernels.h); include only from a unit that included
+// (pruned_prototype_search_kernels.h); include only from a unit that included
 // ../common/simd_mode.h first. A block of 8 rows is 8 / kWidth vectors (two at 128 bits, one at
 // 256); the four blocks of a group are handled side by side, each with its own accumulators:
 // one chain of dependent instructions would wait on their latency.
@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <limits>
 
-#include "exact_nearest_neighbors_kernels.h"
+#include "pruned_prototype_search_kernels.h"
 
 namespace ir_terrain::learning {
 namespace IR_TERRAIN_SIMD_NAMESPACE {
@@ -147,9 +147,9 @@ void toAxes(const float* x, const float* axes_by_column, const float* mean_in_ax
 
 }  // namespace
 
-extern const ExactSearchKernels kExactSearchKernels;
-const ExactSearchKernels kExactSearchKernels = {boundGroups, extendGroup, nextGroup,
-                                                squaredDistance, toAxes};
+extern const PrunedSearchKernels kPrunedSearchKernels;
+const PrunedSearchKernels kPrunedSearchKernels = {boundGroups, extendGroup, nextGroup,
+                                                  squaredDistance, toAxes};
 
 }  // namespace IR_TERRAIN_SIMD_NAMESPACE
 }  // namespace ir_terrain::learning
