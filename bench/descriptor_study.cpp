@@ -34,8 +34,8 @@ struct Variant {
 
 // Reference U-SURF descriptor: N x N subregions of 5 x 5 samples over 20s, soft binning, Haar
 // boxes at the pixel corner nearest to each sample, clamped inside the image.
-cv::Mat describeReference(const features::IntegralImage& ii,
-                          const std::vector<cv::KeyPoint>& keypoints, int n, const Variant& v) {
+cv::Mat describeReference(const IntegralImage& ii, const std::vector<cv::KeyPoint>& keypoints,
+                          int n, const Variant& v) {
   const int m = 5 * n;
   const int max_side = std::min(ii.width(), ii.height()) & ~1;
   cv::Mat out(static_cast<int>(keypoints.size()), 4 * n * n, CV_32F, cv::Scalar(0));
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
   cv::Mat lib1, lib3;
   detector.detectAndDescribe(g1, k1, lib1);
   detector.detectAndDescribe(g3, k3, lib3);
-  features::IntegralImage i1, i3;
+  IntegralImage i1, i3;
   i1.compute(g1);
   i3.compute(g3);
   const cv::Mat ref1 = describeReference(i1, k1, 3, variants[4]);
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   warp_params.detector.hessian_threshold = 0.0002f;
   ir_terrain::features::USurf warp_detector(warp_params);
   struct WarpPair {
-    features::IntegralImage a, b;
+    IntegralImage a, b;
     std::vector<cv::KeyPoint> ka, kb;
     cv::Matx33d H;
     int angle;

@@ -32,12 +32,12 @@ using ir_terrain::learning::TerrainModel;
 constexpr int kMaxPixels = 160 * 160;
 constexpr int kMaxRawSide = 96;
 
-std::shared_ptr<const learning::TerrainModel> shippedModel(const std::string& name) {
-  return std::make_shared<const learning::TerrainModel>(ir_terrain::learning::loadModel(
+std::shared_ptr<const TerrainModel> shippedModel(const std::string& name) {
+  return std::make_shared<const TerrainModel>(ir_terrain::learning::loadModel(
       std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/" + name));
 }
 
-std::shared_ptr<const learning::TerrainModel> smallNearestNeighborModel() {
+std::shared_ptr<const TerrainModel> smallNearestNeighborModel() {
   cv::Mat descriptors(90, 36, CV_32F);
   cv::RNG rng(3);
   rng.fill(descriptors, cv::RNG::UNIFORM, -0.5, 0.5);
@@ -45,13 +45,13 @@ std::shared_ptr<const learning::TerrainModel> smallNearestNeighborModel() {
   for (int i = 0; i < descriptors.rows; ++i) labels[i] = 1 + i % ir_terrain::common::kNumClasses;
   auto nn = std::make_shared<ir_terrain::learning::NearestNeighborClassifier>();
   nn->train(descriptors, labels);
-  auto model = std::make_shared<learning::TerrainModel>();
+  auto model = std::make_shared<TerrainModel>();
   model->classifier = nn;
   return model;
 }
 
-const std::shared_ptr<const learning::TerrainModel>& model(int choice) {
-  static const std::shared_ptr<const learning::TerrainModel> models[] = {
+const std::shared_ptr<const TerrainModel>& model(int choice) {
+  static const std::shared_ptr<const TerrainModel> models[] = {
       shippedModel("mlp-lm.yml"), shippedModel("mlp-rprop.yml"), smallNearestNeighborModel()};
   return models[choice % 3];
 }
