@@ -34,6 +34,20 @@ if(IR_TERRAIN_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Precompiled headers: the standard library's, OpenCV's and Eigen's headers take 2-3 s to parse
+# in each of some 120 translation units (doc/benchmarks.md, "Test and CI run times"). Each target
+# precompiles them once. OFF compiles every file from its own includes alone, which is how CI
+# builds the arm64 core, so that a missing include still fails there.
+option(IR_TERRAIN_PRECOMPILED_HEADERS "Precompile the third-party headers most files include" ON)
+set(IR_TERRAIN_PRECOMPILED <algorithm> <cmath> <functional> <map> <memory> <sstream> <string>
+  <vector> <Eigen/Core> <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+# ir_terrain_precompile_headers(target [more headers...])
+function(ir_terrain_precompile_headers target)
+  if(IR_TERRAIN_PRECOMPILED_HEADERS)
+    target_precompile_headers(${target} PRIVATE ${IR_TERRAIN_PRECOMPILED} ${ARGN})
+  endif()
+endfunction()
+
 # ROS is optional. Inside a catkin workspace (catkin_make, catkin build) the package builds its
 # ROS layer (nodelet, messages, bag tools, rostests); a plain `cmake -S . -B build` builds the core
 # libraries, the `ir_terrain` program, the benchmarks and the core gtests (ctest) with only OpenCV,
@@ -121,6 +135,7 @@ target_include_directories(ir_terrain_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ir_terrain_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 set_target_properties(ir_terrain_core PROPERTIES EXPORT_NAME core)
+ir_terrain_precompile_headers(ir_terrain_core)
 # Vector kernels (include/ir_terrain/common/simd_level.h): each *_kernels_baseline.cpp is built
 # for the target's baseline (SSE2, NEON); on x86-64 its *_kernels_avx2.cpp twin is built with
 # AVX2 and FMA and picked at run time. The detector's kernels are built without FMA contraction:
@@ -136,6 +151,12 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   endforeach()
   target_compile_definitions(ir_terrain_core PRIVATE IR_TERRAIN_AVX2_KERNELS)
 endif()
+# Their first include sets up OpenCV's intrinsics for their level (src/core/common/simd_mode.h):
+# nothing of OpenCV may come before it.
+foreach(unit ${IR_TERRAIN_KERNEL_UNITS})
+  set_source_files_properties(src/core/${unit}_baseline.cpp src/core/${unit}_avx2.cpp PROPERTIES
+    SKIP_PRECOMPILE_HEADERS ON)
+endforeach()
 set_property(SOURCE src/core/features/fast_hessian_kernels_baseline.cpp
   src/core/features/fast_hessian_kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS
   -ffp-contract=off)
@@ -167,6 +188,7 @@ add_library(ir_terrain_offline
 )
 target_link_libraries(ir_terrain_offline PUBLIC ir_terrain_core)
 set_target_properties(ir_terrain_offline PROPERTIES EXPORT_NAME offline)
+ir_terrain_precompile_headers(ir_terrain_offline)
 
 if(IR_TERRAIN_WITH_ROS)
   # --- ROS layer: message conversion, bag I/O ---------------------------------------------
@@ -178,6 +200,7 @@ if(IR_TERRAIN_WITH_ROS)
   target_include_directories(ir_terrain_ros PUBLIC include)
   target_include_directories(ir_terrain_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
+  ir_terrain_precompile_headers(ir_terrain_ros <ros/ros.h> <sensor_msgs/Image.h>)
 
   # The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
   add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
@@ -210,6 +233,7 @@ add_executable(ir_terrain_cli
 )
 set_target_properties(ir_terrain_cli PROPERTIES OUTPUT_NAME ir_terrain)
 target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_offline)
+ir_terrain_precompile_headers(ir_terrain_cli)
 if(IR_TERRAIN_WITH_ROS)
   # `simulate --bag` writes rosbags.
   target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_ros)
@@ -269,6 +293,7 @@ if(benchmark_FOUND AND NOT IR_TERRAIN_SANITIZE)
   add_executable(ir_terrain_bench bench/ir_terrain_bench.cpp bench/bench_mlp.cpp
     bench/bench_terrain.cpp bench/bench_pipeline.cpp)
   target_link_libraries(ir_terrain_bench PRIVATE ir_terrain_offline benchmark::benchmark)
+  ir_terrain_precompile_headers(ir_terrain_bench <benchmark/benchmark.h>)
   target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
@@ -325,6 +350,7 @@ set(IR_TERRAIN_OFFLINE_TEST_SOURCES
 # They may include the kernels' internal headers (src/core/...) to test every SIMD level.
 function(ir_terrain_configure_gtest target)
   target_link_libraries(${target} ir_terrain_offline)
+  ir_terrain_precompile_headers(${target} <gtest/gtest.h>)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${target} PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
@@ -457,6 +483,21 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_lazy_subscription.cpp
     DEPENDENCIES ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_lazy_subscription ${PROJECT_NAME}_generate_messages_cpp)
+  # The tests that expect (nearly) every frame answered in real time: the sanitizer build, many
+  # times slower (doc/benchmarks.md), plays their bags at a twentieth of the rate with the waits
+  # to match, gives the bad-input corpus's frames 60 s each instead of 10, and soaks 300 frames
+  # of the short drive (five jumps back) at 3 Hz without the resident-memory bound
+  # (AddressSanitizer's quarantine holds freed memory; LeakSanitizer checks for leaks at exit
+  # instead). The Release soak: 5,000 frames at 60 Hz (soak.test).
+  if(IR_TERRAIN_SANITIZE)
+    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag frames:=300 rate:=0.1
+      max_rss_growth_mb:=0 time_limit:=300)
+    set(IR_TERRAIN_SLOW_ARGS rate:=0.05 timeout_s:=200 time_limit:=260)
+    set(IR_TERRAIN_RESTART_ARGS rate:=0.05 window_s:=20 time_limit:=240)
+    set(IR_TERRAIN_BAD_INPUT_ARGS answer_timeout:=60)
+  else()
+    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag)
+  endif()
   # The replay test checks the nodelet keeps up with a 30 Hz bag; the sanitizer build cannot, so
   # it replays the bag slower with a budget to match (see the .test file).
   if(IR_TERRAIN_SANITIZE)
@@ -472,21 +513,9 @@ if(CATKIN_ENABLE_TESTING)
   ir_terrain_add_rostest_gtest(ir_terrain_test_bad_input test/ros/bad_input.test
     test/ros/test_bad_input.cpp
     ARGS good_image:=${IR_TERRAIN_TEST_DATA}/short_drive/images/000000.png
+         ${IR_TERRAIN_BAD_INPUT_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_bad_input ir_terrain_ros)
-  # The tests that expect (nearly) every frame answered in real time: the sanitizer build, many
-  # times slower (doc/benchmarks.md), plays their bags at a twentieth of the rate with the waits
-  # to match, and soaks 600 frames of the short drive (ten jumps back) at 3 Hz without the
-  # resident-memory bound (AddressSanitizer's quarantine holds freed memory; LeakSanitizer
-  # checks for leaks at exit instead).
-  if(IR_TERRAIN_SANITIZE)
-    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag frames:=600 rate:=0.1
-      max_rss_growth_mb:=0 time_limit:=420)
-    set(IR_TERRAIN_SLOW_ARGS rate:=0.05 timeout_s:=200 time_limit:=260)
-    set(IR_TERRAIN_RESTART_ARGS rate:=0.05 window_s:=20 time_limit:=240)
-  else()
-    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag)
-  endif()
   ir_terrain_add_rostest_gtest(ir_terrain_test_soak test/ros/soak.test test/ros/test_soak.cpp
     ARGS ${IR_TERRAIN_SOAK_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)

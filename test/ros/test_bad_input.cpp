@@ -10,6 +10,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -39,6 +40,8 @@ class BadInput : public testing::Test {
     ros::NodeHandle pnh("~");
     good_ = cv::imread(pnh.param<std::string>("good_image", ""), cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(good_.empty()) << "~good_image";
+    // How long a frame may take to be answered: the sanitizer build, many times slower, sets more.
+    answer_timeout_ = pnh.param("answer_timeout", 10.0);
     image_pub_ = nh_.advertise<sensor_msgs::Image>("/ir/image_raw", 10);
     info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/ir/camera_info", 10);
     labels_sub_ = nh_.subscribe<sensor_msgs::Image>("/labels", 50,
@@ -82,8 +85,8 @@ class BadInput : public testing::Test {
     image_pub_.publish(image);
     if (with_info) info_pub_.publish(info);
   }
-  testing::AssertionResult waitForLabels(const ros::Time& stamp, double seconds = 10.0) {
-    return waitFor([&] { return labelled(stamp); }, seconds,
+  testing::AssertionResult waitForLabels(const ros::Time& stamp, double seconds = 0.0) {
+    return waitFor([&] { return labelled(stamp); }, std::max(seconds, answer_timeout_),
                    "the labels of the frame stamped " + std::to_string(stamp.toSec()));
   }
   bool hasLogLine(const std::string& text) {
@@ -139,6 +142,7 @@ class BadInput : public testing::Test {
   std::set<ros::Time> labelled_;
   std::vector<std::string> log_;
   cv::Mat good_;
+  double answer_timeout_ = 10.0;
   static ros::Time stamp_;  // shared by the tests: the nodelet sees one stream
 };
 

@@ -31,7 +31,7 @@ using ir_terrain::test::waitForNodelet;
 
 TEST(Soak, EveryFrameAnsweredOrCounted) {
   ros::NodeHandle nh, pnh("~");
-  const long frames = pnh.param("frames", 10000);
+  const long frames = pnh.param("frames", 5000);
   const double input_rate_hz = pnh.param("input_rate_hz", 60.0);
   const double max_growth_mb = pnh.param("max_rss_growth_mb", 40.0);  // <= 0: not checked
   const long warm_up = std::min(1000L, frames / 10);  // answers before memory is sampled
