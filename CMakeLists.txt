@@ -121,6 +121,7 @@ add_library(ir_terrain_core
   src/core/segmentation/membership_segmenter.cpp
   src/core/pipeline/gain_control.cpp
   src/core/pipeline/terrain_pipeline.cpp
+  src/core/tracking/camera_mounting.cpp
   src/core/tracking/feature_matcher.cpp
   src/core/tracking/filter_checks.cpp
   src/core/tracking/position_filter.cpp
@@ -335,6 +336,7 @@ set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/pipeline/test_gain_control.cpp
   test/core/pipeline/test_terrain_pipeline.cpp
   test/core/pipeline/test_terrain_pipeline_inputs.cpp
+  test/core/tracking/test_camera_mounting.cpp
   test/core/tracking/test_feature_matcher.cpp
   test/core/tracking/test_pose_filters.cpp
   test/core/tracking/test_relative_pose.cpp
@@ -516,6 +518,11 @@ if(CATKIN_ENABLE_TESTING)
          ${IR_TERRAIN_BAD_INPUT_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   target_link_libraries(ir_terrain_test_bad_input ir_terrain_ros)
+  # The same test program on a nodelet started with a model file that cannot be loaded.
+  add_rostest(test/ros/model_recovery.test
+    ARGS good_image:=${IR_TERRAIN_TEST_DATA}/short_drive/images/000000.png
+         ${IR_TERRAIN_BAD_INPUT_ARGS}
+    DEPENDENCIES ir_terrain_test_bad_input ir_terrain_test_data ir_terrain_nodelet)
   ir_terrain_add_rostest_gtest(ir_terrain_test_soak test/ros/soak.test test/ros/test_soak.cpp
     ARGS ${IR_TERRAIN_SOAK_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
@@ -523,6 +530,11 @@ if(CATKIN_ENABLE_TESTING)
   ir_terrain_add_rostest_gtest(ir_terrain_test_manager_restart test/ros/manager_restart.test
     test/ros/test_manager_restart.cpp
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_RESTART_ARGS}
+    DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
+  # The camera mounted by a URDF (robot_state_publisher): the nodelet's odom -> base_link.
+  ir_terrain_add_rostest_gtest(ir_terrain_test_rover_frames test/ros/rover_frames.test
+    test/ros/test_rover_frames.cpp
+    ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   ir_terrain_add_rostest_gtest(ir_terrain_test_replay_loop test/ros/replay_loop.test
     test/ros/test_replay_loop.cpp

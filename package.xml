@@ -37,6 +37,7 @@
   <depend>zlib</depend>
 
   <test_depend>rostest</test_depend>
+  <test_depend>robot_state_publisher</test_depend>
   <test_depend>gtest</test_depend>
 
   <export>

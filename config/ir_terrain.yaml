@@ -27,7 +27,8 @@ max_frozen_s: 5.0             # last result for up to this long; longer: a stuck
 overlay_alpha: 0.45  # opacity of the class colours on labels_color
 queue_size: 5
 always_subscribe: false  # true: stay subscribed to the camera even when nobody listens
-expected_rate: 30.0       # Hz, for the diagnostics (input rate, processing budget)
+# expected_rate: 30.0     # Hz, for the diagnostics (input rate, processing budget, stamp gaps);
+                          # unset (the default): measured from the stamps (median interval)
 
 # Tracking and the camera pose (see README, "Tracking and the camera pose")
 use_tracking: true
@@ -41,6 +42,9 @@ ransac_threshold_px: 1.0
 camera_height_m: 1.6          # scale of the monocular translation
 reacquire_radius_px: 120.0    # search radius for the first frame after a freeze
 odom_frame: odom
+base_frame: ""                # the rover's frame (e.g. base_link): tf and odometry give
+                              # odom -> base_frame, the camera's mounting base_frame -> camera
+                              # frame is looked up on tf (URDF); empty: odom -> camera frame
 camera_frame: ""              # empty: the image's frame_id
 publish_tf: true
 tf_pose: predicted            # predicted (for the image time) | estimated

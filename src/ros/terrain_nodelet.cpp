@@ -13,7 +13,12 @@
 #include "ir_terrain/TerrainFeatures.h"
 #include "ir_terrain/TerrainStatus.h"
 
+#include <algorithm>
+#include <limits>
+#include <optional>
+
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/name_table.h"
 #include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/ros/image_conversion.h"
 #include "ir_terrain/visualization/label_overlay.h"
@@ -56,48 +61,42 @@ pipeline::TerrainPipelineParams TerrainNodelet::readParams(ros::NodeHandle& pnh)
   return p;
 }
 
+namespace {
+
+// ~tf_pose: which pose goes out on tf for the image time.
+enum class TfPose { kPredicted, kEstimated };
+constexpr common::NameTable<TfPose, 2> kTfPoseNames = {{
+    {TfPose::kPredicted, "predicted"},
+    {TfPose::kEstimated, "estimated"},
+}};
+
+// Frames whose stamps give the measured rate: about a second of a 30 Hz camera.
+constexpr size_t kRateIntervals = 31;
+
+}  // namespace
+
 void TerrainNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  std::string model_path;
-  pnh.param<std::string>("model", model_path, "");
   pnh.param("overlay_alpha", overlay_alpha_, overlay_alpha_);
-  int queue_size = 5;
-  pnh.param("queue_size", queue_size, queue_size);
-  std::string transport = "raw";
-  pnh.param("image_transport", transport, transport);
-  if (transport != "raw" && transport != "compressed") {
-    NODELET_ERROR(
-        "ir_terrain: ~image_transport = '%s': this nodelet takes 'raw' (sensor_msgs/Image) or "
-        "'compressed' (sensor_msgs/CompressedImage, decoded with OpenCV); not subscribing",
-        transport.c_str());
-    return;
-  }
-  compressed_input_ = transport == "compressed";
+  pnh.param("queue_size", queue_size_, queue_size_);
   pnh.param("max_stamp_regression", max_stamp_regression_, max_stamp_regression_);
-  try {
-    auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(model_path));
-    pipeline_ = std::make_unique<pipeline::TerrainPipeline>(model, readParams(pnh));
-    NODELET_INFO("ir_terrain: model '%s' (%s) loaded from %s", model->name.c_str(),
-                 model->type().c_str(), model_path.c_str());
-    model_path_ = model_path;
-  } catch (const common::Error& e) {
-    // Configuration error: say so once, loudly, and stay up without subscribing.
-    NODELET_ERROR("ir_terrain: cannot start the terrain pipeline: %s (parameter ~model = '%s')",
-                  e.what(), model_path.c_str());
-    return;
-  }
   pnh.param("odom_frame", odom_frame_, odom_frame_);
   pnh.param<std::string>("camera_frame", camera_frame_, "");
+  pnh.param<std::string>("base_frame", base_frame_, "");
   pnh.param("publish_tf", publish_tf_, publish_tf_);
-  std::string tf_pose = "predicted";
-  pnh.param("tf_pose", tf_pose, tf_pose);
-  tf_predicted_ = tf_pose != "estimated";
-  use_tracking_ = pipeline_->params().tracking.enabled;  // dynamic_reconfigure may change it
   pnh.param("always_subscribe", always_subscribe_, always_subscribe_);
-  pnh.param("expected_rate", expected_rate_, expected_rate_);
-  min_rate_ = 0.7 * expected_rate_;
-  max_rate_ = 1.3 * expected_rate_;
+  expected_rate_set_ = pnh.getParam("expected_rate", expected_rate_);
+  if (expected_rate_set_ && !(expected_rate_ > 0)) {
+    NODELET_ERROR("ir_terrain: ~expected_rate = %g is not a rate; measuring it from the stamps",
+                  expected_rate_);
+    expected_rate_set_ = false;
+    expected_rate_ = 0;
+  }
+  min_rate_ = expected_rate_set_ ? 0.7 * expected_rate_ : 0.0;
+  max_rate_ = expected_rate_set_ ? 1.3 * expected_rate_ : std::numeric_limits<double>::infinity();
+
+  // The diagnostics first: whatever stops the nodelet below shows there.
   updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
   updater_->setHardwareID("ir_terrain");
   input_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
@@ -122,7 +121,44 @@ void TerrainNodelet::onInit() {
         last_diagnostics_clock_ = now;
         checkInputTopics();
       });
-  queue_size_ = queue_size;
+
+  // Start-up parameters the nodelet cannot work without.
+  std::string transport = "raw";
+  pnh.param("image_transport", transport, transport);
+  std::string tf_pose = "predicted";
+  pnh.param("tf_pose", tf_pose, tf_pose);
+  const std::optional<TfPose> tf_pose_value = common::findNamed(kTfPoseNames, tf_pose);
+  if (transport != "raw" && transport != "compressed") {
+    config_error_ = "~image_transport = '" + transport +
+                    "': this nodelet takes 'raw' (sensor_msgs/Image) or 'compressed' "
+                    "(sensor_msgs/CompressedImage, decoded with OpenCV)";
+  } else if (!tf_pose_value) {
+    config_error_ = "~tf_pose = '" + tf_pose + "': it is " + common::listOfNames(kTfPoseNames, "'");
+  }
+  if (!config_error_.empty()) {
+    NODELET_ERROR("ir_terrain: %s; not subscribing", config_error_.c_str());
+    return;
+  }
+  compressed_input_ = transport == "compressed";
+  tf_predicted_ = *tf_pose_value == TfPose::kPredicted;
+
+  // The model: without one the nodelet stays up and says why, until one is loaded.
+  hessian_from_model_ = !pnh.hasParam("hessian_threshold");
+  cell_size_from_model_ = !pnh.hasParam("cell_size_px");
+  pnh.param<std::string>("model", model_path_, "");
+  try {
+    auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(model_path_));
+    startPipeline(model);
+    NODELET_INFO("ir_terrain: model '%s' (%s) loaded from %s", model->name.c_str(),
+                 model->type().c_str(), model_path_.c_str());
+  } catch (const common::Error& e) {
+    model_error_ = "no model: cannot start the terrain pipeline with ~model = '" + model_path_ +
+                   "': " + e.what() + "; load one with ~reload_model or reconfigure `model`";
+    NODELET_ERROR("ir_terrain: %s", model_error_.c_str());
+  }
+  // The tracking switch as the parameters set it; dynamic_reconfigure may change it.
+  pnh.param("use_tracking", use_tracking_, use_tracking_);
+
   if (compressed_input_) {
     compressed_sync_ = std::make_unique<
         message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>(
@@ -141,6 +177,9 @@ void TerrainNodelet::onInit() {
       [this](const image_transport::SingleSubscriberPublisher&) { updateSubscription(); };
   // Pose outputs exist even with tracking off: dynamic_reconfigure may turn it on.
   tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  // The mounting and the camera frame's parents come from tf (a listener with its own thread).
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh, true);
   odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 10, connect, connect);
   predicted_pub_ = nh.advertise<geometry_msgs::PoseStamped>("pose_predicted", 10, connect, connect);
   points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points", 5, connect, connect);
@@ -150,12 +189,6 @@ void TerrainNodelet::onInit() {
   labels_pub_ = it_->advertise("labels", 1, image_connect, image_connect);
   color_pub_ = it_->advertise("labels_color", 1, image_connect, image_connect);
   confidence_pub_ = it_->advertise("confidence", 1, image_connect, image_connect);
-  // The features' settings start as the model's, unless the parameters say otherwise.
-  const features::USurfParams& features = pipeline_->model().features;
-  if (!pnh.hasParam("hessian_threshold")) {
-    pnh.setParam("hessian_threshold", static_cast<double>(features.detector.hessian_threshold));
-  }
-  if (!pnh.hasParam("cell_size_px")) pnh.setParam("cell_size_px", features.selection.cell_size_px);
   reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ir_terrain::TerrainConfig>>(
       reconfigure_mutex_, pnh);
   reconfigure_->setCallback(
@@ -165,17 +198,54 @@ void TerrainNodelet::onInit() {
   updateSubscriptionLocked();
 }
 
+bool TerrainNodelet::hasPipeline() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return pipeline_ != nullptr;
+}
+
+void TerrainNodelet::startPipeline(const std::shared_ptr<learning::TerrainModel>& model) {
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  auto pipeline = std::make_unique<pipeline::TerrainPipeline>(model, readParams(pnh));
+  // The features' settings: the model's, unless set at start-up. The parameters then say what
+  // is used, and the reconfigure server starts from them (and shows them).
+  features::USurfParams features = model->features;
+  if (hessian_from_model_) {
+    pnh.setParam("hessian_threshold", static_cast<double>(features.detector.hessian_threshold));
+  } else {
+    double hessian_threshold = features.detector.hessian_threshold;
+    pnh.param("hessian_threshold", hessian_threshold, hessian_threshold);
+    features.detector.hessian_threshold = static_cast<float>(hessian_threshold);
+  }
+  if (cell_size_from_model_) {
+    pnh.setParam("cell_size_px", features.selection.cell_size_px);
+  } else {
+    pnh.param("cell_size_px", features.selection.cell_size_px, features.selection.cell_size_px);
+  }
+  pipeline->setFeatureParams(features);
+  std::lock_guard<std::mutex> lock(mutex_);
+  pipeline_ = std::move(pipeline);
+  model_error_.clear();
+}
+
 bool TerrainNodelet::reloadModel(const std::string& path, std::string* message) {
   try {
     auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(path));
+    bool started = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (pipeline_) pipeline_->setModel(model);
+      started = pipeline_ != nullptr;
+    }
+    if (!started) startPipeline(model);
     std::lock_guard<std::mutex> lock(mutex_);
-    pipeline_->setModel(model);
     model_path_ = path;
     *message = "model '" + model->name + "' (" + model->type() + ") loaded from " + path;
     NODELET_INFO("ir_terrain: %s", message->c_str());
     return true;
   } catch (const common::Error& e) {
-    *message = std::string("model not changed (still ") + model_path_ + "): " + e.what();
+    *message = std::string("model not changed (") +
+               (hasPipeline() ? "still " + model_path_ : std::string("none loaded")) +
+               "): " + e.what();
     NODELET_ERROR("ir_terrain: %s", message->c_str());
     return false;
   }
@@ -186,17 +256,44 @@ bool TerrainNodelet::onReloadModel(std_srvs::Trigger::Request& /*request*/,
   // Reads ~model again: the way to load a model file that was replaced in place.
   std::string path = model_path_;
   getPrivateNodeHandle().getParam("model", path);
+  const bool first = !hasPipeline();
   response.success = reloadModel(path, &response.message);
+  if (first && response.success && reconfigure_) {
+    // The first model sets the features' settings the reconfigure server shows.
+    boost::recursive_mutex::scoped_lock lock(reconfigure_mutex_);
+    ir_terrain::TerrainConfig config = config_;
+    config.model = model_path_;
+    getPrivateNodeHandle().getParam("hessian_threshold", config.hessian_threshold);
+    getPrivateNodeHandle().getParam("cell_size_px", config.cell_size_px);
+    reconfigure_->updateConfig(config);
+    config_ = config;
+  }
   return true;
 }
 
 void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /*level*/) {
-  if (!config.model.empty() && config.model != model_path_) {
+  const bool first = !hasPipeline();
+  // Without a pipeline, the same path again is another try (the file may have been fixed);
+  // not during onInit, which has just tried it.
+  if (!config.model.empty() && (config.model != model_path_ || (first && ready_))) {
     std::string message;
-    reloadModel(config.model, &message);
+    if (reloadModel(config.model, &message) && first) {
+      // The first model sets the features' settings (unless they were set).
+      getPrivateNodeHandle().getParam("hessian_threshold", config.hessian_threshold);
+      getPrivateNodeHandle().getParam("cell_size_px", config.cell_size_px);
+    }
   }
   config.model = model_path_;  // the model in use: a refused path reverts
-  std::lock_guard<std::mutex> lock(mutex_);
+  config_ = config;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (pipeline_) applyConfig(config);
+  }
+  // Tracking switched on keeps the camera subscribed for tf; switched off it may not.
+  if (ready_) updateSubscription();
+}
+
+void TerrainNodelet::applyConfig(const ir_terrain::TerrainConfig& config) {
   pipeline::TerrainPipelineParams p = pipeline_->params();
   p.segmentation.radius_px = config.radius_px;
   p.segmentation.sigma_px = config.sigma_px;
@@ -291,10 +388,18 @@ common::CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
 }  // namespace
 
 void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status) {
-  const double budget_ms = 1000.0 / expected_rate_;
+  // No budget before the rate is known.
+  const double budget_ms =
+      expected_rate_ > 0 ? 1000.0 / expected_rate_ : std::numeric_limits<double>::infinity();
   const tracking::TrackingFrame& t = result_.tracking;
   status.summary(diagnostic_msgs::DiagnosticStatus::OK, "terrain pipeline running");
-  if (frames_ == 0) {
+  if (!config_error_.empty()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not running: " + config_error_);
+  } else if (!model_error_.empty()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, model_error_);
+  } else if (!mounting_error_.empty() && use_tracking_) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, mounting_error_);
+  } else if (frames_ == 0) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no frame processed yet");
   } else if (last_total_ms_ > budget_ms) {
     status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
@@ -316,9 +421,16 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
   status.add("frames without stamp (not tracked)", unstamped_);
   status.add("frozen frames held", frozen_);
   status.add("frames with bad camera_info (not tracked)", bad_camera_info_);
+  status.add("frames without a model (not processed)", without_model_);
+  status.add("model", model_path_);
+  status.add("odom frame", odom_frame_);
+  status.add("base frame", base_frame_.empty() ? std::string("(the camera's)") : base_frame_);
   status.add("processing time last (ms)", last_total_ms_);
   status.add("processing time worst (ms)", worst_total_ms_);
-  status.add("frame budget (ms)", budget_ms);
+  status.add("frame budget (ms)", expected_rate_ > 0 ? budget_ms : 0.0);
+  status.add("expected rate (Hz)", expected_rate_);
+  status.add("expected rate from",
+             std::string(expected_rate_set_ ? "~expected_rate" : "the stamps"));
   status.add("features", result_.keypoints.size());
   status.add("classified", result_.classified);
   status.add("tracked", t.tracked);
@@ -343,7 +455,9 @@ bool TerrainNodelet::admitStamp(const ros::Time& stamp) {
   const bool clock_went_back = !last_clock_.isZero() && clock < last_clock_;
   last_clock_ = clock;
   if (last_stamp_.isZero() || stamp > last_stamp_) {
-    if (!last_stamp_.isZero() && (stamp - last_stamp_).toSec() > 1.5 / expected_rate_) {
+    if (!last_stamp_.isZero()) measureRate(stamp);
+    if (!last_stamp_.isZero() && expected_rate_ > 0 &&
+        (stamp - last_stamp_).toSec() > 1.5 / expected_rate_) {
       gaps_ += std::lround((stamp - last_stamp_).toSec() * expected_rate_) - 1;
     }
     last_stamp_ = stamp;
@@ -365,6 +479,26 @@ bool TerrainNodelet::admitStamp(const ros::Time& stamp) {
                         "frame's %.3f s (%ld dropped so far)",
                         stamp.toSec(), last_stamp_.toSec(), stale_);
   return false;
+}
+
+void TerrainNodelet::measureRate(const ros::Time& stamp) {
+  if (expected_rate_set_) return;
+  const double interval = (stamp - last_stamp_).toSec();
+  if (stamp_intervals_.size() < kRateIntervals) {
+    stamp_intervals_.push_back(interval);
+  } else {
+    stamp_intervals_[next_interval_] = interval;
+  }
+  next_interval_ = (next_interval_ + 1) % kRateIntervals;
+  if (stamp_intervals_.size() < 5) return;  // too few to tell a gap from the rate
+  // The median: frames lost in transport (longer intervals) do not move it.
+  std::vector<double> sorted = stamp_intervals_;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  if (!(median > 0)) return;
+  expected_rate_ = 1.0 / median;
+  min_rate_ = 0.7 * expected_rate_;
+  max_rate_ = 1.3 * expected_rate_;
 }
 
 void TerrainNodelet::checkInputTopics() {
@@ -412,6 +546,12 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
   std::lock_guard<std::mutex> lock(mutex_);
   input_rate_->tick();
   input_stamps_->tick(header.stamp);
+  if (!pipeline_) {
+    // The diagnostics say why (model_error_); the frame is counted, not processed.
+    ++without_model_;
+    updater_->update();
+    return;
+  }
   const bool stamped = !header.stamp.isZero();
   if (stamped && !admitStamp(header.stamp)) {
     updater_->update();
@@ -524,35 +664,85 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
   }
 }
 
+const tracking::CameraMounting* TerrainNodelet::mountingFor(const std::string& camera_frame) {
+  // With a base frame the mounting is looked up once per camera frame (it is static); without
+  // one the camera frame's parent is checked on every frame, since a URDF's may come later.
+  if (mounting_ && mounting_frame_ == camera_frame && !base_frame_.empty()) return &*mounting_;
+  std::string problem;
+  if (base_frame_.empty()) {
+    // The pose of the camera frame itself: it must not have a parent on tf already (a URDF's),
+    // which a second one from here would fight.
+    std::string parent;
+    if (tf_buffer_->_getParent(camera_frame, ros::Time(0), parent) && parent != odom_frame_) {
+      problem = "the camera frame '" + camera_frame + "' already has the parent '" + parent +
+                "' on tf: set ~base_frame (e.g. base_link) to publish " + odom_frame_ +
+                " -> base_frame instead";
+    } else {
+      mounting_ = tracking::CameraMounting::cameraOnly();
+    }
+  } else {
+    try {
+      const geometry_msgs::TransformStamped mount =
+          tf_buffer_->lookupTransform(base_frame_, camera_frame, ros::Time(0));
+      mounting_ = tracking::CameraMounting::onBase(tf2::transformToEigen(mount));
+    } catch (const tf2::TransformException& e) {
+      problem = "no transform from ~base_frame '" + base_frame_ + "' to the camera frame '" +
+                camera_frame + "' on tf (the URDF or a static transform gives it): " + e.what();
+    } catch (const common::Error& e) {
+      problem = "the transform " + base_frame_ + " -> " + camera_frame + ": " + e.what();
+    }
+  }
+  if (!problem.empty()) {
+    mounting_error_ = "pose not published: " + problem + " (frames are labelled)";
+    mounting_.reset();
+    return nullptr;
+  }
+  if (mounting_frame_ != camera_frame) {
+    NODELET_INFO("ir_terrain: the pose goes out as %s -> %s", odom_frame_.c_str(),
+                 base_frame_.empty() ? camera_frame.c_str() : base_frame_.c_str());
+  }
+  mounting_frame_ = camera_frame;
+  mounting_error_.clear();
+  return &*mounting_;
+}
+
 void TerrainNodelet::publishPose(const std_msgs::Header& header) {
   const tracking::TrackingFrame& t = result_.tracking;
-  const std::string child = camera_frame_.empty() ? header.frame_id : camera_frame_;
+  const std::string camera = camera_frame_.empty() ? header.frame_id : camera_frame_;
+  const tracking::CameraMounting* mounting = mountingFor(camera);
+  if (!mounting) {
+    reportProblem(mounting_error_, &header);
+    return;
+  }
+  const std::string child = base_frame_.empty() ? camera : base_frame_;
   if (publish_tf_) {
-    geometry_msgs::TransformStamped tf =
-        tf2::eigenToTransform(tf_predicted_ ? t.odom_T_camera_prior : t.odom_T_camera);
+    geometry_msgs::TransformStamped tf = tf2::eigenToTransform(
+        mounting->odomTChild(tf_predicted_ ? t.odom_T_camera_prior : t.odom_T_camera));
     tf.header.stamp = header.stamp;
     tf.header.frame_id = odom_frame_;
     tf.child_frame_id = child;
     tf_broadcaster_->sendTransform(tf);
   }
   if (odometry_pub_.getNumSubscribers() > 0) {
+    const tracking::ChildOdometry o = mounting->odometry(t);
     nav_msgs::Odometry odom;
     odom.header.stamp = header.stamp;
     odom.header.frame_id = odom_frame_;
     odom.child_frame_id = child;
-    odom.pose.pose = tf2::toMsg(t.odom_T_camera);
-    // Filter covariance: [position (odom); rotation vector], the order ROS uses (x y z, rx ry rz).
+    odom.pose.pose = tf2::toMsg(o.odom_T_child);
+    odom.twist.twist.linear.x = o.twist(0);
+    odom.twist.twist.linear.y = o.twist(1);
+    odom.twist.twist.linear.z = o.twist(2);
+    odom.twist.twist.angular.x = o.twist(3);
+    odom.twist.twist.angular.y = o.twist(4);
+    odom.twist.twist.angular.z = o.twist(5);
+    // Row-major 6x6, [x y z; rotation about x y z], as nav_msgs defines them.
     for (int r = 0; r < 6; ++r) {
-      for (int c = 0; c < 6; ++c) odom.pose.covariance[6 * r + c] = t.covariance(r, c);
+      for (int c = 0; c < 6; ++c) {
+        odom.pose.covariance[6 * r + c] = o.pose_covariance(r, c);
+        odom.twist.covariance[6 * r + c] = o.twist_covariance(r, c);
+      }
     }
-    // Twist in the child frame: the linear velocity rotated from odom into the camera frame.
-    const Eigen::Vector3d v = t.odom_T_camera.linear().transpose() * t.twist.head<3>();
-    odom.twist.twist.linear.x = v.x();
-    odom.twist.twist.linear.y = v.y();
-    odom.twist.twist.linear.z = v.z();
-    odom.twist.twist.angular.x = t.twist(3);
-    odom.twist.twist.angular.y = t.twist(4);
-    odom.twist.twist.angular.z = t.twist(5);
     odometry_pub_.publish(odom);
   }
   if (points_pub_.getNumSubscribers() > 0) {
@@ -565,7 +755,8 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header) {
     // The iterators take the address of the first point: undefined on a cloud without points.
     if (!t.points_odom.empty()) {
       sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-      for (const Eigen::Vector3d& p : t.points_odom) {
+      for (const Eigen::Vector3d& tracker_point : t.points_odom) {
+        const Eigen::Vector3d p = mounting->toOdom(tracker_point);
         *x = static_cast<float>(p.x());
         *y = static_cast<float>(p.y());
         *z = static_cast<float>(p.z());
@@ -576,9 +767,9 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header) {
   }
   if (predicted_pub_.getNumSubscribers() > 0) {
     geometry_msgs::PoseStamped predicted;
-    predicted.header.stamp = header.stamp;
+    predicted.header.stamp = t.predicted_stamp > 0 ? ros::Time(t.predicted_stamp) : header.stamp;
     predicted.header.frame_id = odom_frame_;
-    predicted.pose = tf2::toMsg(t.odom_T_camera_predicted);
+    predicted.pose = tf2::toMsg(mounting->odomTChild(t.odom_T_camera_predicted));
     predicted_pub_.publish(predicted);
   }
 }

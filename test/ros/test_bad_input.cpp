@@ -3,6 +3,7 @@
 // disagree, short data, big-endian 16-bit data, camera_info with zeros, NaNs or another size,
 // images without camera_info, stamps of zero and going backwards. For each: the error the
 // nodelet logs names the problem, and the good frame sent right after it is answered.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 
@@ -312,6 +314,82 @@ TEST_F(BadInput, AModelReloadKeepsTheOldModelWhenTheNewOneIsBad) {
   EXPECT_EQ(now_model, nn) << "the refused model path was kept in the configuration";
   EXPECT_TRUE(answered());
   std::remove(truncated.c_str());
+}
+
+// The nodelet started with a model file that does not exist (model_recovery.test): it stays up,
+// says why on /diagnostics, counts the frames it cannot process, and takes a model by
+// ~reload_model without a restart.
+class BadModelAtStartUp : public BadInput {
+ protected:
+  void SetUp() override {
+    diagnostics_sub_ = nh_.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 50, [this](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto& status : m->status) {
+            if (status.name.find("pipeline") == std::string::npos) continue;
+            level_ = status.level;
+            message_ = status.message;
+            for (const auto& kv : status.values) values_[kv.key] = kv.value;
+          }
+        });
+    BadInput::SetUp();
+  }
+  bool pipelineSays(int level, const std::string& text) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return level_ == level && message_.find(text) != std::string::npos;
+  }
+  std::string value(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return values_.count(key) ? values_.at(key) : "";
+  }
+  std::string message() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return message_;
+  }
+  ros::Subscriber diagnostics_sub_;
+  int level_ = -1;
+  std::string message_;
+  std::map<std::string, std::string> values_;
+};
+
+TEST_F(BadModelAtStartUp, StaysUpSaysWhyAndTakesAModelByReload) {
+  ros::NodeHandle nodelet_nh("/terrain");
+  const std::string bad = nodelet_nh.param<std::string>("model", "");
+  const std::string good = ros::NodeHandle("~").param<std::string>("good_model", "");
+  ASSERT_FALSE(bad.empty());
+  ASSERT_FALSE(good.empty()) << "~good_model";
+  const int kError = diagnostic_msgs::DiagnosticStatus::ERROR;
+  ASSERT_TRUE(waitFor([&] { return pipelineSays(kError, bad); }, answer_timeout_,
+                      "an ERROR on /diagnostics naming " + bad))
+      << "last message: " << message();
+  EXPECT_TRUE(pipelineSays(kError, "~reload_model")) << "it does not say how to recover";
+
+  // Frames meanwhile: counted, not answered.
+  const ros::Time early = next();
+  send(goodImage(), infoFor(good_.cols, good_.rows), early);
+  EXPECT_TRUE(waitFor([&] { return value("frames without a model (not processed)") == "1"; },
+                      answer_timeout_, "the frame counted as without a model"));
+  EXPECT_FALSE(labelled(early));
+
+  ASSERT_TRUE(ros::service::waitForService("/terrain/reload_model", ros::Duration(20.0)));
+  auto reload = [&](const std::string& path) {
+    nodelet_nh.setParam("model", path);
+    std_srvs::Trigger call;
+    EXPECT_TRUE(ros::service::call("/terrain/reload_model", call));
+    return call.response;
+  };
+  const auto still_bad = reload("/nonexistent/another_model.yml");
+  EXPECT_FALSE(still_bad.success);
+  EXPECT_NE(still_bad.message.find("none loaded"), std::string::npos) << still_bad.message;
+  const auto loaded = reload(good);
+  EXPECT_TRUE(loaded.success) << loaded.message;
+
+  const ros::Time after = next();
+  send(goodImage(), infoFor(good_.cols, good_.rows), after);
+  EXPECT_TRUE(waitForLabels(after)) << "no labels once a model was loaded";
+  EXPECT_TRUE(waitFor([&] { return value("model") == good && !pipelineSays(kError, ""); },
+                      answer_timeout_, "the diagnostics without the ERROR, naming " + good))
+      << "last message: " << message();
 }
 
 }  // namespace

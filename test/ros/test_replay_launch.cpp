@@ -3,12 +3,14 @@
 // paused (replay_launch.test): the test resumes it once the nodelet and every subscription here
 // are connected.
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
@@ -30,6 +32,8 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   ros::NodeHandle nh, pnh("~");
   const int expected_frames = pnh.param("expected_frames", 60);
   const double expected_rate = pnh.param("expected_rate", 30.0);
+  // Without ~expected_rate (replay.launch's parameters) the nodelet measures the bag's rate.
+  const bool rate_from_stamps = pnh.param("rate_from_stamps", true);
   std::mutex mutex;
   std::vector<ros::Time> label_stamps;
   std::set<ros::Time> tf_stamps, status_stamps;
@@ -52,6 +56,12 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
       nh.subscribe<sensor_msgs::Image>("/labels", 100, [&](const sensor_msgs::ImageConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         label_stamps.push_back(m->header.stamp);
+      });
+  std::vector<ros::Time> predicted_stamps;
+  auto predicted = nh.subscribe<geometry_msgs::PoseStamped>(
+      "/pose_predicted", 100, [&](const geometry_msgs::PoseStampedConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        predicted_stamps.push_back(m->header.stamp);
       });
   auto status = nh.subscribe<ir_terrain::TerrainStatus>(
       "/status", 100, [&](const ir_terrain::TerrainStatusConstPtr& m) {
@@ -78,7 +88,8 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
                connected("/player", "/ir/camera_info", kManager) &&
                connected(kManager, "/labels", me) && connected(kManager, "/status", me) &&
                connected(kManager, "/points", me) && connected(kManager, "/tf", me) &&
-               connected(kManager, "/diagnostics", me);
+               connected(kManager, "/diagnostics", me) &&
+               connected(kManager, "/pose_predicted", me);
       },
       30.0, "the player connected to the nodelet, and the nodelet to us"));
   ASSERT_TRUE(setPlaybackPaused(false, 30.0));
@@ -95,7 +106,7 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
         return static_cast<int>(label_stamps.size()) >= n &&
                static_cast<int>(tf_stamps.size()) >= n &&
                static_cast<int>(status_stamps.size()) >= n && static_cast<int>(clouds) >= n - 2 &&
-               pipeline && rate;
+               static_cast<int>(predicted_stamps.size()) >= n && pipeline && rate;
       },
       60.0, "the outputs of all " + std::to_string(expected_frames) + " frames and diagnostics"));
   spinner.stop();
@@ -107,6 +118,14 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
     EXPECT_NEAR((label_stamps[i] - label_stamps[i - 1]).toSec(), 1.0 / expected_rate, 1e-3);
   }
   EXPECT_EQ(static_cast<int>(tf_stamps.size()), expected_frames);
+  // pose_predicted is for the next frame: stamped one frame after its image (the first frame,
+  // with nothing to predict with, at its own time).
+  ASSERT_EQ(predicted_stamps.size(), label_stamps.size());
+  EXPECT_EQ(predicted_stamps[0], label_stamps[0]);
+  for (size_t i = 1; i < predicted_stamps.size(); ++i) {
+    EXPECT_NEAR((predicted_stamps[i] - label_stamps[i]).toSec(), 1.0 / expected_rate, 1e-3)
+        << "pose_predicted of frame " << i;
+  }
   EXPECT_EQ(static_cast<int>(status_stamps.size()), expected_frames);
   // Triangulated points in the odom frame, hundreds per frame once tracking runs.
   EXPECT_GE(static_cast<int>(clouds), expected_frames - 2);
@@ -118,9 +137,15 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
     if (name.find("pipeline") != std::string::npos) {
       pipeline_seen = true;
       EXPECT_LE(s.level, diagnostic_msgs::DiagnosticStatus::WARN) << s.message;
-      bool has_frames = false;
-      for (const auto& kv : s.values) has_frames |= kv.key == "frames processed";
-      EXPECT_TRUE(has_frames);
+      std::map<std::string, std::string> values;
+      for (const auto& kv : s.values) values[kv.key] = kv.value;
+      EXPECT_TRUE(values.count("frames processed"));
+      if (rate_from_stamps) {
+        EXPECT_EQ(values["expected rate from"], "the stamps");
+        EXPECT_NEAR(std::atof(values["expected rate (Hz)"].c_str()), expected_rate,
+                    0.01 * expected_rate)
+            << "the rate measured from the stamps";
+      }
     }
     rate_seen |= name.find("Frequency") != std::string::npos;
   }

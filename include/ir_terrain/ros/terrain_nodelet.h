@@ -4,10 +4,15 @@
 //   labels_color  bgr8, the image with a colour overlay of the classes (for rviz)
 //   confidence    mono8, the winning membership x 255
 // and, with tracking (~use_tracking, default true), the camera pose:
-//   tf            ~odom_frame -> ~camera_frame (default: the image's frame_id), the pose
-//                 predicted for the image time (~tf_pose: predicted) or the filtered estimate
-//   odometry      nav_msgs/Odometry: the filtered estimate with covariances and twist
-//   pose_predicted  geometry_msgs/PoseStamped: the pose predicted for the next frame
+//   tf            ~odom_frame -> ~base_frame, the pose predicted for the image time
+//                 (~tf_pose: predicted) or the filtered estimate. The camera's mounting
+//                 ~base_frame -> camera frame (~camera_frame, default the image's frame_id) is
+//                 looked up on tf (URDF, static transforms); odom is the base's first pose.
+//                 ~base_frame empty: odom -> camera frame, odom the first camera pose, level.
+//   odometry      nav_msgs/Odometry of the same child frame: the filtered estimate with its
+//                 covariance about odom's axes, the twist and its covariance in the child frame
+//   pose_predicted  geometry_msgs/PoseStamped: the pose predicted for the next frame, stamped
+//                 with the time it is predicted for
 //   points        sensor_msgs/PointCloud2: this frame's triangulated points, odom frame
 //   features      ir_terrain/TerrainFeatures: every feature with membership, track id and age
 //   status        ir_terrain/TerrainStatus: counts, tracking state and per-stage times
@@ -21,11 +26,18 @@
 // the diagnostics.
 // Lazy subscription (as image_proc): the camera is subscribed only while an output has a
 // subscriber, or always with ~always_subscribe, or while the pose goes out on tf.
+// Start-up: a model that cannot be loaded leaves the nodelet up, without a pipeline, with an
+// ERROR on /diagnostics naming the file and why, until ~reload_model or dynamic_reconfigure's
+// `model` loads one. A start-up parameter it cannot use (~image_transport, ~tf_pose) is an
+// ERROR on /diagnostics too, and the nodelet does not subscribe.
 #pragma once
 
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/update_functions.h>
@@ -39,12 +51,15 @@
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
 #include <boost/thread/recursive_mutex.hpp>
 
 #include "ir_terrain/TerrainConfig.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/ros/problem_throttle.h"
+#include "ir_terrain/tracking/camera_mounting.h"
 
 namespace ir_terrain::ros_io {
 
@@ -65,6 +80,11 @@ class TerrainNodelet : public nodelet::Nodelet {
   // Checks the frame's stamp against the last one: false for a stale frame (dropped).
   bool admitStamp(const ros::Time& stamp);
   pipeline::TerrainPipelineParams readParams(ros::NodeHandle& pnh) const;
+  // The pipeline for `model`, with the parameters as they are now on the parameter server; the
+  // features' settings are the model's unless they were set. Throws common::Error.
+  void startPipeline(const std::shared_ptr<learning::TerrainModel>& model);
+  // Without ~expected_rate: the camera's rate from the median interval between its last stamps.
+  void measureRate(const ros::Time& stamp);
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraSubscriber camera_sub_;
@@ -85,11 +105,18 @@ class TerrainNodelet : public nodelet::Nodelet {
   bool use_tracking_ = true;
   bool publish_tf_ = true;
   bool tf_predicted_ = true;
+  // Why the nodelet cannot run (a start-up parameter it cannot use): shown on /diagnostics.
+  std::string config_error_;
+  // Why there is no pipeline (the model at start-up could not be loaded), "" once there is one.
+  std::string model_error_;
+  // The features' settings follow the model (~hessian_threshold, ~cell_size_px not set).
+  bool hessian_from_model_ = true, cell_size_from_model_ = true;
+  ir_terrain::TerrainConfig config_;  // the last configuration dynamic_reconfigure applied
   std::string odom_frame_ = "odom", camera_frame_;
   ros::Time last_stamp_, last_clock_;
   double max_stamp_regression_ = 1.0;  // s
   bool always_subscribe_ = false;
-  int queue_size_ = 5;
+  int queue_size_ = 5;  // ~queue_size
   bool ready_ = false;
   std::mutex connect_mutex_;  // guards the camera subscription against connect callbacks
 
@@ -101,11 +128,15 @@ class TerrainNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<diagnostic_updater::FrequencyStatus> input_rate_;
   std::unique_ptr<diagnostic_updater::TimeStampStatus> input_stamps_;
-  double expected_rate_ = 30.0, min_rate_ = 0, max_rate_ = 0;
+  // The camera's frame rate: ~expected_rate, or measured from the stamps (0 until measured).
+  double expected_rate_ = 0, min_rate_ = 0, max_rate_ = 0;
+  bool expected_rate_set_ = false;
+  std::vector<double> stamp_intervals_;  // the last ones, s, for the measured rate
+  size_t next_interval_ = 0;
   ros::WallTimer diagnostics_timer_;
   ros::Time last_diagnostics_clock_;
   long frames_ = 0, skipped_ = 0, gaps_ = 0, stale_ = 0, time_jumps_ = 0, unstamped_ = 0,
-       frozen_ = 0, bad_camera_info_ = 0;
+       frozen_ = 0, bad_camera_info_ = 0, without_model_ = 0;
   ProblemThrottle problems_;  // errors about the input, throttled per kind
   ros::WallTime last_frame_wall_;
   // An error about the input, throttled per kind of problem; `header`: of the frame, if any.
@@ -114,11 +145,23 @@ class TerrainNodelet : public nodelet::Nodelet {
   double last_total_ms_ = 0, worst_total_ms_ = 0;
 
   void publishPose(const std_msgs::Header& header);
+  // The mounting of the frame's camera: cameraOnly without ~base_frame, else looked up on tf
+  // (once per camera frame). Null, with mounting_error_ saying why, when tf does not have it.
+  const tracking::CameraMounting* mountingFor(const std::string& camera_frame);
+  std::string base_frame_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::optional<tracking::CameraMounting> mounting_;
+  std::string mounting_frame_;  // the camera frame mounting_ is for
+  std::string mounting_error_;  // why the pose is not published, "" when it is
   void updateSubscription();
   void updateSubscriptionLocked();
   void publishFeatures(const std_msgs::Header& header);
   void diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status);
   void onReconfigure(ir_terrain::TerrainConfig& config, uint32_t level);
+  // The runtime parameters of `config` into the pipeline (which must exist; mutex_ held).
+  void applyConfig(const ir_terrain::TerrainConfig& config);
+  bool hasPipeline();
   // Loads `path` as the new model; false (and the old model kept) when it cannot be used.
   bool reloadModel(const std::string& path, std::string* message);
   bool onReloadModel(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);

@@ -88,6 +88,8 @@ class PoseFilter {
   Matrix6d predictedCovariance(double t) const;
   /// [v (world, m/s); w (camera, rad/s)].
   Vector6d twist() const;
+  /// 6x6 covariance of twist(): the velocity's (world) and the rate's (camera), block diagonal.
+  Matrix6d twistCovariance() const;
   /// Time of the state, s (0 before initialisation).
   double time() const { return position_.time(); }
 

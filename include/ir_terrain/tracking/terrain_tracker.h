@@ -86,9 +86,14 @@ struct TrackingFrame {
   Eigen::Isometry3d odom_T_camera_prior = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d odom_T_camera = Eigen::Isometry3d::Identity();            ///< estimate
   Eigen::Isometry3d odom_T_camera_predicted = Eigen::Isometry3d::Identity();  ///< next frame
+  /// The time odom_T_camera_predicted is for (s): this frame's stamp plus the last frame
+  /// interval; this frame's stamp when there is nothing to predict with.
+  double predicted_stamp = 0;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
   Eigen::Matrix<double, 6, 1> twist =
-      Eigen::Matrix<double, 6, 1>::Zero();   ///< v (odom), w (camera)
+      Eigen::Matrix<double, 6, 1>::Zero();  ///< v (odom), w (camera)
+  /// Of twist: PoseFilter::twistCovariance(); the identity before the filters have a state.
+  Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Identity();
   std::vector<Eigen::Vector3d> points_odom;  ///< triangulated points of this frame, odom frame
 };
 

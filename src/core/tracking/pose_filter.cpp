@@ -177,6 +177,15 @@ PoseFilter::Matrix6d PoseFilter::predictedCovariance(double t) const {
   return C;
 }
 
+PoseFilter::Matrix6d PoseFilter::twistCovariance() const {
+  if (!initialized_)
+    throw common::InvalidInput("PoseFilter::twistCovariance: filter is not initialized");
+  Matrix6d C = Matrix6d::Zero();
+  C.topLeftCorner<3, 3>() = position_.covariance().bottomRightCorner<3, 3>();
+  C.bottomRightCorner<3, 3>() = orientation_.covariance().bottomRightCorner<3, 3>();
+  return C;
+}
+
 PoseFilter::Vector6d PoseFilter::twist() const {
   if (!initialized_) throw common::InvalidInput("PoseFilter::twist: filter is not initialized");
   Vector6d v;

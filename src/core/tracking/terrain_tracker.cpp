@@ -103,7 +103,11 @@ void TerrainTracker::hold(double stamp, TrackingFrame& out) {
   out.odom_T_camera_prior = filter_.predict(stamp);
   out.odom_T_camera = out.odom_T_camera_prior;
   out.covariance = filter_.predictedCovariance(stamp);
-  if (frame_interval_ > 0) out.odom_T_camera_predicted = filter_.predict(stamp + frame_interval_);
+  out.predicted_stamp = stamp;
+  if (frame_interval_ > 0) {
+    out.odom_T_camera_predicted = filter_.predict(stamp + frame_interval_);
+    out.predicted_stamp = stamp + frame_interval_;
+  }
 }
 
 void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoints,
@@ -171,6 +175,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   out.pose_measured = false;
   out.failure.clear();
   out.scale = std::numeric_limits<double>::quiet_NaN();
+  out.predicted_stamp = stamp;
   if (out.match_of.size() != n) out.match_of.assign(n, -1);
   if (!params_.enabled) {
     out.state = TrackingState::kOff;
@@ -276,10 +281,13 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   out.covariance =
       filter_.initialized() ? filter_.covariance() : Eigen::Matrix<double, 6, 6>::Identity();
   out.twist = filter_.initialized() ? filter_.twist() : Eigen::Matrix<double, 6, 1>::Zero();
+  out.twist_covariance =
+      filter_.initialized() ? filter_.twistCovariance() : Eigen::Matrix<double, 6, 6>::Identity();
   const double dt = previous_.valid ? stamp - previous_.stamp : 0.0;
   if (dt > 0) frame_interval_ = dt;
-  out.odom_T_camera_predicted =
-      filter_.initialized() && dt > 0 ? filter_.predict(stamp + dt) : odom_T_camera_;
+  const bool predicts = filter_.initialized() && dt > 0;
+  out.odom_T_camera_predicted = predicts ? filter_.predict(stamp + dt) : odom_T_camera_;
+  out.predicted_stamp = predicts ? stamp + dt : stamp;
   for (size_t i = 0; i < n; ++i) {
     if (current.has_point[i]) out.points_odom.push_back(odom_T_camera_ * current.points[i]);
   }

@@ -190,5 +190,26 @@ TEST_F(PipelineOnTheDefaultDrive, TimeGoingBackwardsRestartsTrackingAtTheSamePos
       << toString(out.tracking.state);
 }
 
+// The predicted pose is for the next frame: one frame interval after this frame's stamp, and
+// it is where the next frame's prior (the pose predicted before its measurement) comes from.
+TEST_F(PipelineOnTheDefaultDrive, ThePredictedPoseCarriesTheTimeItIsPredictedFor) {
+  TerrainPipeline pipeline(model_);
+  FrameResult out;
+  pipeline.process(frame(0).image, frame(0).pose.stamp, intrinsics(), out);
+  EXPECT_DOUBLE_EQ(out.tracking.predicted_stamp, frame(0).pose.stamp)
+      << "the first frame has nothing to predict with";
+  for (int i = 1; i < 5; ++i) {
+    pipeline.process(frame(i).image, frame(i).pose.stamp, intrinsics(), out);
+    const double interval = frame(i).pose.stamp - frame(i - 1).pose.stamp;
+    ASSERT_GT(interval, 0);
+    EXPECT_NEAR(out.tracking.predicted_stamp, frame(i).pose.stamp + interval, 1e-9)
+        << "frame " << i;
+  }
+  const Eigen::Isometry3d predicted = out.tracking.odom_T_camera_predicted;
+  pipeline.process(frame(5).image, frame(5).pose.stamp, intrinsics(), out);
+  EXPECT_TRUE(out.tracking.odom_T_camera_prior.isApprox(predicted, 1e-6))
+      << "the prior of frame 5 is not the prediction made at frame 4 for its time";
+}
+
 }  // namespace
 }  // namespace ir_terrain::pipeline
