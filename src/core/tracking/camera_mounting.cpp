@@ -5,18 +5,11 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/tracking/terrain_tracker.h"
+#include "skew.h"
 
 namespace ir_terrain::tracking {
 
-namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-}  // namespace
+using detail::skew;
 
 CameraMounting::CameraMounting(const Eigen::Isometry3d& odom_T_tracker,
                                const Eigen::Isometry3d& child_T_camera)

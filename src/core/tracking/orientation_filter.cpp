@@ -8,6 +8,7 @@
 #include "filter_checks.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
+#include "skew.h"
 
 namespace ir_terrain::tracking {
 
@@ -15,16 +16,11 @@ namespace {
 
 using detail::checkedCovariance;
 using detail::requireFiniteTime;
+using detail::skew;
 
 void requirePositive(double v, const char* field) {
   common::requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
                            "must be > 0 and finite");
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
 }
 
 // Right Jacobian of SO(3): J_r(phi) = I - (1 - cos t)/t^2 [phi]x + (t - sin t)/t^3 [phi]x^2.

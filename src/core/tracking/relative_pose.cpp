@@ -11,8 +11,11 @@
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
+#include "skew.h"
 
 namespace ir_terrain::tracking {
+
+using detail::skew;
 
 namespace {
 
@@ -159,12 +162,6 @@ double sampson(const Eigen::Matrix3d& F, const Eigen::Vector3d& x1, const Eigen:
   const double den =
       std::sqrt(Fx1(0) * Fx1(0) + Fx1(1) * Fx1(1) + Ftx2(0) * Ftx2(0) + Ftx2(1) * Ftx2(1));
   return den > 0 ? x2.dot(Fx1) / den : 0.0;
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
 }
 
 /// Calibrated fundamental matrix K^-T [t]x R K^-1.
