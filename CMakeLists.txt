@@ -36,8 +36,8 @@ endif()
 
 # Precompiled headers: the standard library's, OpenCV's and Eigen's headers take 2-3 s to parse
 # in each of some 120 translation units (doc/benchmarks.md, "Test and CI run times"). Each target
-# precompiles them once. OFF compiles every file from its own includes alone, which is how CI
-# builds the arm64 core, so that a missing include still fails there.
+# precompiles them once. OFF compiles every file from its own includes alone: the fuzz build
+# (the core and offline libraries, scripts/test --fuzz) does, so that a missing include fails.
 option(IR_TERRAIN_PRECOMPILED_HEADERS "Precompile the third-party headers most files include" ON)
 set(IR_TERRAIN_PRECOMPILED <algorithm> <cmath> <functional> <map> <memory> <sstream> <string>
   <vector> <Eigen/Core> <opencv2/core.hpp> <opencv2/imgproc.hpp>)
