@@ -159,31 +159,35 @@ Eigen::Isometry3d PoseFilter::predict(double t) const {
   return T;
 }
 
-PoseFilter::Matrix6d PoseFilter::covariance() const {
-  if (!initialized_)
-    throw common::InvalidInput("PoseFilter::covariance: filter is not initialized");
-  Matrix6d C = Matrix6d::Zero();
-  C.topLeftCorner<3, 3>() = position_.covariance().topLeftCorner<3, 3>();
-  C.bottomRightCorner<3, 3>() = orientation_.covariance().topLeftCorner<3, 3>();
+namespace {
+
+// The two sub-filters are independent: their covariances sit on the diagonal.
+PoseFilter::Matrix6d blockDiagonal(const Eigen::Matrix3d& position,
+                                   const Eigen::Matrix3d& rotation) {
+  PoseFilter::Matrix6d C = PoseFilter::Matrix6d::Zero();
+  C.topLeftCorner<3, 3>() = position;
+  C.bottomRightCorner<3, 3>() = rotation;
   return C;
+}
+
+}  // namespace
+
+PoseFilter::Matrix6d PoseFilter::covariance() const {
+  detail::requireInitialized(initialized_, "PoseFilter::covariance");
+  return blockDiagonal(position_.covariance().topLeftCorner<3, 3>(),
+                       orientation_.covariance().topLeftCorner<3, 3>());
 }
 
 PoseFilter::Matrix6d PoseFilter::predictedCovariance(double t) const {
-  if (!initialized_)
-    throw common::InvalidInput("PoseFilter::predictedCovariance: filter is not initialized");
-  Matrix6d C = Matrix6d::Zero();
-  C.topLeftCorner<3, 3>() = position_.predictedPositionCovariance(t);
-  C.bottomRightCorner<3, 3>() = orientation_.predictedOrientationCovariance(t);
-  return C;
+  detail::requireInitialized(initialized_, "PoseFilter::predictedCovariance");
+  return blockDiagonal(position_.predictedPositionCovariance(t),
+                       orientation_.predictedOrientationCovariance(t));
 }
 
 PoseFilter::Matrix6d PoseFilter::twistCovariance() const {
-  if (!initialized_)
-    throw common::InvalidInput("PoseFilter::twistCovariance: filter is not initialized");
-  Matrix6d C = Matrix6d::Zero();
-  C.topLeftCorner<3, 3>() = position_.covariance().bottomRightCorner<3, 3>();
-  C.bottomRightCorner<3, 3>() = orientation_.covariance().bottomRightCorner<3, 3>();
-  return C;
+  detail::requireInitialized(initialized_, "PoseFilter::twistCovariance");
+  return blockDiagonal(position_.covariance().bottomRightCorner<3, 3>(),
+                       orientation_.covariance().bottomRightCorner<3, 3>());
 }
 
 PoseFilter::Vector6d PoseFilter::twist() const {
