@@ -93,8 +93,11 @@ void TerrainNodelet::onInit() {
     expected_rate_set_ = false;
     expected_rate_ = 0;
   }
-  min_rate_ = expected_rate_set_ ? 0.7 * expected_rate_ : 0.0;
-  max_rate_ = expected_rate_set_ ? 1.3 * expected_rate_ : std::numeric_limits<double>::infinity();
+  if (expected_rate_set_) {
+    setExpectedRate(expected_rate_);
+  } else {
+    max_rate_ = std::numeric_limits<double>::infinity();  // no bound before it is measured
+  }
 
   // The diagnostics first: whatever stops the nodelet below shows there.
   updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
@@ -263,8 +266,7 @@ bool TerrainNodelet::onReloadModel(std_srvs::Trigger::Request& /*request*/,
     boost::recursive_mutex::scoped_lock lock(reconfigure_mutex_);
     ir_terrain::TerrainConfig config = config_;
     config.model = model_path_;
-    getPrivateNodeHandle().getParam("hessian_threshold", config.hessian_threshold);
-    getPrivateNodeHandle().getParam("cell_size_px", config.cell_size_px);
+    readFeatureSettings(config);
     reconfigure_->updateConfig(config);
     config_ = config;
   }
@@ -277,11 +279,8 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
   // not during onInit, which has just tried it.
   if (!config.model.empty() && (config.model != model_path_ || (first && ready_))) {
     std::string message;
-    if (reloadModel(config.model, &message) && first) {
-      // The first model sets the features' settings (unless they were set).
-      getPrivateNodeHandle().getParam("hessian_threshold", config.hessian_threshold);
-      getPrivateNodeHandle().getParam("cell_size_px", config.cell_size_px);
-    }
+    // The first model sets the features' settings (unless they were set).
+    if (reloadModel(config.model, &message) && first) readFeatureSettings(config);
   }
   config.model = model_path_;  // the model in use: a refused path reverts
   config_ = config;
@@ -291,6 +290,12 @@ void TerrainNodelet::onReconfigure(ir_terrain::TerrainConfig& config, uint32_t /
   }
   // Tracking switched on keeps the camera subscribed for tf; switched off it may not.
   if (ready_) updateSubscription();
+}
+
+void TerrainNodelet::readFeatureSettings(ir_terrain::TerrainConfig& config) {
+  // startPipeline() leaves them on the parameter server.
+  getPrivateNodeHandle().getParam("hessian_threshold", config.hessian_threshold);
+  getPrivateNodeHandle().getParam("cell_size_px", config.cell_size_px);
 }
 
 void TerrainNodelet::applyConfig(const ir_terrain::TerrainConfig& config) {
@@ -495,10 +500,13 @@ void TerrainNodelet::measureRate(const ros::Time& stamp) {
   std::vector<double> sorted = stamp_intervals_;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double median = sorted[sorted.size() / 2];
-  if (!(median > 0)) return;
-  expected_rate_ = 1.0 / median;
-  min_rate_ = 0.7 * expected_rate_;
-  max_rate_ = 1.3 * expected_rate_;
+  if (median > 0) setExpectedRate(1.0 / median);
+}
+
+void TerrainNodelet::setExpectedRate(double rate) {
+  expected_rate_ = rate;
+  min_rate_ = 0.7 * rate;  // the input rate's diagnostics: an error outside 70-130 %
+  max_rate_ = 1.3 * rate;
 }
 
 void TerrainNodelet::checkInputTopics() {

@@ -85,6 +85,7 @@ class TerrainNodelet : public nodelet::Nodelet {
   void startPipeline(const std::shared_ptr<learning::TerrainModel>& model);
   // Without ~expected_rate: the camera's rate from the median interval between its last stamps.
   void measureRate(const ros::Time& stamp);
+  void setExpectedRate(double rate);  // and the input rate diagnostics' window
 
   std::unique_ptr<image_transport::ImageTransport> it_;
   image_transport::CameraSubscriber camera_sub_;
@@ -162,6 +163,8 @@ class TerrainNodelet : public nodelet::Nodelet {
   // The runtime parameters of `config` into the pipeline (which must exist; mutex_ held).
   void applyConfig(const ir_terrain::TerrainConfig& config);
   bool hasPipeline();
+  // ~hessian_threshold and ~cell_size_px into `config`.
+  void readFeatureSettings(ir_terrain::TerrainConfig& config);
   // Loads `path` as the new model; false (and the old model kept) when it cannot be used.
   bool reloadModel(const std::string& path, std::string* message);
   bool onReloadModel(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
