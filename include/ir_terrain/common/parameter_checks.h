@@ -12,6 +12,9 @@ std::string formatValue(double value);
 void requireParameter(bool ok, const char* owner, const char* field, double value,
                       const char* rule);
 
+/// Throws InvalidParameter("<owner>.<field> = <value>: must be > 0 and finite") unless it is.
+void requirePositive(const char* owner, const char* field, double value);
+
 /// Throws InvalidParameter("<owner>.<field> = <value>: must be in [<lo>, <hi>]") unless
 /// lo <= value <= hi (NaN is refused). Integers pass exactly (doubles hold them to 2^53).
 void requireRange(const char* owner, const char* field, double value, double lo, double hi);

@@ -1,4 +1,5 @@
 #include "ir_terrain/common/camera_intrinsics.h"
+#include "ir_terrain/common/angles.h"
 
 #include <cmath>
 #include <fstream>
@@ -20,7 +21,7 @@ CameraIntrinsics CameraIntrinsics::fromFieldOfView(int width, int height, double
   CameraIntrinsics k;
   k.width = width;
   k.height = height;
-  k.fx = k.fy = 0.5 * width / std::tan(0.5 * hfov_deg * M_PI / 180.0);
+  k.fx = k.fy = 0.5 * width / std::tan(0.5 * hfov_deg * common::kDeg);
   // Principal point at the geometric centre in OpenCV's pixel-centre convention.
   k.cx = 0.5 * (width - 1);
   k.cy = 0.5 * (height - 1);

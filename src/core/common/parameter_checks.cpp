@@ -1,5 +1,6 @@
 #include "ir_terrain/common/parameter_checks.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "ir_terrain/common/errors.h"
@@ -21,6 +22,11 @@ void requireParameter(bool ok, const char* owner, const char* field, double valu
                       const char* rule) {
   if (ok) return;
   failParameter(std::string(owner) + "." + field, formatValue(value), rule);
+}
+
+void requirePositive(const char* owner, const char* field, double value) {
+  requireParameter(value > 0.0 && std::isfinite(value), owner, field, value,
+                   "must be > 0 and finite");
 }
 
 void requireRange(const char* owner, const char* field, double value, double lo, double hi) {

@@ -18,11 +18,6 @@ using detail::checkedCovariance;
 using detail::requireFiniteTime;
 using detail::skew;
 
-void requirePositive(double v, const char* field) {
-  common::requireParameter(v > 0.0 && std::isfinite(v), "OrientationFilterParams", field, v,
-                           "must be > 0 and finite");
-}
-
 // Right Jacobian of SO(3): J_r(phi) = I - (1 - cos t)/t^2 [phi]x + (t - sin t)/t^3 [phi]x^2.
 Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& phi) {
   const double t2 = phi.squaredNorm();
@@ -87,9 +82,9 @@ double rotationAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 }
 
 void OrientationFilterParams::validate() const {
-  requirePositive(angular_accel_noise, "angular_accel_noise");
-  requirePositive(initial_rate_sigma, "initial_rate_sigma");
-  requirePositive(measurement_sigma, "measurement_sigma");
+  common::requirePositive("OrientationFilterParams", "angular_accel_noise", angular_accel_noise);
+  common::requirePositive("OrientationFilterParams", "initial_rate_sigma", initial_rate_sigma);
+  common::requirePositive("OrientationFilterParams", "measurement_sigma", measurement_sigma);
 }
 
 OrientationFilter::OrientationFilter(const OrientationFilterParams& params) : params_(params) {

@@ -16,19 +16,12 @@ namespace {
 using detail::checkedCovariance;
 using detail::requireFiniteTime;
 
-void requirePositive(double v, const char* field) {
-  common::requireParameter(v > 0.0 && std::isfinite(v), "PositionFilterParams", field, v,
-                           "must be > 0 and finite");
-}
-
-// Checks a measurement covariance (finite, symmetric to rounding, positive definite) and returns
-// its symmetrised copy.
 }  // namespace
 
 void PositionFilterParams::validate() const {
-  requirePositive(accel_noise, "accel_noise");
-  requirePositive(initial_velocity_sigma, "initial_velocity_sigma");
-  requirePositive(measurement_sigma, "measurement_sigma");
+  common::requirePositive("PositionFilterParams", "accel_noise", accel_noise);
+  common::requirePositive("PositionFilterParams", "initial_velocity_sigma", initial_velocity_sigma);
+  common::requirePositive("PositionFilterParams", "measurement_sigma", measurement_sigma);
 }
 
 PositionFilter::PositionFilter(const PositionFilterParams& params) : params_(params) {

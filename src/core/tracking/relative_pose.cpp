@@ -1,4 +1,5 @@
 #include "ir_terrain/tracking/relative_pose.h"
+#include "ir_terrain/common/angles.h"
 
 #include <algorithm>
 #include <cmath>
@@ -805,7 +806,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
   out.ground_normal = plane.normal;
   out.ground_distance = plane.distance;
   out.scale_points = plane.support;
-  const double cos_max = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
+  const double cos_max = std::cos(kMaxNormalAngleDeg * common::kDeg);
   const bool good =
       plane.support >= kMinScalePoints && 2 * plane.support >= static_cast<int>(ground.size()) &&
       plane.normal.y() >= cos_max && plane.distance > 0 && plane.rel_std <= kMaxScaleRelStd;

@@ -1,4 +1,5 @@
 #include "ir_terrain/tracking/terrain_tracker.h"
+#include "ir_terrain/common/angles.h"
 
 #include <algorithm>
 #include <cmath>
@@ -249,7 +250,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       const Eigen::Isometry3d measured = odom_T_camera_ * cur_T_prev.inverse();
       Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
       const double ps = position_sigma + params_.position_sigma_rel * scale;
-      const double rs = params_.rotation_sigma_deg * M_PI / 180.0;
+      const double rs = params_.rotation_sigma_deg * common::kDeg;
       cov.diagonal() << ps * ps, ps * ps, ps * ps, rs * rs, rs * rs, rs * rs;
       const PoseFilter::Update result = filter_.update(stamp, measured, cov);
       out.pose_measured = result != PoseFilter::Update::kRejectedOutlier;

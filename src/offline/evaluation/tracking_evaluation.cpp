@@ -1,4 +1,5 @@
 #include "ir_terrain/offline/evaluation/tracking_evaluation.h"
+#include "ir_terrain/common/angles.h"
 
 #include <algorithm>
 #include <chrono>
@@ -23,7 +24,7 @@ double median(std::vector<double> v) {
 }
 
 double rotationAngleDeg(const Eigen::Matrix3d& R) {
-  return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI;
+  return common::toDegrees(Eigen::AngleAxisd(R).angle());
 }
 
 // Pixels with the same non-zero true label in both frames whose predicted label changed.
@@ -115,7 +116,7 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
           const double gt_len = gt_step.translation().norm(), m_len = m.translation().norm();
           if (gt_len > 1e-6 && m_len > 1e-9) {
             const double c = m.translation().dot(gt_step.translation()) / (m_len * gt_len);
-            dir_err.push_back(std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI);
+            dir_err.push_back(common::toDegrees(std::acos(std::clamp(c, -1.0, 1.0))));
             if (std::isfinite(t.scale)) scale_err.push_back(std::abs(m_len - gt_len) / gt_len);
           }
         } else {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
@@ -11,11 +12,7 @@ namespace ir_terrain::offline::simulation {
 
 namespace {
 
-void require(bool ok, const char* field, double value, const char* rule) {
-  common::requireParameter(ok, "DriveParams", field, value, rule);
-}
-
-constexpr double kDeg = M_PI / 180.0;
+using common::kDeg;
 
 // Sum of three incommensurate sinusoids: smooth, bounded by `amplitude`, never periodic-looking.
 double bump(double t, double amplitude, std::uint32_t seed) {
@@ -32,6 +29,9 @@ double bump(double t, double amplitude, std::uint32_t seed) {
 }  // namespace
 
 void DriveParams::validate() const {
+  const auto require = [](bool ok, const char* field, double value, const char* rule) {
+    common::requireParameter(ok, "DriveParams", field, value, rule);
+  };
   require(speed_mps >= 0 && speed_mps <= 40, "speed_mps", speed_mps, "must be in [0, 40]");
   require(camera_height_m > 0.2 && camera_height_m < 20, "camera_height_m", camera_height_m,
           "must be in (0.2, 20)");

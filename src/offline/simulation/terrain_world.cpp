@@ -12,10 +12,6 @@ namespace ir_terrain::offline::simulation {
 
 namespace {
 
-void require(bool ok, const char* field, double value, const char* rule) {
-  common::requireParameter(ok, "WorldParams", field, value, rule);
-}
-
 // Secondary bend: shorter and weaker, so the road does not look like a sine wave.
 constexpr double kSecondBendRatio = 0.37;
 constexpr double kSecondAmplitudeRatio = 0.3;
@@ -23,6 +19,9 @@ constexpr double kSecondAmplitudeRatio = 0.3;
 }  // namespace
 
 void WorldParams::validate() const {
+  const auto require = [](bool ok, const char* field, double value, const char* rule) {
+    common::requireParameter(ok, "WorldParams", field, value, rule);
+  };
   require(road_half_width_m > 0.3 && road_half_width_m < 50, "road_half_width_m", road_half_width_m,
           "must be in (0.3, 50)");
   require(road_edge_wander_m >= 0 && road_edge_wander_m < road_half_width_m, "road_edge_wander_m",

@@ -13,15 +13,10 @@
 
 namespace ir_terrain::offline::training {
 
-namespace {
-
-void require(bool ok, const char* field, double value, const char* rule) {
-  common::requireParameter(ok, "LevenbergMarquardtParams", field, value, rule);
-}
-
-}  // namespace
-
 void LevenbergMarquardtParams::validate() const {
+  const auto require = [](bool ok, const char* field, double value, const char* rule) {
+    common::requireParameter(ok, "LevenbergMarquardtParams", field, value, rule);
+  };
   require(mu_min >= 0.0, "mu_min", mu_min, "must be >= 0");
   require(mu_max > mu_min && std::isfinite(mu_max), "mu_max", mu_max,
           "must be finite and > mu_min");

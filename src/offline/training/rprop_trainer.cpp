@@ -8,15 +8,10 @@
 
 namespace ir_terrain::offline::training {
 
-namespace {
-
-void require(bool ok, const char* field, double value, const char* rule) {
-  common::requireParameter(ok, "RpropParams", field, value, rule);
-}
-
-}  // namespace
-
 void RpropParams::validate() const {
+  const auto require = [](bool ok, const char* field, double value, const char* rule) {
+    common::requireParameter(ok, "RpropParams", field, value, rule);
+  };
   require(eta_plus > 1.0, "eta_plus", eta_plus, "must be > 1");
   require(eta_minus > 0.0 && eta_minus < 1.0, "eta_minus", eta_minus, "must be in (0, 1)");
   require(delta_min > 0.0, "delta_min", delta_min, "must be > 0");

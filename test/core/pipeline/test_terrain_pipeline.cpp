@@ -2,34 +2,21 @@
 // frames of a thermal camera's flat-field correction (the image repeats for 1-3 s while the
 // rover drives on) are held without flicker and without losing the pose; time going backwards
 // restarts tracking. The figures are measured against the simulator's ground truth; the model
-// is config/models/mlp-lm.yml, which scripts/train_models makes: the failures that can come
-// from a stale model (it no longer loads, its labels changed) say so.
+// is the shipped one (shipped_model.h).
 #include <gtest/gtest.h>
 
 #include <map>
 
-#include "ir_terrain/common/errors.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/offline/simulation/drive_simulation.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "shipped_model.h"
 
 namespace ir_terrain::pipeline {
 namespace {
 
 using offline::simulation::DefaultDrive;
-
-constexpr const char* kStaleModel =
-    "(with the shipped config/models/mlp-lm.yml: if the change was meant to move the results, "
-    "make the shipped models again with scripts/train_models and commit them)";
-
-std::shared_ptr<learning::TerrainModel> loadShippedModel() {
-  const std::string path = std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml";
-  try {
-    return std::make_shared<learning::TerrainModel>(learning::loadModel(path));
-  } catch (const common::Error& e) {
-    throw common::Error(std::string(e.what()) + " " + kStaleModel);
-  }
-}
+using test::kStaleModel;
 
 struct DriveFrame {
   cv::Mat image, labels;
@@ -39,7 +26,7 @@ struct DriveFrame {
 class PipelineOnTheDefaultDrive : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = loadShippedModel();
+    model_ = test::shippedModel();
     sim_ = std::make_unique<offline::simulation::DriveSimulation>(
         offline::simulation::DefaultDrive::params());
   }
@@ -60,11 +47,11 @@ class PipelineOnTheDefaultDrive : public testing::Test {
   static const common::CameraIntrinsics& intrinsics() { return sim_->intrinsics(); }
   static double frameInterval() { return frame(1).pose.stamp - frame(0).pose.stamp; }
 
-  static std::shared_ptr<learning::TerrainModel> model_;
+  static std::shared_ptr<const learning::TerrainModel> model_;
   static std::unique_ptr<offline::simulation::DriveSimulation> sim_;
 };
 
-std::shared_ptr<learning::TerrainModel> PipelineOnTheDefaultDrive::model_;
+std::shared_ptr<const learning::TerrainModel> PipelineOnTheDefaultDrive::model_;
 std::unique_ptr<offline::simulation::DriveSimulation> PipelineOnTheDefaultDrive::sim_;
 
 double positionError(const Eigen::Isometry3d& odom_T_camera, const Eigen::Isometry3d& odom_T_gt) {

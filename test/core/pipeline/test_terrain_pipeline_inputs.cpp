@@ -1,9 +1,8 @@
 // Frames a camera or a file may deliver that are not the 640x512 the models were trained on:
 // empty, 1x1, odd sizes, views into larger images, larger than 4K and unsupported types. Each is
 // either processed into a label image of its own size or refused with InvalidInput naming the
-// problem, and the pipeline keeps working on the next frame. The model is the shipped
-// config/models/mlp-lm.yml (made by scripts/train_models); the checks that a stale model could
-// fail (it no longer loads, it labels less of a frame) say so.
+// problem, and the pipeline keeps working on the next frame. The model is the shipped one
+// (shipped_model.h).
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -12,27 +11,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "shipped_model.h"
 
 namespace ir_terrain::pipeline {
 namespace {
 
-constexpr const char* kStaleModel =
-    "(with the shipped config/models/mlp-lm.yml: if the change was meant to move the results, "
-    "make the shipped models again with scripts/train_models and commit them)";
-
-std::shared_ptr<const learning::TerrainModel> shippedModel() {
-  static const auto model = [] {
-    const std::string path = std::string(IR_TERRAIN_SOURCE_DIR) + "/config/models/mlp-lm.yml";
-    try {
-      return std::make_shared<const learning::TerrainModel>(learning::loadModel(path));
-    } catch (const common::Error& e) {
-      throw common::Error(std::string(e.what()) + " " + kStaleModel);
-    }
-  }();
-  return model;
-}
+using test::kStaleModel;
+using test::shippedModel;
 
 // Blobs of many sizes on a gradient: features at every scale, anywhere in the frame.
 cv::Mat texturedFrame(int width, int height, int type, std::uint64_t seed) {

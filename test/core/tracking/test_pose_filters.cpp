@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Cholesky>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/tracking/orientation_filter.h"
 #include "ir_terrain/tracking/pose_filter.h"
@@ -14,8 +15,8 @@
 namespace ir_terrain::tracking {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using common::kDeg;
+using common::kPi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 Eigen::Vector3d gaussian3(std::mt19937& rng, double sigma) {

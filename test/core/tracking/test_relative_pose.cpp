@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/camera_intrinsics.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/tracking/relative_pose.h"
@@ -15,7 +16,7 @@
 namespace ir_terrain::tracking {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using common::kDeg;
 
 common::CameraIntrinsics roverCamera() {
   common::CameraIntrinsics k;
