@@ -34,6 +34,11 @@ if(IR_TERRAIN_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Unity builds (-DCMAKE_UNITY_BUILD=ON, CMake's own switch): scripts/test builds the sanitizer and
+# the arm64 trees so, which nobody edits and rebuilds, for a third less compile time
+# (doc/benchmarks.md, "Test and CI run times"). Helpers local to a file must then have names of
+# their own within its library: two files' anonymous namespaces share one translation unit.
+
 # Precompiled headers: the standard library's, OpenCV's and Eigen's headers take 2-3 s to parse
 # in each of some 120 translation units (doc/benchmarks.md, "Test and CI run times"). Each target
 # precompiles them once. OFF compiles every file from its own includes alone: the fuzz build
@@ -153,11 +158,16 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   target_compile_definitions(ir_terrain_core PRIVATE IR_TERRAIN_AVX2_KERNELS)
 endif()
 # Their first include sets up OpenCV's intrinsics for their level (src/core/common/simd_mode.h):
-# nothing of OpenCV may come before it.
+# nothing of OpenCV may come before it, neither a precompiled header nor, in a unity build,
+# another source.
 foreach(unit ${IR_TERRAIN_KERNEL_UNITS})
   set_source_files_properties(src/core/${unit}_baseline.cpp src/core/${unit}_avx2.cpp PROPERTIES
-    SKIP_PRECOMPILE_HEADERS ON)
+    SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
 endforeach()
+# In a unity source GCC takes the detector's anonymous namespace for a header's and warns
+# (-Wsubobject-linkage) about the lambdas that use it.
+set_source_files_properties(src/core/features/fast_hessian.cpp PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
 set_property(SOURCE src/core/features/fast_hessian_kernels_baseline.cpp
   src/core/features/fast_hessian_kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS
   -ffp-contract=off)
@@ -318,6 +328,7 @@ endif()
 
 # --- Core gtests: the same sources in both builds (catkin_add_gtest, or ctest) -------------
 set(IR_TERRAIN_CORE_TEST_SOURCES
+  test/core/common/test_camera_intrinsics.cpp
   test/core/common/test_name_table.cpp
   test/core/common/test_simd_level.cpp
   test/core/features/test_integral_image.cpp
@@ -409,6 +420,12 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(ir_terrain_offline_tests test/gtest_main.cpp ${IR_TERRAIN_OFFLINE_TEST_SOURCES})
     ir_terrain_configure_gtest(ir_terrain_offline_tests)
 
+    # The ROS layer's conversions, without a master.
+    catkin_add_gtest(ir_terrain_ros_tests test/gtest_main.cpp test/ros_io/test_image_conversion.cpp)
+    target_include_directories(ir_terrain_ros_tests SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(ir_terrain_ros_tests ir_terrain_ros)
+    ir_terrain_precompile_headers(ir_terrain_ros_tests <gtest/gtest.h> <ros/ros.h>)
+
     # Command-line checks: bad options are refused with messages naming them.
     catkin_add_gtest(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
     target_compile_definitions(ir_terrain_cli_tests PRIVATE
@@ -426,7 +443,8 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS ir_terrain_cli
     COMMENT "Rendering the short test drive")
   # The same drive as a thermal camera gives it (mono16), and copies with the faults of real
-  # recordings (ir_terrain_bag_edit): compressed images, a 1 s flat-field freeze.
+  # recordings (ir_terrain_bag_edit): compressed images, a 1 s flat-field freeze, frames lost in
+  # transport, bgr8, telemetry rows.
   add_custom_command(
     OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
     COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
@@ -448,11 +466,14 @@ if(CATKIN_ENABLE_TESTING)
   ir_terrain_edit_test_bag(short_drive16.bag short_drive16_ffc.bag --freeze 20:30)
   ir_terrain_edit_test_bag(short_drive.bag short_drive_x10.bag --repeat 10)
   ir_terrain_edit_test_bag(short_drive.bag short_drive_drops.bag --drop 0.2 --seed 3)
+  ir_terrain_edit_test_bag(short_drive.bag short_drive_bgr8.bag --encoding bgr8)
+  ir_terrain_edit_test_bag(short_drive16.bag short_drive16_telemetry.bag --telemetry-rows 2)
   add_custom_target(ir_terrain_test_data DEPENDS
     ${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
     ${IR_TERRAIN_TEST_DATA}/short_drive_jpeg.bag ${IR_TERRAIN_TEST_DATA}/short_drive16_png.bag
     ${IR_TERRAIN_TEST_DATA}/short_drive16_ffc.bag ${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive_drops.bag)
+    ${IR_TERRAIN_TEST_DATA}/short_drive_drops.bag ${IR_TERRAIN_TEST_DATA}/short_drive_bgr8.bag
+    ${IR_TERRAIN_TEST_DATA}/short_drive16_telemetry.bag)
 
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)
@@ -475,7 +496,7 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   # The same test on the thermal, compressed and faulty bags (one launch file each, so that
   # the test names stay short; figures measured: README, "Tests").
-  foreach(variant mono16 png16 jpeg8 ffc16 drops)
+  foreach(variant mono16 png16 jpeg8 ffc16 drops bgr8 telemetry16)
     add_rostest(test/ros/terrain_nodelet_${variant}.test ARGS data:=${IR_TERRAIN_TEST_DATA}
       DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   endforeach()

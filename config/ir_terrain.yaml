@@ -22,10 +22,14 @@ max_stamp_regression: 1.0     # s: a frame stamped up to this much before the la
                               # (dropped); further back, time jumped (bag loop): tracking restarts
 hold_frozen_frames: true      # identical consecutive frames (flat-field correction) repeat the
 max_frozen_s: 5.0             # last result for up to this long; longer: a stuck camera
+crop_top: 0                   # rows left out at the top and the bottom of every frame, e.g. a
+crop_bottom: 0                # Boson's 640x514 raw frames: 2 telemetry rows; camera_info is of
+                              # the whole frame and is cropped to match
 
 # Outputs and input queue
 overlay_alpha: 0.45  # opacity of the class colours on labels_color
-queue_size: 5
+queue_size: 1  # frames waiting for the nodelet: 1 processes the newest (least latency); a
+               # bag replayed faster than the nodelet keeps up then loses frames (counted)
 always_subscribe: false  # true: stay subscribed to the camera even when nobody listens
 # expected_rate: 30.0     # Hz, for the diagnostics (input rate, processing budget, stamp gaps);
                           # unset (the default): measured from the stamps (median interval)

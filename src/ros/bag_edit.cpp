@@ -2,6 +2,7 @@
 // test the nodelet against them (see README, "Test bags"):
 //   ir_terrain_bag_edit --in BAG --out BAG [--freeze FIRST:COUNT]... [--compress png|jpeg]
 //                       [--jpeg-quality Q] [--drop P] [--seed S] [--repeat N]
+//                       [--encoding bgr8] [--telemetry-rows N]
 // --freeze FIRST:COUNT  image frames FIRST .. FIRST+COUNT-1 (0-based) repeat the pixels of frame
 //                       FIRST-1, stamps unchanged: a thermal camera's flat-field correction
 // --compress CODEC      every sensor_msgs/Image on T becomes a sensor_msgs/CompressedImage on
@@ -9,6 +10,10 @@
 // --drop P              each image frame is left out with probability P (camera_info kept)
 // --repeat N            the bag N times in a row, each copy shifted in time to follow the last
 //                       (stamps keep increasing; the scene starts again): a long drive to soak
+// --encoding bgr8       mono8 images as bgr8, the grey in all three channels: what thermal
+//                       drivers publish in their AGC (8-bit video) mode
+// --telemetry-rows N    N rows of telemetry above every image (a Boson's 640x514 raw frames),
+//                       camera_info grown to match (height + N, the principal point N lower)
 // Everything else (camera_info, tf) is copied as it is.
 #include <cstdio>
 #include <map>
@@ -22,6 +27,8 @@
 #include <sensor_msgs/Image.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/ros/image_conversion.h"
 
@@ -34,13 +41,16 @@ struct Options {
   unsigned seed = 1;
   int repeat = 1;
   std::map<int, int> freeze;  // first frame -> count
+  std::string encoding;
+  int telemetry_rows = 0;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
   std::fprintf(stderr,
                "ir_terrain_bag_edit: %s\n"
                "usage: ir_terrain_bag_edit --in BAG --out BAG [--freeze FIRST:COUNT]... "
-               "[--compress png|jpeg] [--jpeg-quality Q] [--drop P] [--seed S] [--repeat N]\n",
+               "[--compress png|jpeg] [--jpeg-quality Q] [--drop P] [--seed S] [--repeat N] "
+               "[--encoding bgr8] [--telemetry-rows N]\n",
                problem.c_str());
   std::exit(2);
 }
@@ -67,6 +77,13 @@ Options parse(int argc, char** argv) {
       } else if (flag == "--repeat") {
         o.repeat = std::stoi(value);
         if (o.repeat < 1) usage("--repeat " + value + ": must be >= 1");
+      } else if (flag == "--encoding") {
+        if (value != "bgr8") usage("--encoding " + value + ": bgr8");
+        o.encoding = value;
+      } else if (flag == "--telemetry-rows") {
+        o.telemetry_rows = std::stoi(value);
+        if (o.telemetry_rows < 1 || o.telemetry_rows > 16)
+          usage("--telemetry-rows " + value + ": must be in [1, 16]");
       } else if (flag == "--seed") {
         o.seed = static_cast<unsigned>(std::stoul(value));
       } else if (flag == "--freeze") {
@@ -94,6 +111,39 @@ bool frozen(const Options& o, int frame) {
   return false;
 }
 
+// The frame as a camera with the options' encoding and telemetry rows would send it.
+void reshape(const Options& o, int frame, sensor_msgs::Image& image) {
+  if (o.telemetry_rows > 0) {
+    // Telemetry rows hold counters and status words, nothing like the scene: the frame
+    // number and a ramp, so that they would disturb features and gain if they were kept.
+    std::vector<std::uint8_t> rows(static_cast<size_t>(image.step) * o.telemetry_rows);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      rows[i] = static_cast<std::uint8_t>(i % 7 == 0 ? frame : (i * 37) & 0xff);
+    }
+    image.data.insert(image.data.begin(), rows.begin(), rows.end());
+    image.height += o.telemetry_rows;
+  }
+  if (o.encoding == "bgr8") {
+    if (image.encoding != "mono8") {
+      throw ir_terrain::common::InvalidInput("--encoding bgr8 takes mono8 images, not " +
+                                             image.encoding);
+    }
+    const cv::Mat mono = ir_terrain::ros_io::imageView(image);
+    cv::Mat bgr;
+    cv::cvtColor(mono, bgr, cv::COLOR_GRAY2BGR);
+    image.encoding = "bgr8";
+    image.step = image.width * 3;
+    image.data.assign(bgr.data, bgr.data + bgr.total() * bgr.elemSize());
+  }
+}
+
+void reshape(const Options& o, sensor_msgs::CameraInfo& info) {
+  if (o.telemetry_rows == 0) return;
+  info.height += o.telemetry_rows;
+  info.K[5] += o.telemetry_rows;
+  info.P[6] += o.telemetry_rows;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -118,16 +168,17 @@ int main(int argc, char** argv) {
         const ros::Time time = m.getTime() + shift;
         const sensor_msgs::ImageConstPtr image = m.instantiate<sensor_msgs::Image>();
         if (!image) {
-          if (copy == 0) {
+          if (auto info = m.instantiate<sensor_msgs::CameraInfo>()) {
+            sensor_msgs::CameraInfo edited_info = *info;
+            edited_info.header.stamp += shift;
+            reshape(o, edited_info);
+            out.write(m.getTopic(), time, edited_info);
+          } else if (copy == 0) {
             out.write(m.getTopic(), time, m, m.getConnectionHeader());
           } else if (auto tf = m.instantiate<tf2_msgs::TFMessage>()) {
             if (m.getTopic() == "/tf_static") continue;  // latched once is enough
             tf2_msgs::TFMessage shifted = *tf;
             for (auto& t : shifted.transforms) t.header.stamp += shift;
-            out.write(m.getTopic(), time, shifted);
-          } else if (auto info = m.instantiate<sensor_msgs::CameraInfo>()) {
-            sensor_msgs::CameraInfo shifted = *info;
-            shifted.header.stamp += shift;
             out.write(m.getTopic(), time, shifted);
           } else {
             out.write(m.getTopic(), time, m, m.getConnectionHeader());
@@ -143,6 +194,7 @@ int main(int argc, char** argv) {
         } else {
           last_shown = image;
         }
+        reshape(o, frame, edited);
         if (o.drop > 0 && uniform(rng) < o.drop) {
           ++dropped;
           continue;

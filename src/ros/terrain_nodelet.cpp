@@ -80,6 +80,8 @@ void TerrainNodelet::onInit() {
   ros::NodeHandle& pnh = getPrivateNodeHandle();
   pnh.param("overlay_alpha", overlay_alpha_, overlay_alpha_);
   pnh.param("queue_size", queue_size_, queue_size_);
+  pnh.param("crop_top", crop_top_, crop_top_);
+  pnh.param("crop_bottom", crop_bottom_, crop_bottom_);
   pnh.param("max_stamp_regression", max_stamp_regression_, max_stamp_regression_);
   pnh.param("odom_frame", odom_frame_, odom_frame_);
   pnh.param<std::string>("camera_frame", camera_frame_, "");
@@ -137,6 +139,12 @@ void TerrainNodelet::onInit() {
                     "(sensor_msgs/CompressedImage, decoded with OpenCV)";
   } else if (!tf_pose_value) {
     config_error_ = "~tf_pose = '" + tf_pose + "': it is " + common::listOfNames(kTfPoseNames, "'");
+  } else if (crop_top_ < 0 || crop_bottom_ < 0) {
+    config_error_ = "~crop_top = " + std::to_string(crop_top_) +
+                    ", ~crop_bottom = " + std::to_string(crop_bottom_) +
+                    ": rows to leave out, never negative";
+  } else if (queue_size_ < 1) {
+    config_error_ = "~queue_size = " + std::to_string(queue_size_) + ": at least 1";
   }
   if (!config_error_.empty()) {
     NODELET_ERROR("ir_terrain: %s; not subscribing", config_error_.c_str());
@@ -446,13 +454,15 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
 void TerrainNodelet::onImage(const sensor_msgs::ImageConstPtr& image,
                              const sensor_msgs::CameraInfoConstPtr& info) {
   processFrame(
-      image->header, [&image] { return imageView(*image); }, *info);
+      image->header, [&image](bool* false_colour) { return monoImage(*image, false_colour); },
+      *info);
 }
 
 void TerrainNodelet::onCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
                                        const sensor_msgs::CameraInfoConstPtr& info) {
   processFrame(
-      image->header, [&image] { return decodeCompressedImage(*image); }, *info);
+      image->header,
+      [&image](bool* false_colour) { return decodeCompressedImage(*image, false_colour); }, *info);
 }
 
 bool TerrainNodelet::admitStamp(const ros::Time& stamp) {
@@ -549,7 +559,7 @@ void TerrainNodelet::reportProblem(const std::string& problem, const std_msgs::H
 }
 
 void TerrainNodelet::processFrame(const std_msgs::Header& header,
-                                  const std::function<cv::Mat()>& decode,
+                                  const std::function<cv::Mat(bool*)>& decode,
                                   const sensor_msgs::CameraInfo& info) {
   std::lock_guard<std::mutex> lock(mutex_);
   input_rate_->tick();
@@ -572,16 +582,36 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
   }
   bool track = use_tracking_ && stamped;
   try {
-    const cv::Mat frame = decode();
+    bool false_colour = false;
+    const cv::Mat input = decode(&false_colour);
+    if (false_colour && !false_colour_warned_) {
+      false_colour_warned_ = true;
+      NODELET_WARN(
+          "ir_terrain: the colour image's channels differ (a false-colour palette?): it is taken "
+          "by its luminance, which may not follow the scene's temperatures; set the camera "
+          "driver to a grey palette or a mono encoding (warned once)");
+    }
+    if (crop_top_ + crop_bottom_ >= input.rows) {
+      throw common::InvalidInput(
+          "~crop_top + ~crop_bottom = " + std::to_string(crop_top_ + crop_bottom_) +
+          " rows leave none of the image's " + std::to_string(input.rows));
+    }
+    // A view: the telemetry rows are left out, not copied around.
+    const cv::Mat frame = input.rowRange(crop_top_, input.rows - crop_bottom_);
     // Bad intrinsics stop the tracking of this frame, not its labels.
     common::CameraIntrinsics intrinsics;
     if (track) {
       try {
         intrinsics = intrinsicsOf(info);
-        if (intrinsics.width != frame.cols || intrinsics.height != frame.rows) {
+        // camera_info describes the frame as the camera sends it, telemetry rows included.
+        if (intrinsics.width != input.cols || intrinsics.height != input.rows) {
           throw common::InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
                                      std::to_string(intrinsics.height) + ", the image " +
-                                     std::to_string(frame.cols) + "x" + std::to_string(frame.rows));
+                                     std::to_string(input.cols) + "x" + std::to_string(input.rows));
+        }
+        if (crop_top_ + crop_bottom_ > 0) {
+          intrinsics = intrinsics.withRowsCropped(crop_top_, crop_bottom_);
+          intrinsics.validate();
         }
       } catch (const common::Error& e) {
         track = false;

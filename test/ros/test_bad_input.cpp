@@ -1,8 +1,9 @@
 // The bad-input corpus against the real nodelet: every image encoding ROS defines that the
-// nodelet does not take, empty, 1x1, odd-sized and larger-than-4K images, width and step that
-// disagree, short data, big-endian 16-bit data, camera_info with zeros, NaNs or another size,
-// images without camera_info, stamps of zero and going backwards. For each: the error the
-// nodelet logs names the problem, and the good frame sent right after it is answered.
+// nodelet does not take, a false-colour palette and a yuv422 frame (taken, by luminance), empty,
+// 1x1, odd-sized and larger-than-4K images, width and step that disagree, short data, big-endian
+// 16-bit data, camera_info with zeros, NaNs or another size, images without camera_info, stamps of
+// zero and going backwards. For each: the error the nodelet logs names the problem, and the good
+// frame sent right after it is answered.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -168,9 +169,14 @@ TEST_F(BadInput, EveryProblemIsNamedAndNoLaterFrameIsLost) {
       enc::TYPE_64FC2,   enc::TYPE_64FC3,  enc::TYPE_64FC4,   enc::BAYER_RGGB8,  enc::BAYER_BGGR8,
       enc::BAYER_GBRG8,  enc::BAYER_GRBG8, enc::BAYER_RGGB16, enc::BAYER_BGGR16, enc::BAYER_GBRG16,
       enc::BAYER_GRBG16, enc::YUV422};
-  int refused = 0;
+  // The nine it takes: mono8, 8UC1, mono16, 16UC1, and bgr8, rgb8, bgra8, rgba8 and yuv422 by
+  // their luminance.
+  int refused = 0, taken = 0;
   for (const std::string& e : encodings) {
-    if (ir_terrain::ros_io::isSupportedEncoding(e)) continue;
+    if (ir_terrain::ros_io::isSupportedEncoding(e)) {
+      ++taken;
+      continue;
+    }
     sensor_msgs::Image bad;
     bad.encoding = e;
     bad.width = 64;
@@ -181,7 +187,35 @@ TEST_F(BadInput, EveryProblemIsNamedAndNoLaterFrameIsLost) {
     check("encoding " + e, bad, infoFor(64, 48), false, "'" + e + "'");
     ++refused;
   }
-  EXPECT_GE(refused, 40);
+  EXPECT_EQ(taken, 9);
+  EXPECT_EQ(refused, static_cast<int>(encodings.size()) - 9);
+
+  // Colour is taken by its luminance; a false-colour palette (channels that differ) is labelled
+  // too, with a warning that its luminance may not follow temperature.
+  cv::Mat palette;
+  cv::applyColorMap(good_, palette, cv::COLORMAP_JET);
+  check("false-colour bgr8",
+        *cv_bridge::CvImage(std_msgs::Header(), enc::BGR8, palette).toImageMsg(), infoFor(640, 512),
+        true, "false-colour palette");
+  sensor_msgs::Image uyvy;  // grey as UYVY: U and V neutral, Y the grey level
+  uyvy.encoding = enc::YUV422;
+  uyvy.width = good_.cols;
+  uyvy.height = good_.rows;
+  uyvy.step = 2 * uyvy.width;
+  uyvy.data.resize(static_cast<size_t>(uyvy.step) * uyvy.height);
+  for (int r = 0; r < good_.rows; ++r) {
+    for (int c = 0; c < good_.cols; ++c) {
+      std::uint8_t* p = &uyvy.data[static_cast<size_t>(r) * uyvy.step + 2 * c];
+      p[0] = 128;
+      p[1] = good_.at<std::uint8_t>(r, c);
+    }
+  }
+  check("yuv422 grey", uyvy, infoFor(640, 512), true, "");
+  sensor_msgs::Image odd_uyvy = uyvy;
+  odd_uyvy.width -= 1;
+  odd_uyvy.step = 2 * odd_uyvy.width;
+  odd_uyvy.data.resize(static_cast<size_t>(odd_uyvy.step) * odd_uyvy.height);
+  check("yuv422 of odd width", odd_uyvy, infoFor(639, 512), false, "odd width");
 
   sensor_msgs::Image empty;
   empty.encoding = enc::MONO8;

@@ -28,6 +28,11 @@ struct CameraIntrinsics {
   /// positive focal lengths, principal point inside the image).
   void validate() const;
 
+  /// The intrinsics of the image without its first `top` and last `bottom` rows (e.g. the
+  /// telemetry rows of a Boson or Lepton frame): height and cy shrink, nothing else changes.
+  /// Throws InvalidParameter when the counts are negative or leave no row.
+  CameraIntrinsics withRowsCropped(int top, int bottom) const;
+
   cv::Matx33d K() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
 
   /// Unit-free ray direction (z = 1) through the centre of pixel (u, v), in the optical frame.

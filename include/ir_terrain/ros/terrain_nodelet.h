@@ -16,14 +16,16 @@
 //   points        sensor_msgs/PointCloud2: this frame's triangulated points, odom frame
 //   features      ir_terrain/TerrainFeatures: every feature with membership, track id and age
 //   status        ir_terrain/TerrainStatus: counts, tracking state and per-stage times
-// Takes mono8, 8UC1, mono16 and 16UC1 (16-bit through the gain control); refuses other encodings
-// with a throttled error naming them. Never throws out of a callback. With
-// ~image_transport = compressed it takes sensor_msgs/CompressedImage on <image>/compressed
-// (PNG 8/16-bit or JPEG, decoded with OpenCV) instead of the raw image.
-// Time: a frame stamped at or before the last one (by less than ~max_stamp_regression) is
-// stale and dropped; time going further back (a bag that loops or restarts, or /clock going
-// back) restarts tracking. Frames stamped zero get labels but no tracking. All are counted in
-// the diagnostics.
+// Takes mono8, 8UC1, mono16 and 16UC1 (16-bit through the gain control), and bgr8, rgb8, bgra8,
+// rgba8 and yuv422 by their luminance (warned once when the channels differ: a false-colour
+// palette); refuses other encodings with a throttled error naming them. ~crop_top and
+// ~crop_bottom leave out rows (a Boson's or Lepton's telemetry lines): the outputs are of the
+// cropped frame, and the intrinsics are camera_info's (of the whole frame) cropped to match. Never
+// throws out of a callback. With ~image_transport = compressed it takes sensor_msgs/CompressedImage
+// on <image>/compressed (PNG 8/16-bit or JPEG, decoded with OpenCV) instead of the raw image. Time:
+// a frame stamped at or before the last one (by less than ~max_stamp_regression) is stale and
+// dropped; time going further back (a bag that loops or restarts, or /clock going back) restarts
+// tracking. Frames stamped zero get labels but no tracking. All are counted in the diagnostics.
 // Lazy subscription (as image_proc): the camera is subscribed only while an output has a
 // subscriber, or always with ~always_subscribe, or while the pose goes out on tf.
 // Start-up: a model that cannot be loaded leaves the nodelet up, without a pipeline, with an
@@ -73,9 +75,9 @@ class TerrainNodelet : public nodelet::Nodelet {
                const sensor_msgs::CameraInfoConstPtr& info);
   void onCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
                          const sensor_msgs::CameraInfoConstPtr& info);
-  // Both inputs end here: time checks, `decode` (which may throw InvalidInput), the pipeline
-  // and the outputs.
-  void processFrame(const std_msgs::Header& header, const std::function<cv::Mat()>& decode,
+  // Both inputs end here: time checks, `decode` (which may throw InvalidInput, and says whether
+  // a colour frame was false colour), the rows cropped, the pipeline and the outputs.
+  void processFrame(const std_msgs::Header& header, const std::function<cv::Mat(bool*)>& decode,
                     const sensor_msgs::CameraInfo& info);
   // Checks the frame's stamp against the last one: false for a stale frame (dropped).
   bool admitStamp(const ros::Time& stamp);
@@ -117,7 +119,9 @@ class TerrainNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_, last_clock_;
   double max_stamp_regression_ = 1.0;  // s
   bool always_subscribe_ = false;
-  int queue_size_ = 5;  // ~queue_size
+  int queue_size_ = 1;                  // ~queue_size: the newest frame, not a backlog (latency)
+  int crop_top_ = 0, crop_bottom_ = 0;  // ~crop_top, ~crop_bottom: telemetry rows left out
+  bool false_colour_warned_ = false;
   bool ready_ = false;
   std::mutex connect_mutex_;  // guards the camera subscription against connect callbacks
 

@@ -1,5 +1,4 @@
 #include "ir_terrain/common/camera_intrinsics.h"
-#include "ir_terrain/common/angles.h"
 
 #include <cmath>
 #include <fstream>
@@ -7,6 +6,7 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "yaml_text_check.h"
@@ -39,6 +39,17 @@ void CameraIntrinsics::validate() const {
   if (!std::isfinite(fy) || fy <= 0) fail("fy", fy, "must be finite and > 0");
   if (!std::isfinite(cx) || cx < 0 || cx > width) fail("cx", cx, "must lie inside the image");
   if (!std::isfinite(cy) || cy < 0 || cy > height) fail("cy", cy, "must lie inside the image");
+}
+
+CameraIntrinsics CameraIntrinsics::withRowsCropped(int top, int bottom) const {
+  if (top < 0 || bottom < 0 || top + bottom >= height) {
+    failParameter("rows cropped (top, bottom)", std::to_string(top) + ", " + std::to_string(bottom),
+                  "must be >= 0 and leave at least one of the " + std::to_string(height) + " rows");
+  }
+  CameraIntrinsics k = *this;
+  k.height = height - top - bottom;
+  k.cy = cy - top;
+  return k;
 }
 
 bool CameraIntrinsics::project(const Eigen::Vector3d& p, Eigen::Vector2d* uv) const {

@@ -1,5 +1,4 @@
 #include "ir_terrain/tracking/relative_pose.h"
-#include "ir_terrain/common/angles.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/parameter_checks.h"

@@ -1,9 +1,9 @@
 #include "ir_terrain/tracking/terrain_tracker.h"
-#include "ir_terrain/common/angles.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/parameter_checks.h"

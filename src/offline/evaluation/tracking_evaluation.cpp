@@ -1,5 +1,4 @@
 #include "ir_terrain/offline/evaluation/tracking_evaluation.h"
-#include "ir_terrain/common/angles.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/offline/evaluation/segmentation_evaluation.h"
 
