@@ -46,6 +46,10 @@ class PipelineOnTheDefaultDrive : public testing::Test {
   }
   static const common::CameraIntrinsics& intrinsics() { return sim_->intrinsics(); }
   static double frameInterval() { return frame(1).pose.stamp - frame(0).pose.stamp; }
+  // The camera's true pose at a frame, without rendering it (the sanitizer build renders slowly).
+  static Eigen::Isometry3d trueWorldTCamera(int index) {
+    return sim_->trajectory().frame(index).world_T_camera;
+  }
 
   static std::shared_ptr<const learning::TerrainModel> model_;
   static std::unique_ptr<offline::simulation::DriveSimulation> sim_;
@@ -86,7 +90,7 @@ TEST_F(PipelineOnTheDefaultDrive, HoldsAFlatFieldFreezeWithoutFlickerOrLosingThe
       ASSERT_EQ(cv::norm(out.segmentation.labels, held_labels, cv::NORM_INF), 0.0)
           << "the labels of frozen frame " << i << " changed";
       // The pose follows the motion model: towards where the camera really is by then.
-      const Eigen::Isometry3d truth_now = odom_T_world * frame(i).pose.world_T_camera;
+      const Eigen::Isometry3d truth_now = odom_T_world * trueWorldTCamera(i);
       // Measured: at most 0.31 m after 1.5 s (6 m driven).
       EXPECT_LT(positionError(t.odom_T_camera, truth_now), 0.5) << "frozen frame " << i;
     } else {
@@ -106,8 +110,8 @@ TEST_F(PipelineOnTheDefaultDrive, HoldsAFlatFieldFreezeWithoutFlickerOrLosingThe
       "after the freeze: %d of %d frames tracking, worst position error %.3f m, rotation %.2f "
       "deg\n",
       tracking_after, after, worst_error_after, worst_rotation_after);
-  // Measured: 20 of 20 tracking, 0.84 m and 2.6 deg (0.07 m and 0.27 deg before the freeze;
-  // the camera drove 6 m unseen, and the first frame after it is matched 1.5 s apart).
+  // Measured (2026-12-22): 20 of 20 tracking, 0.30 m and 0.58 deg (the camera drove 6 m
+  // unseen, and the first frame after it is matched 1.5 s apart).
   EXPECT_GE(tracking_after, after - 5) << "tracking did not resume after the freeze";
   EXPECT_LT(worst_error_after, 1.5);
   EXPECT_LT(worst_rotation_after, 4.0);
