@@ -15,5 +15,5 @@
   <node pkg="rosbag" type="play" name="player" required="true"
         args="--delay 3 -r $(arg rate) $(arg bag)"/>
   <node unless="$(eval record == '')" pkg="rosbag" type="record" name="recorder"
-        args="-O $(arg record) /labels /labels_color /confidence"/>
+        args="-O $(arg record) /ir/terrain/labels /ir/terrain/labels_color /ir/terrain/confidence"/>
 </launch>

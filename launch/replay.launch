@@ -7,6 +7,8 @@
        loop:   play the bag again and again (time jumps back at each start; tracking restarts)
        paused: start the bag paused (resume it with the service /player/pause_playback, data:
                false; the rostests do once everything is connected)
+       image:  the bag's image topic (/ir/image_raw; its camera_info beside it)
+       camera: the namespace the outputs go under, <camera>/terrain (ir)
        model, params: as for ir_terrain.launch -->
   <arg name="bag"/>
   <arg name="rate" default="1.0"/>
@@ -14,6 +16,8 @@
   <arg name="loop" default="false"/>
   <arg name="paused" default="false"/>
   <arg name="rviz" default="true"/>
+  <arg name="image" default="/ir/image_raw"/>
+  <arg name="camera" default="ir"/>
   <arg name="model" default="$(find ir_terrain)/config/models/mlp-lm.yml"/>
   <arg name="params" default="$(find ir_terrain)/config/ir_terrain.yaml"/>
 
@@ -21,8 +25,12 @@
   <arg name="pause_flag" value="$(eval '--pause' if paused else '')"/>
 
   <param name="use_sim_time" value="true"/>
+  <!-- A replay wants every frame of the bag: a few frames of slack for a busy machine's jitter
+       (a live camera wants the newest frame: queue_size 1, ir_terrain.launch's default). -->
   <include file="$(find ir_terrain)/launch/ir_terrain.launch">
-    <arg name="image" value="/ir/image_raw"/>
+    <arg name="queue_size" value="5"/>
+    <arg name="image" value="$(arg image)"/>
+    <arg name="camera" value="$(arg camera)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="params" value="$(arg params)"/>
   </include>

@@ -26,7 +26,10 @@ using ir_terrain::test::setPlaybackPaused;
 using ir_terrain::test::waitFor;
 using ir_terrain::test::waitForNodelet;
 
-const std::string kManager = "/ir_terrain_manager";  // launch/ir_terrain.launch
+// launch/ir_terrain.launch with camera ir: everything under /ir/terrain.
+const std::string kNs = "/ir/terrain";
+const std::string kManager = kNs + "/ir_terrain_manager";
+const std::string kNodelet = kNs + "/ir_terrain";
 
 TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   ros::NodeHandle nh, pnh("~");
@@ -40,7 +43,7 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
   size_t clouds = 0, points = 0;
   std::string cloud_frame;
   auto cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>(
-      "/points", 100, [&](const sensor_msgs::PointCloud2ConstPtr& m) {
+      kNs + "/points", 100, [&](const sensor_msgs::PointCloud2ConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         ++clouds;
         points += static_cast<size_t>(m->width) * m->height;
@@ -52,19 +55,19 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
         std::lock_guard<std::mutex> lock(mutex);
         for (const auto& s : m->status) diagnostics[s.name] = s;
       });
-  auto labels =
-      nh.subscribe<sensor_msgs::Image>("/labels", 100, [&](const sensor_msgs::ImageConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        label_stamps.push_back(m->header.stamp);
-      });
+  auto labels = nh.subscribe<sensor_msgs::Image>(kNs + "/labels", 100,
+                                                 [&](const sensor_msgs::ImageConstPtr& m) {
+                                                   std::lock_guard<std::mutex> lock(mutex);
+                                                   label_stamps.push_back(m->header.stamp);
+                                                 });
   std::vector<ros::Time> predicted_stamps;
   auto predicted = nh.subscribe<geometry_msgs::PoseStamped>(
-      "/pose_predicted", 100, [&](const geometry_msgs::PoseStampedConstPtr& m) {
+      kNs + "/pose_predicted", 100, [&](const geometry_msgs::PoseStampedConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         predicted_stamps.push_back(m->header.stamp);
       });
   auto status = nh.subscribe<ir_terrain::TerrainStatus>(
-      "/status", 100, [&](const ir_terrain::TerrainStatusConstPtr& m) {
+      kNs + "/status", 100, [&](const ir_terrain::TerrainStatusConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         status_stamps.insert(m->header.stamp);
       });
@@ -79,17 +82,19 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
       });
   ros::AsyncSpinner spinner(2);
   spinner.start();
-  ASSERT_TRUE(waitForNodelet(kManager, "/ir_terrain", {"/labels", "/status", "/points"},
-                             {"/ir_terrain/reload_model"}, 30.0));
+  ASSERT_TRUE(waitForNodelet(kManager, kNodelet,
+                             {kNs + "/labels", kNs + "/status", kNs + "/points"},
+                             {kNodelet + "/reload_model"}, 30.0));
   const std::string me = ros::this_node::getName();
   ASSERT_TRUE(waitFor(
       [&] {
         return connected("/player", "/ir/image_raw", kManager) &&
                connected("/player", "/ir/camera_info", kManager) &&
-               connected(kManager, "/labels", me) && connected(kManager, "/status", me) &&
-               connected(kManager, "/points", me) && connected(kManager, "/tf", me) &&
+               connected(kManager, kNs + "/labels", me) &&
+               connected(kManager, kNs + "/status", me) &&
+               connected(kManager, kNs + "/points", me) && connected(kManager, "/tf", me) &&
                connected(kManager, "/diagnostics", me) &&
-               connected(kManager, "/pose_predicted", me);
+               connected(kManager, kNs + "/pose_predicted", me);
       },
       30.0, "the player connected to the nodelet, and the nodelet to us"));
   ASSERT_TRUE(setPlaybackPaused(false, 30.0));

@@ -24,7 +24,10 @@ using ir_terrain::test::setPlaybackPaused;
 using ir_terrain::test::waitFor;
 using ir_terrain::test::waitForNodelet;
 
-const std::string kManager = "/ir_terrain_manager";  // launch/ir_terrain.launch
+// launch/ir_terrain.launch with camera ir: everything under /ir/terrain.
+const std::string kNs = "/ir/terrain";
+const std::string kManager = kNs + "/ir_terrain_manager";
+const std::string kNodelet = kNs + "/ir_terrain";
 
 TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   ros::NodeHandle nh, pnh("~");
@@ -38,7 +41,7 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   std::string jumps, stale;
   long diagnostics_received = 0;
   auto status_sub = nh.subscribe<ir_terrain::TerrainStatus>(
-      "/status", 200, [&](const ir_terrain::TerrainStatusConstPtr& m) {
+      kNs + "/status", 200, [&](const ir_terrain::TerrainStatusConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         statuses.emplace_back(m->header.stamp, m->tracking_state);
       });
@@ -72,14 +75,15 @@ TEST(ReplayLoop, TimeGoingBackwardsRestartsTrackingCleanly) {
   ros::AsyncSpinner spinner(2);
   spinner.start();
   ASSERT_TRUE(
-      waitForNodelet(kManager, "/ir_terrain", {"/status"}, {"/ir_terrain/reload_model"}, 30.0));
+      waitForNodelet(kManager, kNodelet, {kNs + "/status"}, {kNodelet + "/reload_model"}, 30.0));
   const std::string me = ros::this_node::getName();
   ASSERT_TRUE(waitFor(
       [&] {
         return connected("/player", "/ir/image_raw", kManager) &&
                connected("/player", "/ir/camera_info", kManager) &&
-               connected("/player", "/ir/image_raw", me) && connected(kManager, "/status", me) &&
-               connected(kManager, "/tf", me) && connected(kManager, "/diagnostics", me);
+               connected("/player", "/ir/image_raw", me) &&
+               connected(kManager, kNs + "/status", me) && connected(kManager, "/tf", me) &&
+               connected(kManager, "/diagnostics", me);
       },
       30.0, "the player connected to the nodelet and to us, and the nodelet to us"));
   ASSERT_TRUE(setPlaybackPaused(false, 30.0));
