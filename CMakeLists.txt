@@ -129,6 +129,7 @@ add_library(ir_terrain_core
   src/core/tracking/camera_mounting.cpp
   src/core/tracking/feature_matcher.cpp
   src/core/tracking/filter_checks.cpp
+  src/core/tracking/ground_level.cpp
   src/core/tracking/position_filter.cpp
   src/core/tracking/orientation_filter.cpp
   src/core/tracking/pose_filter.cpp
@@ -352,6 +353,7 @@ set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/pipeline/test_terrain_pipeline_inputs.cpp
   test/core/tracking/test_camera_mounting.cpp
   test/core/tracking/test_feature_matcher.cpp
+  test/core/tracking/test_ground_level.cpp
   test/core/tracking/test_pose_filters.cpp
   test/core/tracking/test_relative_pose.cpp
 )

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/tracking/camera_mounting.h"
 #include "ir_terrain/tracking/terrain_tracker.h"
 
 namespace ir_terrain::ros_io {
@@ -49,11 +50,16 @@ void DriveBagWriter::write(const cv::Mat& image, const common::StampedPose& pose
   info.P = {intrinsics_.fx, 0, intrinsics_.cx, 0, 0, intrinsics_.fy, intrinsics_.cy, 0, 0, 0, 1, 0};
 
   if (header.seq == 0 && !topics_.odom_frame.empty()) {
-    // Where the tracker's odom frame starts (the first camera pose, as the tracker anchors it),
-    // latched as a camera driver's static transforms are, so that rviz shows the estimated and
-    // the true camera in one tree.
-    const Eigen::Isometry3d world_T_odom =
+    // Where the nodelet's odom starts: the first camera pose, levelled as the nodelet levels it
+    // from the ground (here from the true up), latched as a camera driver's static transforms
+    // are, so that rviz shows the estimated and the true camera in one tree.
+    const Eigen::Isometry3d world_T_tracker =
         pose.world_T_camera * tracking::initialOdomTCamera().inverse();
+    const Eigen::Vector3d tracker_up =
+        world_T_tracker.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Isometry3d world_T_odom =
+        world_T_tracker *
+        tracking::CameraMounting::cameraLevelled(tracker_up).odomTTracker().inverse();
     geometry_msgs::TransformStamped odom = tf2::eigenToTransform(world_T_odom);
     odom.header.stamp = stamp;
     odom.header.frame_id = topics_.world_frame;

@@ -438,6 +438,11 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
   status.add("model", model_path_);
   status.add("odom frame", odom_frame_);
   status.add("base frame", base_frame_.empty() ? std::string("(the camera's)") : base_frame_);
+  status.add("odom level",
+             std::string(!base_frame_.empty()    ? "the base frame's first pose"
+                         : !odom_level_          ? "waiting for the ground plane"
+                         : ground_level_.known() ? "from the ground plane"
+                                                 : "taken as level (no ground seen)"));
   status.add("processing time last (ms)", last_total_ms_);
   status.add("processing time worst (ms)", worst_total_ms_);
   status.add("frame budget (ms)", expected_rate_ > 0 ? budget_ms : 0.0);
@@ -484,6 +489,10 @@ bool TerrainNodelet::admitStamp(const ros::Time& stamp) {
                  last_stamp_.toSec(), stamp.toSec());
     ++time_jumps_;
     pipeline_->resetTracking();
+    // A new odom: its level comes from the ground again; poses held for the old one are dropped.
+    ground_level_.reset();
+    odom_level_.reset();
+    held_poses_.clear();
     last_stamp_ = stamp;
     updater_->force_update();  // and restarts the diagnostics' schedule on the new clock
     return true;
@@ -655,7 +664,10 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     result_.segmentation.confidence.convertTo(confidence8, CV_8U, 255.0);
     confidence_pub_.publish(cv_bridge::CvImage(header, enc::MONO8, confidence8).toImageMsg());
   }
-  if (track) publishPose(header);
+  if (track) {
+    if (!odom_level_) ground_level_.add(result_.tracking.ground_up);
+    publishPose(header, result_.tracking);
+  }
   publishFeatures(header);
 }
 
@@ -716,7 +728,13 @@ const tracking::CameraMounting* TerrainNodelet::mountingFor(const std::string& c
                 "' on tf: set ~base_frame (e.g. base_link) to publish " + odom_frame_ +
                 " -> base_frame instead";
     } else {
-      mounting_ = tracking::CameraMounting::cameraOnly();
+      // Decided once per odom (publishPose), so that odom never tilts under a running drive.
+      if (!odom_level_) {
+        odom_level_ = ground_level_.known()
+                          ? tracking::CameraMounting::cameraLevelled(ground_level_.up())
+                          : tracking::CameraMounting::cameraOnly();
+      }
+      mounting_ = odom_level_;
     }
   } else {
     try {
@@ -744,14 +762,37 @@ const tracking::CameraMounting* TerrainNodelet::mountingFor(const std::string& c
   return &*mounting_;
 }
 
-void TerrainNodelet::publishPose(const std_msgs::Header& header) {
-  const tracking::TrackingFrame& t = result_.tracking;
+void TerrainNodelet::publishPose(const std_msgs::Header& header, const tracking::TrackingFrame& t) {
+  if (base_frame_.empty() && !odom_level_ && !ground_level_.known() &&
+      held_poses_.size() < kMaxHeldPoses) {
+    // Without a base frame, odom's level comes from the ground of the first frames: their poses
+    // wait for it (a tenth of a second), then go out with their own stamps.
+    held_poses_.push_back({header, t});
+    return;
+  }
   const std::string camera = camera_frame_.empty() ? header.frame_id : camera_frame_;
   const tracking::CameraMounting* mounting = mountingFor(camera);
   if (!mounting) {
     reportProblem(mounting_error_, &header);
+    held_poses_.clear();
     return;
   }
+  if (!held_poses_.empty() && !ground_level_.known()) {
+    NODELET_WARN(
+        "ir_terrain: no ground plane in the first %zu frames: odom is the first camera "
+        "pose taken as level (set ~base_frame with the camera's mounting on tf to "
+        "give it its tilt)",
+        held_poses_.size());
+  }
+  for (const HeldPose& held : held_poses_) sendPose(held.header, held.tracking, *mounting);
+  held_poses_.clear();
+  sendPose(header, t, *mounting);
+}
+
+void TerrainNodelet::sendPose(const std_msgs::Header& header, const tracking::TrackingFrame& t,
+                              const tracking::CameraMounting& m) {
+  const tracking::CameraMounting* mounting = &m;
+  const std::string camera = camera_frame_.empty() ? header.frame_id : camera_frame_;
   const std::string child = base_frame_.empty() ? camera : base_frame_;
   if (publish_tf_) {
     geometry_msgs::TransformStamped tf = tf2::eigenToTransform(

@@ -12,6 +12,7 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -167,8 +168,13 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   const long first = estimated.begin()->first;
   ASSERT_TRUE(truth_pose.count(first));
   const Eigen::Isometry3d est0 = estimated.at(first), gt0 = truth_pose.at(first);
-  double worst_rotation = 0, path_est = 0, path_gt = 0;
+  double worst_rotation = 0, worst_tilt = 0, path_est = 0, path_gt = 0;
   Eigen::Isometry3d prev_est = est0, prev_gt = gt0;
+  // odom is levelled by the ground (the world's z is up): the optical axis's elevation in odom is
+  // the true one, though the camera looks 7 deg down.
+  auto elevation_deg = [](const Eigen::Isometry3d& pose) {
+    return std::asin(std::clamp(pose.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+  };
   for (const auto& [key, est] : estimated) {
     ASSERT_TRUE(est.matrix().allFinite());
     ASSERT_TRUE(truth_pose.count(key)) << "no ground truth at " << key;
@@ -177,6 +183,7 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     const Eigen::Matrix3d r_gt = (gt0.inverse() * gt).linear();
     worst_rotation = std::max(worst_rotation,
                               Eigen::AngleAxisd(r_est.transpose() * r_gt).angle() * 180.0 / M_PI);
+    worst_tilt = std::max(worst_tilt, std::abs(elevation_deg(est) - elevation_deg(gt)));
     path_est += (est.translation() - prev_est.translation()).norm();
     path_gt += (gt.translation() - prev_gt.translation()).norm();
     prev_est = est;
@@ -217,9 +224,13 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   }
   RecordProperty("worst_rotation_error_deg", std::to_string(worst_rotation));
   RecordProperty("path_length_m", std::to_string(path_est) + " vs " + std::to_string(path_gt));
-  std::printf("terrain nodelet: worst rotation error %.3f deg, path %.3f m (truth %.3f m)\n",
-              worst_rotation, path_est, path_gt);
+  RecordProperty("worst_tilt_error_deg", std::to_string(worst_tilt));
+  std::printf(
+      "terrain nodelet: worst rotation error %.3f deg, tilt in odom %.3f deg, path %.3f m "
+      "(truth %.3f m)\n",
+      worst_rotation, worst_tilt, path_est, path_gt);
   EXPECT_LT(worst_rotation, max_rotation_deg);
+  EXPECT_LT(worst_tilt, max_rotation_deg) << "odom is not level";
   EXPECT_NEAR(path_est, path_gt, max_step_error * path_gt);
 }
 

@@ -8,7 +8,9 @@
 //                 (~tf_pose: predicted) or the filtered estimate. The camera's mounting
 //                 ~base_frame -> camera frame (~camera_frame, default the image's frame_id) is
 //                 looked up on tf (URDF, static transforms); odom is the base's first pose.
-//                 ~base_frame empty: odom -> camera frame, odom the first camera pose, level.
+//                 ~base_frame empty: odom -> camera frame, odom the first camera pose with
+//                 its pitch and roll over the ground (the first frames' ground planes; their
+//                 poses go out once it is known, a tenth of a second later).
 //   odometry      nav_msgs/Odometry of the same child frame: the filtered estimate with its
 //                 covariance about odom's axes, the twist and its covariance in the child frame
 //   pose_predicted  geometry_msgs/PoseStamped: the pose predicted for the next frame, stamped
@@ -62,6 +64,7 @@
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/ros/problem_throttle.h"
 #include "ir_terrain/tracking/camera_mounting.h"
+#include "ir_terrain/tracking/ground_level.h"
 
 namespace ir_terrain::ros_io {
 
@@ -149,7 +152,21 @@ class TerrainNodelet : public nodelet::Nodelet {
   void checkInputTopics();
   double last_total_ms_ = 0, worst_total_ms_ = 0;
 
-  void publishPose(const std_msgs::Header& header);
+  // The pose outputs of a tracked frame: held while the ground level is not known yet (no base
+  // frame), then sent with those held before it.
+  void publishPose(const std_msgs::Header& header, const tracking::TrackingFrame& t);
+  void sendPose(const std_msgs::Header& header, const tracking::TrackingFrame& t,
+                const tracking::CameraMounting& mounting);
+  // Without a base frame: odom's level from the first frames' ground planes.
+  tracking::GroundLevel ground_level_;
+  std::optional<tracking::CameraMounting> odom_level_;  // the camera-only mounting, once decided
+  struct HeldPose {
+    std_msgs::Header header;
+    tracking::TrackingFrame tracking;
+  };
+  std::vector<HeldPose> held_poses_;
+  // At most a second at 30 Hz; then odom is the first pose taken as level (warned).
+  static constexpr size_t kMaxHeldPoses = 30;
   // The mounting of the frame's camera: cameraOnly without ~base_frame, else looked up on tf
   // (once per camera frame). Null, with mounting_error_ saying why, when tf does not have it.
   const tracking::CameraMounting* mountingFor(const std::string& camera_frame);

@@ -42,6 +42,11 @@ class CameraMounting {
  public:
   /// The camera is the child: odom is the tracker's own (level camera at the origin).
   static CameraMounting cameraOnly();
+  /// The camera is the child, odom the tracker's turned so that `tracker_up` (GroundLevel::up(),
+  /// the ground's up direction in the tracker's odom) is its z: the camera's initial pitch and
+  /// roll are those it has over the ground, its heading and position stay the tracker's.
+  /// Throws InvalidParameter when `tracker_up` is zero or not finite.
+  static CameraMounting cameraLevelled(const Eigen::Vector3d& tracker_up);
   /// The camera mounted on a base frame: `base_T_camera` maps camera points into the base.
   /// Throws InvalidParameter when its linear part is not a rotation or a value is not finite.
   static CameraMounting onBase(const Eigen::Isometry3d& base_T_camera);

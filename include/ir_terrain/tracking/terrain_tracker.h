@@ -95,6 +95,10 @@ struct TrackingFrame {
   /// Of twist: PoseFilter::twistCovariance(); the identity before the filters have a state.
   Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Identity();
   std::vector<Eigen::Vector3d> points_odom;  ///< triangulated points of this frame, odom frame
+  /// The ground's up direction (unit) in odom from this frame's plane fit (the relative pose's
+  /// ground normal, turned into odom by the previous frame's pose); zero when no plane was
+  /// fitted. GroundLevel gathers it.
+  Eigen::Vector3d ground_up = Eigen::Vector3d::Zero();
 };
 
 class TerrainTracker {

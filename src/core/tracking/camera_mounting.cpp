@@ -21,6 +21,18 @@ CameraMounting CameraMounting::cameraOnly() {
   return CameraMounting(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
 }
 
+CameraMounting CameraMounting::cameraLevelled(const Eigen::Vector3d& tracker_up) {
+  if (!tracker_up.allFinite() || !(tracker_up.norm() > 0)) {
+    common::failParameter("CameraMounting.tracker_up", "zero or non-finite", "must be a direction");
+  }
+  // The smallest rotation that takes up to z: about the horizontal axis, so no heading is made
+  // up.
+  Eigen::Isometry3d odom_T_tracker = Eigen::Isometry3d::Identity();
+  odom_T_tracker.linear() =
+      Eigen::Quaterniond::FromTwoVectors(tracker_up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return CameraMounting(odom_T_tracker, Eigen::Isometry3d::Identity());
+}
+
 CameraMounting CameraMounting::onBase(const Eigen::Isometry3d& base_T_camera) {
   const Eigen::Matrix3d R = base_T_camera.linear();
   if (!base_T_camera.matrix().allFinite()) {

@@ -99,6 +99,7 @@ void TerrainTracker::hold(double stamp, TrackingFrame& out) {
   out.failure = "frozen frame: the image repeats the last one";
   out.pose_measured = false;
   out.inliers = 0;
+  out.ground_up.setZero();  // nothing fitted: the image is the last one
   if (!filter_.initialized() || stamp < filter_.time()) return;  // nothing to predict with
   // The camera moves on while the image is frozen: report where the motion model puts it.
   out.odom_T_camera_prior = filter_.predict(stamp);
@@ -176,6 +177,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   out.pose_measured = false;
   out.failure.clear();
   out.scale = std::numeric_limits<double>::quiet_NaN();
+  out.ground_up.setZero();
   out.predicted_stamp = stamp;
   if (out.match_of.size() != n) out.match_of.assign(n, -1);
   if (!params_.enabled) {
@@ -247,6 +249,10 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       cur_T_prev.linear() = rel.R;
       cur_T_prev.translation() = rel.t_unit * scale;
       out.measured_current_T_previous = cur_T_prev;
+      // The plane's normal is in the previous camera's frame, pointing down.
+      if (rel.scale_points > 0 && rel.ground_normal.squaredNorm() > 0) {
+        out.ground_up = -(odom_T_camera_.linear() * rel.ground_normal).normalized();
+      }
       const Eigen::Isometry3d measured = odom_T_camera_ * cur_T_prev.inverse();
       Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
       const double ps = position_sigma + params_.position_sigma_rel * scale;

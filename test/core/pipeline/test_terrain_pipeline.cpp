@@ -5,11 +5,16 @@
 // is the shipped one (shipped_model.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 
+#include "ir_terrain/common/angles.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/offline/simulation/drive_simulation.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
+#include "ir_terrain/tracking/camera_mounting.h"
+#include "ir_terrain/tracking/ground_level.h"
 #include "shipped_model.h"
 
 namespace ir_terrain::pipeline {
@@ -200,6 +205,50 @@ TEST_F(PipelineOnTheDefaultDrive, ThePredictedPoseCarriesTheTimeItIsPredictedFor
   pipeline.process(frame(5).image, frame(5).pose.stamp, intrinsics(), out);
   EXPECT_TRUE(out.tracking.odom_T_camera_prior.isApprox(predicted, 1e-6))
       << "the prior of frame 5 is not the prediction made at frame 4 for its time";
+}
+
+// Elevation of a camera axis (its z component in a z-up frame), degrees.
+double elevationDeg(const Eigen::Matrix3d& frame_R_camera, int axis) {
+  return common::toDegrees(std::asin(std::clamp(frame_R_camera(2, axis), -1.0, 1.0)));
+}
+
+TEST_F(PipelineOnTheDefaultDrive, TheGroundLevelsOdomWithoutABaseFrame) {
+  // The simulator's camera looks 7 deg down (DriveParams::tilt_down_deg): the tracker's odom,
+  // the first camera pose taken as level, is pitched by that much. The ground planes of the
+  // first frames put its z up, so that the camera's pitch and roll in odom are the true ones.
+  TerrainPipeline pipeline(model_);
+  FrameResult out;
+  tracking::GroundLevel level;
+  int known_at = -1;
+  for (int i = 0; i < 30 && known_at < 0; ++i) {
+    pipeline.process(frame(i).image, frame(i).pose.stamp, intrinsics(), out);
+    level.add(out.tracking.ground_up);
+    if (level.known()) known_at = i;
+  }
+  ASSERT_GE(known_at, 0) << "no ground fitted in 30 frames";
+  EXPECT_LE(known_at, tracking::GroundLevel::kSamples + 2) << "the level took long";
+  const tracking::CameraMounting levelled = tracking::CameraMounting::cameraLevelled(level.up());
+  const tracking::CameraMounting assumed = tracking::CameraMounting::cameraOnly();
+  double worst_pitch = 0, worst_roll = 0, assumed_pitch = 0;
+  for (int i = known_at + 1; i < known_at + 20; ++i) {
+    pipeline.process(frame(i).image, frame(i).pose.stamp, intrinsics(), out);
+    const Eigen::Matrix3d truth = frame(i).pose.world_T_camera.linear();
+    const Eigen::Matrix3d odom = levelled.odomTCamera(out.tracking.odom_T_camera).linear();
+    // The optical axis (z) gives the pitch, the image's x axis the roll.
+    worst_pitch = std::max(worst_pitch, std::abs(elevationDeg(odom, 2) - elevationDeg(truth, 2)));
+    worst_roll = std::max(worst_roll, std::abs(elevationDeg(odom, 0) - elevationDeg(truth, 0)));
+    assumed_pitch = std::max(
+        assumed_pitch,
+        std::abs(elevationDeg(assumed.odomTCamera(out.tracking.odom_T_camera).linear(), 2) -
+                 elevationDeg(truth, 2)));
+  }
+  std::printf(
+      "ground level after %d frames: worst pitch error %.2f deg, roll %.2f deg (taken "
+      "as level: %.2f deg)\n",
+      known_at + 1, worst_pitch, worst_roll, assumed_pitch);
+  EXPECT_LT(worst_pitch, 1.0);
+  EXPECT_LT(worst_roll, 1.0);
+  EXPECT_GT(assumed_pitch, 5.0) << "the drive's camera is tilted: the level assumption is off";
 }
 
 }  // namespace
