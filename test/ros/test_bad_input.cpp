@@ -27,6 +27,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../ros_io/grey_uyvy.h"
 #include "ir_terrain/ros/image_conversion.h"
 #include "wait_for.h"
 
@@ -197,19 +198,7 @@ TEST_F(BadInput, EveryProblemIsNamedAndNoLaterFrameIsLost) {
   check("false-colour bgr8",
         *cv_bridge::CvImage(std_msgs::Header(), enc::BGR8, palette).toImageMsg(), infoFor(640, 512),
         true, "false-colour palette");
-  sensor_msgs::Image uyvy;  // grey as UYVY: U and V neutral, Y the grey level
-  uyvy.encoding = enc::YUV422;
-  uyvy.width = good_.cols;
-  uyvy.height = good_.rows;
-  uyvy.step = 2 * uyvy.width;
-  uyvy.data.resize(static_cast<size_t>(uyvy.step) * uyvy.height);
-  for (int r = 0; r < good_.rows; ++r) {
-    for (int c = 0; c < good_.cols; ++c) {
-      std::uint8_t* p = &uyvy.data[static_cast<size_t>(r) * uyvy.step + 2 * c];
-      p[0] = 128;
-      p[1] = good_.at<std::uint8_t>(r, c);
-    }
-  }
+  sensor_msgs::Image uyvy = ir_terrain::test::greyAsUyvy(good_);
   check("yuv422 grey", uyvy, infoFor(640, 512), true, "");
   sensor_msgs::Image odd_uyvy = uyvy;
   odd_uyvy.width -= 1;

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "grey_uyvy.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/ros/image_conversion.h"
 
@@ -65,18 +66,7 @@ TEST(ImageConversion, ColourIsTakenByItsLuminanceAndFalseColourIsFlagged) {
 
 TEST(ImageConversion, Yuv422IsTakenByItsLumaAndChromaFlagsColour) {
   const cv::Mat grey = greyScene();
-  sensor_msgs::Image uyvy;
-  uyvy.encoding = enc::YUV422;
-  uyvy.width = grey.cols;
-  uyvy.height = grey.rows;
-  uyvy.step = 2 * uyvy.width;
-  uyvy.data.resize(static_cast<size_t>(uyvy.step) * uyvy.height);
-  for (int r = 0; r < grey.rows; ++r) {
-    for (int c = 0; c < grey.cols; ++c) {
-      uyvy.data[r * uyvy.step + 2 * c] = 128;
-      uyvy.data[r * uyvy.step + 2 * c + 1] = grey.at<std::uint8_t>(r, c);
-    }
-  }
+  sensor_msgs::Image uyvy = test::greyAsUyvy(grey);
   bool false_colour = true;
   EXPECT_EQ(cv::norm(monoImage(uyvy, &false_colour), grey, cv::NORM_INF), 0.0);
   EXPECT_FALSE(false_colour);
