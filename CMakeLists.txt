@@ -512,16 +512,16 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_lazy_subscription ${PROJECT_NAME}_generate_messages_cpp)
   # The tests that expect (nearly) every frame answered in real time: the sanitizer build, many
-  # times slower (doc/benchmarks.md), plays their bags at a twentieth of the rate with the waits
-  # to match, gives the bad-input corpus's frames 60 s each instead of 10, and soaks 300 frames
+  # times slower (doc/benchmarks.md; its nodelet keeps up with 15 Hz in terrain_nodelet.test),
+  # plays their bags at a tenth of the rate (3 Hz, five times its pace) with the waits to match, gives the bad-input corpus's frames 60 s each instead of 10, and soaks 300 frames
   # of the short drive (five jumps back) at 3 Hz without the resident-memory bound
   # (AddressSanitizer's quarantine holds freed memory; LeakSanitizer checks for leaks at exit
   # instead). The Release soak: 5,000 frames at 60 Hz (soak.test).
   if(IR_TERRAIN_SANITIZE)
     set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag frames:=300 rate:=0.1
       max_rss_growth_mb:=0 time_limit:=300)
-    set(IR_TERRAIN_SLOW_ARGS rate:=0.05 timeout_s:=200 time_limit:=260)
-    set(IR_TERRAIN_RESTART_ARGS rate:=0.05 window_s:=20 time_limit:=240)
+    set(IR_TERRAIN_SLOW_ARGS rate:=0.1 timeout_s:=200 time_limit:=260)
+    set(IR_TERRAIN_RESTART_ARGS rate:=0.1 window_s:=10 time_limit:=240)
     set(IR_TERRAIN_BAD_INPUT_ARGS answer_timeout:=60)
   else()
     set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag)
