@@ -7,17 +7,31 @@
 namespace ir_terrain::tracking {
 
 void GroundLevel::add(const Eigen::Vector3d& ground_up) {
-  if (known() || !(ground_up.squaredNorm() > 0) || !ground_up.allFinite()) return;
-  const Eigen::Vector3d u = ground_up.normalized();
-  if (samples_ > 0 && u.dot(sum_.normalized()) < std::cos(kMaxDisagreementDeg * common::kDeg)) {
-    return;  // a plane fitted to something else (a slope, a bank): the others decide
+  if (known_ || !(ground_up.squaredNorm() > 0) || !ground_up.allFinite()) return;
+  if (fits_.size() == kMaxFits) fits_.erase(fits_.begin());
+  fits_.push_back(ground_up.normalized());
+  // The fits near each one, their mean refined once: the largest group that agrees decides.
+  const double cos_max = std::cos(kMaxDisagreementDeg * common::kDeg);
+  for (const Eigen::Vector3d& centre : fits_) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& f : fits_) {
+      if (f.dot(centre) >= cos_max) sum += f;
+    }
+    const Eigen::Vector3d mean = sum.normalized();
+    int agreeing = 0;
+    Eigen::Vector3d agreeing_sum = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& f : fits_) {
+      if (f.dot(mean) >= cos_max) {
+        ++agreeing;
+        agreeing_sum += f;
+      }
+    }
+    if (agreeing >= kSamples) {
+      up_ = agreeing_sum.normalized();
+      known_ = true;
+      return;
+    }
   }
-  sum_ += u;
-  ++samples_;
-}
-
-Eigen::Vector3d GroundLevel::up() const {
-  return known() ? Eigen::Vector3d(sum_.normalized()) : Eigen::Vector3d::UnitZ();
 }
 
 }  // namespace ir_terrain::tracking

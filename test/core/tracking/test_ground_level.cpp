@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -19,22 +20,32 @@ Eigen::Vector3d tilted(double pitch_deg) {
   return Eigen::AngleAxisd(pitch_deg * kDeg, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ();
 }
 
-TEST(GroundLevel, AveragesTheFirstFitsAndSkipsEmptyAndDisagreeingOnes) {
+TEST(GroundLevel, AveragesTheFitsThatAgreeAndSkipsEmptyAndDisagreeingOnes) {
   GroundLevel level;
   EXPECT_FALSE(level.known());
   EXPECT_TRUE(level.up().isApprox(Eigen::Vector3d::UnitZ())) << "before: the level assumption";
   level.add(Eigen::Vector3d::Zero());  // no plane this frame
+  EXPECT_EQ(level.fits(), 0);
   level.add(tilted(7.0));
   level.add(tilted(30.0));  // a bank, not the ground the others see
-  EXPECT_EQ(level.samples(), 1);
   level.add(tilted(6.0));
+  EXPECT_FALSE(level.known()) << "two fits agree, three are needed";
   level.add(tilted(8.0));
   ASSERT_TRUE(level.known());
-  EXPECT_NEAR(std::acos(level.up().dot(tilted(7.0))), 0.0, 0.01 * kDeg);
+  EXPECT_NEAR(std::acos(std::min(1.0, level.up().dot(tilted(7.0)))), 0.0, 0.01 * kDeg);
   level.add(tilted(20.0));  // once known, it stays
-  EXPECT_NEAR(std::acos(level.up().dot(tilted(7.0))), 0.0, 0.01 * kDeg);
+  EXPECT_NEAR(std::acos(std::min(1.0, level.up().dot(tilted(7.0)))), 0.0, 0.01 * kDeg);
   level.reset();
   EXPECT_FALSE(level.known());
+  EXPECT_EQ(level.fits(), 0);
+}
+
+TEST(GroundLevel, AFirstFitThatIsWrongDoesNotBlockTheOthers) {
+  GroundLevel level;
+  level.add(tilted(25.0));
+  for (double pitch : {-3.0, -2.0, -4.0}) level.add(tilted(pitch));
+  ASSERT_TRUE(level.known());
+  EXPECT_NEAR(std::acos(std::min(1.0, level.up().dot(tilted(-3.0)))), 0.0, 0.01 * kDeg);
 }
 
 TEST(CameraMounting, LevelledOdomPutsTheGroundsUpOnZAndKeepsTheHeading) {
