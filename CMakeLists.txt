@@ -35,8 +35,9 @@ if(IR_TERRAIN_FUZZ)
 endif()
 
 # Unity builds (-DCMAKE_UNITY_BUILD=ON, CMake's own switch): scripts/test builds the sanitizer and
-# the arm64 trees so, which nobody edits and rebuilds, for a third less compile time
-# (doc/benchmarks.md, "Test and CI run times"). Helpers local to a file must then have names of
+# the arm64 trees so, which nobody edits and rebuilds, and the Release tree in CI
+# (IR_TERRAIN_UNITY_BUILD=1), for a third less compile time (doc/benchmarks.md, "Test and CI run
+# times"). Helpers local to a file must then have names of
 # their own within its library: two files' anonymous namespaces share one translation unit.
 
 # Precompiled headers: the standard library's, OpenCV's and Eigen's headers take 2-3 s to parse
@@ -513,7 +514,8 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(ir_terrain_test_lazy_subscription ${PROJECT_NAME}_generate_messages_cpp)
   # The tests that expect (nearly) every frame answered in real time: the sanitizer build, many
   # times slower (doc/benchmarks.md; its nodelet keeps up with 15 Hz in terrain_nodelet.test),
-  # plays their bags at a tenth of the rate (3 Hz, five times its pace) with the waits to match, gives the bad-input corpus's frames 60 s each instead of 10, and soaks 300 frames
+  # plays their bags at a tenth of the rate (3 Hz) with the waits to match, gives the bad-input
+  # corpus's frames 60 s each instead of 10, and soaks 300 frames
   # of the short drive (five jumps back) at 3 Hz without the resident-memory bound
   # (AddressSanitizer's quarantine holds freed memory; LeakSanitizer checks for leaks at exit
   # instead). The Release soak: 5,000 frames at 60 Hz (soak.test).

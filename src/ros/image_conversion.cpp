@@ -78,14 +78,8 @@ bool coloured(const cv::Mat& image, int encoding_type) {
   return false;
 }
 
-}  // namespace
-
-bool isSupportedEncoding(const std::string& encoding) {
-  return layoutOf(encoding) != nullptr;
-}
-
-cv::Mat imageView(const sensor_msgs::Image& msg) {
-  const EncodingLayout& layout = checkedLayout(msg.encoding);
+// imageView() for an encoding already looked up.
+cv::Mat viewOf(const sensor_msgs::Image& msg, const EncodingLayout& layout) {
   if (msg.width == 0 || msg.height == 0) {
     throw common::InvalidInput("empty image (" + std::to_string(msg.width) + "x" +
                                std::to_string(msg.height) + ")");
@@ -116,9 +110,19 @@ cv::Mat imageView(const sensor_msgs::Image& msg) {
                  const_cast<std::uint8_t*>(msg.data.data()), msg.step);
 }
 
+}  // namespace
+
+bool isSupportedEncoding(const std::string& encoding) {
+  return layoutOf(encoding) != nullptr;
+}
+
+cv::Mat imageView(const sensor_msgs::Image& msg) {
+  return viewOf(msg, checkedLayout(msg.encoding));
+}
+
 cv::Mat monoImage(const sensor_msgs::Image& msg, bool* false_colour) {
-  const cv::Mat view = imageView(msg);
   const EncodingLayout& layout = checkedLayout(msg.encoding);
+  const cv::Mat view = viewOf(msg, layout);
   if (false_colour) *false_colour = false;
   if (layout.to_gray < 0) return view;
   if (false_colour) *false_colour = coloured(view, layout.type);

@@ -591,8 +591,9 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
   }
   bool track = use_tracking_ && stamped;
   try {
+    // The false-colour check samples each colour frame: only until it has warned.
     bool false_colour = false;
-    const cv::Mat input = decode(&false_colour);
+    const cv::Mat input = decode(false_colour_warned_ ? nullptr : &false_colour);
     if (false_colour && !false_colour_warned_) {
       false_colour_warned_ = true;
       NODELET_WARN(
@@ -790,20 +791,19 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header, const tracking:
 }
 
 void TerrainNodelet::sendPose(const std_msgs::Header& header, const tracking::TrackingFrame& t,
-                              const tracking::CameraMounting& m) {
-  const tracking::CameraMounting* mounting = &m;
+                              const tracking::CameraMounting& mounting) {
   const std::string camera = camera_frame_.empty() ? header.frame_id : camera_frame_;
   const std::string child = base_frame_.empty() ? camera : base_frame_;
   if (publish_tf_) {
     geometry_msgs::TransformStamped tf = tf2::eigenToTransform(
-        mounting->odomTChild(tf_predicted_ ? t.odom_T_camera_prior : t.odom_T_camera));
+        mounting.odomTChild(tf_predicted_ ? t.odom_T_camera_prior : t.odom_T_camera));
     tf.header.stamp = header.stamp;
     tf.header.frame_id = odom_frame_;
     tf.child_frame_id = child;
     tf_broadcaster_->sendTransform(tf);
   }
   if (odometry_pub_.getNumSubscribers() > 0) {
-    const tracking::ChildOdometry o = mounting->odometry(t);
+    const tracking::ChildOdometry o = mounting.odometry(t);
     nav_msgs::Odometry odom;
     odom.header.stamp = header.stamp;
     odom.header.frame_id = odom_frame_;
@@ -835,7 +835,7 @@ void TerrainNodelet::sendPose(const std_msgs::Header& header, const tracking::Tr
     if (!t.points_odom.empty()) {
       sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
       for (const Eigen::Vector3d& tracker_point : t.points_odom) {
-        const Eigen::Vector3d p = mounting->toOdom(tracker_point);
+        const Eigen::Vector3d p = mounting.toOdom(tracker_point);
         *x = static_cast<float>(p.x());
         *y = static_cast<float>(p.y());
         *z = static_cast<float>(p.z());
@@ -848,7 +848,7 @@ void TerrainNodelet::sendPose(const std_msgs::Header& header, const tracking::Tr
     geometry_msgs::PoseStamped predicted;
     predicted.header.stamp = t.predicted_stamp > 0 ? ros::Time(t.predicted_stamp) : header.stamp;
     predicted.header.frame_id = odom_frame_;
-    predicted.pose = tf2::toMsg(mounting->odomTChild(t.odom_T_camera_predicted));
+    predicted.pose = tf2::toMsg(mounting.odomTChild(t.odom_T_camera_predicted));
     predicted_pub_.publish(predicted);
   }
 }
