@@ -70,7 +70,7 @@ if(IR_TERRAIN_WITH_ROS)
   set(IR_TERRAIN_CATKIN_DEPS
     roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
     nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
-    std_srvs)
+    std_srvs image_geometry)
   find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
@@ -206,6 +206,7 @@ ir_terrain_precompile_headers(ir_terrain_offline)
 if(IR_TERRAIN_WITH_ROS)
   # --- ROS layer: message conversion, bag I/O ---------------------------------------------
   add_library(ir_terrain_ros
+    src/ros/camera_info_conversion.cpp
     src/ros/drive_bag_writer.cpp
     src/ros/image_conversion.cpp
     src/ros/problem_throttle.cpp
@@ -350,6 +351,7 @@ set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/learning/test_shipped_models.cpp
   test/core/segmentation/test_membership_segmenter.cpp
   test/core/pipeline/test_gain_control.cpp
+  test/core/pipeline/test_distorted_drive.cpp
   test/core/pipeline/test_terrain_pipeline.cpp
   test/core/pipeline/test_terrain_pipeline_inputs.cpp
   test/core/tracking/test_camera_mounting.cpp
@@ -427,7 +429,8 @@ if(CATKIN_ENABLE_TESTING)
     ir_terrain_configure_gtest(ir_terrain_offline_tests)
 
     # The ROS layer's conversions, without a master.
-    catkin_add_gtest(ir_terrain_ros_tests test/gtest_main.cpp test/ros_io/test_image_conversion.cpp)
+    catkin_add_gtest(ir_terrain_ros_tests test/gtest_main.cpp
+      test/ros_io/test_camera_info_conversion.cpp test/ros_io/test_image_conversion.cpp)
     target_include_directories(ir_terrain_ros_tests SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_link_libraries(ir_terrain_ros_tests ir_terrain_ros)
     ir_terrain_precompile_headers(ir_terrain_ros_tests <gtest/gtest.h> <ros/ros.h>)
@@ -459,6 +462,30 @@ if(CATKIN_ENABLE_TESTING)
             --bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
     DEPENDS ir_terrain_cli
     COMMENT "Rendering the short test drive in 16 bits")
+  # The same drive through a wide lens (barrel distortion, camera_info's D).
+  add_custom_command(
+    OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
+    COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames 60 --train 20 --test 4
+            --distortion=-0.25,0.08,0.001,-0.0015
+            --out ${IR_TERRAIN_TEST_DATA}/short_drive_distorted
+            --bag ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag
+    DEPENDS ir_terrain_cli
+    COMMENT "Rendering the short test drive through a distorting lens")
+  # Drives of cameras at other rates: a 9 Hz Lepton (4 s) and a 60 Hz Boson (2 s).
+  foreach(rate_frames 9:36 60:120)
+    string(REPLACE ":" ";" rate_frames ${rate_frames})
+    list(GET rate_frames 0 rate)
+    list(GET rate_frames 1 frames)
+    add_custom_command(
+      OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz.bag
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
+      COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames ${frames} --fps ${rate} --train 12
+              --test 2 --out ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz
+              --bag ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz.bag
+      DEPENDS ir_terrain_cli
+      COMMENT "Rendering a short test drive at ${rate} Hz")
+  endforeach()
   function(ir_terrain_edit_test_bag input output)
     add_custom_command(
       OUTPUT ${IR_TERRAIN_TEST_DATA}/${output}
@@ -479,7 +506,9 @@ if(CATKIN_ENABLE_TESTING)
     ${IR_TERRAIN_TEST_DATA}/short_drive_jpeg.bag ${IR_TERRAIN_TEST_DATA}/short_drive16_png.bag
     ${IR_TERRAIN_TEST_DATA}/short_drive16_ffc.bag ${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
     ${IR_TERRAIN_TEST_DATA}/short_drive_drops.bag ${IR_TERRAIN_TEST_DATA}/short_drive_bgr8.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive16_telemetry.bag)
+    ${IR_TERRAIN_TEST_DATA}/short_drive16_telemetry.bag
+    ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag ${IR_TERRAIN_TEST_DATA}/short_drive_9hz.bag
+    ${IR_TERRAIN_TEST_DATA}/short_drive_60hz.bag)
 
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)
@@ -502,7 +531,7 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   # The same test on the thermal, compressed and faulty bags (one launch file each, so that
   # the test names stay short; figures measured: README, "Tests").
-  foreach(variant mono16 png16 jpeg8 ffc16 drops bgr8 telemetry16)
+  foreach(variant mono16 png16 jpeg8 ffc16 drops bgr8 telemetry16 distorted)
     add_rostest(test/ros/terrain_nodelet_${variant}.test ARGS data:=${IR_TERRAIN_TEST_DATA}
       DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   endforeach()
@@ -540,6 +569,14 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_replay_launch ${PROJECT_NAME}_generate_messages_cpp)
+  # Cameras at 9 and 60 Hz, no ~expected_rate: the rate measured, no rate error. Rates are what
+  # they test, so not in the sanitizer build, which cannot keep up with them.
+  if(NOT IR_TERRAIN_SANITIZE)
+    foreach(rate 9hz 60hz)
+      add_rostest(test/ros/replay_launch_${rate}.test ARGS data:=${IR_TERRAIN_TEST_DATA}
+        DEPENDENCIES ir_terrain_test_replay_launch ir_terrain_test_data ir_terrain_nodelet)
+    endforeach()
+  endif()
   ir_terrain_add_rostest_gtest(ir_terrain_test_bad_input test/ros/bad_input.test
     test/ros/test_bad_input.cpp
     ARGS good_image:=${IR_TERRAIN_TEST_DATA}/short_drive/images/000000.png

@@ -32,6 +32,7 @@
   <depend>dynamic_reconfigure</depend>
   <depend>message_filters</depend>
   <depend>std_srvs</depend>
+  <depend>image_geometry</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
   <depend>zlib</depend>

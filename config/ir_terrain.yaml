@@ -25,6 +25,9 @@ max_frozen_s: 5.0             # last result for up to this long; longer: a stuck
 crop_top: 0                   # rows left out at the top and the bottom of every frame, e.g. a
 crop_bottom: 0                # Boson's 640x514 raw frames: 2 telemetry rows; camera_info is of
                               # the whole frame and is cropped to match
+rectified: false              # false: image_raw, camera_info's K and D (the tracker undistorts
+                              # its keypoints); true: a rectified image (image_proc's image_rect),
+                              # intrinsics from P, no distortion
 
 # Outputs and input queue
 overlay_alpha: 0.45  # opacity of the class colours on labels_color

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/ros/camera_info_conversion.h"
 #include "ir_terrain/tracking/camera_mounting.h"
 #include "ir_terrain/tracking/terrain_tracker.h"
 
@@ -39,15 +40,7 @@ void DriveBagWriter::write(const cv::Mat& image, const common::StampedPose& pose
                                                        : sensor_msgs::image_encodings::MONO8;
   const sensor_msgs::ImagePtr msg = cv_bridge::CvImage(header, encoding, image).toImageMsg();
 
-  sensor_msgs::CameraInfo info;
-  info.header = header;
-  info.width = intrinsics_.width;
-  info.height = intrinsics_.height;
-  info.distortion_model = intrinsics_.distortion_model;
-  info.D = intrinsics_.distortion;
-  info.K = {intrinsics_.fx, 0, intrinsics_.cx, 0, intrinsics_.fy, intrinsics_.cy, 0, 0, 1};
-  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  info.P = {intrinsics_.fx, 0, intrinsics_.cx, 0, 0, intrinsics_.fy, intrinsics_.cy, 0, 0, 0, 1, 0};
+  const sensor_msgs::CameraInfo info = cameraInfoOf(intrinsics_, header);
 
   if (header.seq == 0 && !topics_.odom_frame.empty()) {
     // Where the nodelet's odom starts: the first camera pose, levelled as the nodelet levels it

@@ -20,6 +20,7 @@
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/features/surf_scale.h"
+#include "ir_terrain/ros/camera_info_conversion.h"
 #include "ir_terrain/ros/image_conversion.h"
 #include "ir_terrain/visualization/label_overlay.h"
 
@@ -82,6 +83,7 @@ void TerrainNodelet::onInit() {
   pnh.param("queue_size", queue_size_, queue_size_);
   pnh.param("crop_top", crop_top_, crop_top_);
   pnh.param("crop_bottom", crop_bottom_, crop_bottom_);
+  pnh.param("rectified", rectified_, rectified_);
   pnh.param("max_stamp_regression", max_stamp_regression_, max_stamp_regression_);
   pnh.param("odom_frame", odom_frame_, odom_frame_);
   pnh.param<std::string>("camera_frame", camera_frame_, "");
@@ -118,6 +120,12 @@ void TerrainNodelet::onInit() {
         // The updater paces itself by ros::Time: after /clock went back (a looping bag) it
         // would stay silent until the clock is past its old schedule.
         const ros::Time now = ros::Time::now();
+        // The input rate's window holds the times of its last updates: from before simulated
+        // time started (zero) or before the clock went back, they would read as a rate of
+        // nearly zero for the next ten updates. It starts again on the clock as it is now.
+        if (last_diagnostics_clock_.isZero() || now < last_diagnostics_clock_) {
+          input_rate_->clear();
+        }
         if (now < last_diagnostics_clock_) {
           updater_->force_update();
         } else {
@@ -200,6 +208,20 @@ void TerrainNodelet::onInit() {
   labels_pub_ = it_->advertise("labels", 1, image_connect, image_connect);
   color_pub_ = it_->advertise("labels_color", 1, image_connect, image_connect);
   confidence_pub_ = it_->advertise("confidence", 1, image_connect, image_connect);
+  // One camera_info for the three images (one pixel grid), where image_transport's camera
+  // subscribers look for it: beside them. Not when that is the camera's own (the nodelet run in
+  // the camera's namespace), which then describes the labels too.
+  const std::string input_info = image_transport::getCameraInfoTopic(nh.resolveName("image"));
+  if (nh.resolveName("camera_info") != input_info) {
+    camera_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera_info", 5, connect, connect);
+  } else {
+    NODELET_WARN(
+        "ir_terrain: the outputs are in the camera's namespace: the labels' camera_info "
+        "is the camera's own %s (not published again; wrong by the rows cropped, if "
+        "any); run the nodelet in a namespace of its own (ir_terrain.launch: "
+        "<camera>/terrain)",
+        input_info.c_str());
+  }
   reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ir_terrain::TerrainConfig>>(
       reconfigure_mutex_, pnh);
   reconfigure_->setCallback(
@@ -352,9 +374,9 @@ void TerrainNodelet::updateSubscriptionLocked() {
   const bool wanted =
       always_subscribe_ || (use_tracking_ && publish_tf_) || labels_pub_.getNumSubscribers() > 0 ||
       color_pub_.getNumSubscribers() > 0 || confidence_pub_.getNumSubscribers() > 0 ||
-      features_pub_.getNumSubscribers() > 0 || status_pub_.getNumSubscribers() > 0 ||
-      odometry_pub_.getNumSubscribers() > 0 || predicted_pub_.getNumSubscribers() > 0 ||
-      points_pub_.getNumSubscribers() > 0;
+      camera_info_pub_.getNumSubscribers() > 0 || features_pub_.getNumSubscribers() > 0 ||
+      status_pub_.getNumSubscribers() > 0 || odometry_pub_.getNumSubscribers() > 0 ||
+      predicted_pub_.getNumSubscribers() > 0 || points_pub_.getNumSubscribers() > 0;
   if (wanted && !subscribed_) {
     ros::NodeHandle& nh = getNodeHandle();
     if (compressed_input_) {
@@ -380,25 +402,7 @@ void TerrainNodelet::updateSubscriptionLocked() {
   }
 }
 
-namespace {
-
-common::CameraIntrinsics intrinsicsOf(const sensor_msgs::CameraInfo& info) {
-  common::CameraIntrinsics k;
-  k.width = static_cast<int>(info.width);
-  k.height = static_cast<int>(info.height);
-  k.fx = info.K[0];
-  k.cx = info.K[2];
-  k.fy = info.K[4];
-  k.cy = info.K[5];
-  try {
-    k.validate();
-  } catch (const common::InvalidParameter& e) {
-    throw common::InvalidInput(std::string("camera_info: ") + e.what());
-  }
-  return k;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status) {
   // No budget before the rate is known.
@@ -608,26 +612,36 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     }
     // A view: the telemetry rows are left out, not copied around.
     const cv::Mat frame = input.rowRange(crop_top_, input.rows - crop_bottom_);
-    // Bad intrinsics stop the tracking of this frame, not its labels.
+    // Bad intrinsics stop the tracking of this frame, not its labels (which then go out with
+    // the camera_info as it came).
     common::CameraIntrinsics intrinsics;
-    if (track) {
-      try {
-        intrinsics = intrinsicsOf(info);
-        // camera_info describes the frame as the camera sends it, telemetry rows included.
-        if (intrinsics.width != input.cols || intrinsics.height != input.rows) {
-          throw common::InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
-                                     std::to_string(intrinsics.height) + ", the image " +
-                                     std::to_string(input.cols) + "x" + std::to_string(input.rows));
-        }
-        if (crop_top_ + crop_bottom_ > 0) {
-          intrinsics = intrinsics.withRowsCropped(crop_top_, crop_bottom_);
-          intrinsics.validate();
-        }
-      } catch (const common::Error& e) {
+    bool have_intrinsics = false;
+    try {
+      intrinsics = intrinsicsFromCameraInfo(info, rectified_);
+      // camera_info describes the frame as the camera sends it, telemetry rows included.
+      if (intrinsics.width != input.cols || intrinsics.height != input.rows) {
+        throw common::InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
+                                   std::to_string(intrinsics.height) +
+                                   " (after binning and ROI), the image " +
+                                   std::to_string(input.cols) + "x" + std::to_string(input.rows));
+      }
+      if (crop_top_ + crop_bottom_ > 0) {
+        intrinsics = intrinsics.withRowsCropped(crop_top_, crop_bottom_);
+        intrinsics.validate();
+      }
+      have_intrinsics = true;
+    } catch (const common::Error& e) {
+      if (track) {
         track = false;
         ++bad_camera_info_;
         reportProblem(std::string(e.what()) + ": frame labelled, not tracked", &header);
       }
+    }
+    if (have_intrinsics) {
+      labels_info_ = cameraInfoOf(intrinsics, header);
+    } else {
+      labels_info_ = info;
+      labels_info_.header = header;
     }
     if (track) {
       pipeline_->process(frame, header.stamp.toSec(), intrinsics, result_);
@@ -665,6 +679,7 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     result_.segmentation.confidence.convertTo(confidence8, CV_8U, 255.0);
     confidence_pub_.publish(cv_bridge::CvImage(header, enc::MONO8, confidence8).toImageMsg());
   }
+  if (camera_info_pub_.getNumSubscribers() > 0) camera_info_pub_.publish(labels_info_);
   if (track) {
     if (!odom_level_) ground_level_.add(result_.tracking.ground_up);
     publishPose(header, result_.tracking);

@@ -101,16 +101,43 @@ int ArgumentParser::getInt(const std::string& name) const {
   return static_cast<int>(value);
 }
 
-double ArgumentParser::getDouble(const std::string& name) const {
-  const std::string text = get(name);
+namespace {
+
+bool parseDouble(const std::string& text, double* value) {
   char* end = nullptr;
   errno = 0;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || value != value) {
+  *value = std::strtod(text.c_str(), &end);
+  return !text.empty() && *end == '\0' && errno != ERANGE && *value == *value;
+}
+
+}  // namespace
+
+double ArgumentParser::getDouble(const std::string& name) const {
+  const std::string text = get(name);
+  double value;
+  if (!parseDouble(text, &value)) {
     throw UsageError("ir_terrain " + command_ + ": --" + name + " = '" + text +
                      "' is not a number");
   }
   return value;
+}
+
+std::vector<double> ArgumentParser::getDoubles(const std::string& name) const {
+  const std::string text = get(name);
+  std::vector<double> values;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? comma : comma - start);
+    double value;
+    if (!parseDouble(item, &value)) {
+      throw UsageError("ir_terrain " + command_ + ": --" + name + " = '" + text + "': '" + item +
+                       "' is not a number (numbers separated by commas)");
+    }
+    values.push_back(value);
+    if (comma == std::string::npos) return values;
+    start = comma + 1;
+  }
 }
 
 bool ArgumentParser::getFlag(const std::string& name) const {

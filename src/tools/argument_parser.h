@@ -35,6 +35,8 @@ class ArgumentParser {
   std::string get(const std::string& name) const;
   int getInt(const std::string& name) const;
   double getDouble(const std::string& name) const;
+  /// Numbers separated by commas ("-0.2,0.05,0,0"), at least one.
+  std::vector<double> getDoubles(const std::string& name) const;
   bool getFlag(const std::string& name) const;
   std::vector<std::string> getAll(const std::string& name) const;
 

@@ -46,6 +46,10 @@ int runSimulate(const Arguments& args) {
   p.addOption("height", "image height in pixels", "512");
   p.addOption("hfov", "horizontal field of view in degrees", "50");
   p.addOption("camera", "camera_info YAML whose intrinsics replace width/height/hfov", "", true);
+  p.addOption("distortion",
+              "lens distortion k1,k2,p1,p2[,k3] (plumb_bob, written to camera_info D; replaces "
+              "--camera's)",
+              "", true);
   p.addOption("fps", "frame rate in Hz", "30");
   p.addOption("speed", "driving speed in m/s", "4");
   p.addOption("camera-height", "camera height above the ground in m", "1.6");
@@ -116,6 +120,21 @@ int runSimulate(const Arguments& args) {
     requireRange(p, "hfov", 5, 170);
     params.intrinsics =
         common::CameraIntrinsics::fromFieldOfView(width, height, p.getDouble("hfov"));
+  }
+  if (p.has("distortion")) {
+    const std::vector<double> d = p.getDoubles("distortion");
+    if (d.size() != 4 && d.size() != 5) {
+      throw UsageError("ir_terrain simulate: --distortion = " + p.get("distortion") +
+                       ": must be 4 or 5 numbers, k1,k2,p1,p2[,k3]");
+    }
+    params.intrinsics.distortion_model = "plumb_bob";
+    params.intrinsics.distortion = d;
+    params.intrinsics.distortion.resize(5, 0.0);
+    try {
+      params.intrinsics.validate();
+    } catch (const common::Error& e) {
+      throw UsageError(std::string("ir_terrain simulate: --distortion: ") + e.what());
+    }
   }
   params.setSeed(static_cast<std::uint32_t>(seed));
   params.drive.fps = p.getDouble("fps");

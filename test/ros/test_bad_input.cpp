@@ -237,12 +237,18 @@ TEST_F(BadInput, EveryProblemIsNamedAndNoLaterFrameIsLost) {
   // camera_info problems cost the tracking of the frame, not its labels.
   sensor_msgs::CameraInfo zeros = infoFor(640, 512);
   zeros.K.fill(0.0);
-  check("camera_info K of zeros", goodImage(), zeros, true, "fx = 0");
+  check("camera_info K of zeros", goodImage(), zeros, true,
+        "K is all zero (the camera is not calibrated");
+  sensor_msgs::CameraInfo fisheye = infoFor(640, 512);
+  fisheye.distortion_model = "equidistant";
+  fisheye.D = {0.1, 0.02, 0.0, 0.001};
+  check("camera_info of a lens model the core cannot undo", goodImage(), fisheye, true,
+        "distortion model = 'equidistant' with 4 coefficients");
   sensor_msgs::CameraInfo nans = infoFor(640, 512);
   nans.K[4] = std::nan("");
   check("camera_info K with NaN", goodImage(), nans, true, "fy = nan");
   check("camera_info of another size", goodImage(), infoFor(320, 256), true,
-        "camera_info is 320x256, the image 640x512");
+        "camera_info is 320x256 (after binning and ROI), the image 640x512");
 
   // Stamps: zero (labelled, not tracked), slightly back (stale: dropped), far back (a restart).
   send(goodImage(), infoFor(640, 512), ros::Time(0));

@@ -10,6 +10,7 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -150,9 +151,23 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
         EXPECT_NEAR(std::atof(values["expected rate (Hz)"].c_str()), expected_rate,
                     0.01 * expected_rate)
             << "the rate measured from the stamps";
+        // A camera at its own rate has no gaps between its frames.
+        EXPECT_EQ(values["frames missing (stamp gaps)"], "0");
       }
     }
-    rate_seen |= name.find("Frequency") != std::string::npos;
+    if (name.find("Frequency") != std::string::npos) {
+      rate_seen = true;
+      std::map<std::string, std::string> values;
+      for (const auto& kv : s.values) values[kv.key] = kv.value;
+      std::printf("input rate: level %d (%s), %s Hz in a window of %s s\n", s.level,
+                  s.message.c_str(), values["Actual frequency (Hz)"].c_str(),
+                  values["Duration of window (s)"].c_str());
+      if (rate_from_stamps) {
+        EXPECT_EQ(s.level, diagnostic_msgs::DiagnosticStatus::OK)
+            << "the input rate: " << s.message << " at " << values["Actual frequency (Hz)"]
+            << " Hz, the bag's " << expected_rate << " Hz";
+      }
+    }
   }
   EXPECT_TRUE(pipeline_seen) << "no pipeline diagnostics on /diagnostics";
   EXPECT_TRUE(rate_seen) << "no input rate diagnostics on /diagnostics";

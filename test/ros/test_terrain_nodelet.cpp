@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_msgs/TFMessage.h>
@@ -73,6 +74,13 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   auto labels_sub = nh.subscribe<sensor_msgs::Image>("labels", 100, record(labels));
   auto colour_sub = nh.subscribe<sensor_msgs::Image>("labels_color", 100, record(colours));
   auto confidence_sub = nh.subscribe<sensor_msgs::Image>("confidence", 100, record(confidences));
+  // The label images' camera_info (beside them): the input's, cropped as the labels are.
+  std::map<long, sensor_msgs::CameraInfoConstPtr> label_infos;
+  auto label_info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
+      "camera_info", 100, [&](const sensor_msgs::CameraInfoConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        label_infos[std::lround(m->header.stamp.toSec() * 1000)] = m;
+      });
   std::map<long, ir_terrain::TerrainFeaturesConstPtr> features;
   std::map<long, ir_terrain::TerrainStatusConstPtr> statuses;
   auto features_sub = nh.subscribe<ir_terrain::TerrainFeatures>(
@@ -112,8 +120,9 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   ASSERT_TRUE(waitFor(
       [&] {
         return labels_sub.getNumPublishers() > 0 && colour_sub.getNumPublishers() > 0 &&
-               confidence_sub.getNumPublishers() > 0 && features_sub.getNumPublishers() > 0 &&
-               status_sub.getNumPublishers() > 0 && connected("/manager", "/tf", me);
+               confidence_sub.getNumPublishers() > 0 && label_info_sub.getNumPublishers() > 0 &&
+               features_sub.getNumPublishers() > 0 && status_sub.getNumPublishers() > 0 &&
+               connected("/manager", "/tf", me);
       },
       30.0, "our subscribers of the nodelet's outputs (and its /tf) connected"));
   ASSERT_TRUE(setPlaybackPaused(false, 30.0));
@@ -125,6 +134,7 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
         const int n = expected_frames;
         return static_cast<int>(labels.size()) >= n && static_cast<int>(colours.size()) >= n &&
                static_cast<int>(confidences.size()) >= n &&
+               static_cast<int>(label_infos.size()) >= n &&
                static_cast<int>(features.size()) >= n && static_cast<int>(statuses.size()) >= n &&
                static_cast<int>(estimated.size()) >= n;
       },
@@ -149,6 +159,18 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     error_sum += ir_terrain::offline::evaluation::scoreSegmentation(truth, predicted).error;
     EXPECT_EQ(colours.at(frame)->encoding, "bgr8");
     EXPECT_EQ(confidences.at(frame)->header.stamp, msg->header.stamp);
+    // The labels' pixels are the frame's (telemetry rows cropped): their camera_info is the
+    // dataset's camera, lens included.
+    const auto info = label_infos.find(std::lround(msg->header.stamp.toSec() * 1000));
+    ASSERT_NE(info, label_infos.end()) << "no camera_info for the labels of " << frame;
+    const ir_terrain::common::CameraIntrinsics& camera = *dataset.intrinsics();
+    EXPECT_EQ(info->second->header.frame_id, msg->header.frame_id);
+    EXPECT_EQ(info->second->width, msg->width);
+    EXPECT_EQ(info->second->height, msg->height);
+    EXPECT_NEAR(info->second->K[0], camera.fx, 1e-6);
+    EXPECT_NEAR(info->second->K[2], camera.cx, 1e-6);
+    EXPECT_NEAR(info->second->K[5], camera.cy, 1e-6);
+    EXPECT_EQ(info->second->D, camera.distortion);
   }
   const double mean_error = error_sum / labels.size();
   RecordProperty("mean_error", std::to_string(mean_error));

@@ -3,6 +3,7 @@
 //   labels        mono8, values 0 (unknown) 1 grass 2 trees 3 road, the input's header
 //   labels_color  bgr8, the image with a colour overlay of the classes (for rviz)
 //   confidence    mono8, the winning membership x 255
+//   camera_info   of the three images (one pixel grid): the input's, binning, ROI and crop applied
 // and, with tracking (~use_tracking, default true), the camera pose:
 //   tf            ~odom_frame -> ~base_frame, the pose predicted for the image time
 //                 (~tf_pose: predicted) or the filtered estimate. The camera's mounting
@@ -22,7 +23,10 @@
 // rgba8 and yuv422 by their luminance (warned once when the channels differ: a false-colour
 // palette); refuses other encodings with a throttled error naming them. ~crop_top and
 // ~crop_bottom leave out rows (a Boson's or Lepton's telemetry lines): the outputs are of the
-// cropped frame, and the intrinsics are camera_info's (of the whole frame) cropped to match. Never
+// cropped frame, and the intrinsics are camera_info's (of the whole frame) cropped to match.
+// camera_info is read through image_geometry (binning and ROI): K and D for a raw image, whose
+// keypoints the tracker undistorts (the labels stay in the input's pixels), or P for a rectified
+// one (~rectified: true, e.g. image_proc's image_rect). Never
 // throws out of a callback. With ~image_transport = compressed it takes sensor_msgs/CompressedImage
 // on <image>/compressed (PNG 8/16-bit or JPEG, decoded with OpenCV) instead of the raw image. Time:
 // a frame stamped at or before the last one (by less than ~max_stamp_regression) is stale and
@@ -103,6 +107,10 @@ class TerrainNodelet : public nodelet::Nodelet {
       message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>
       compressed_sync_;
   image_transport::Publisher labels_pub_, color_pub_, confidence_pub_;
+  // camera_info of the three images: the frame's intrinsics after binning, ROI and the rows
+  // cropped, lens included (the labels are in the input's pixels).
+  ros::Publisher camera_info_pub_;
+  sensor_msgs::CameraInfo labels_info_;
   ros::Publisher odometry_pub_, predicted_pub_, points_pub_, features_pub_, status_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<pipeline::TerrainPipeline> pipeline_;
@@ -124,6 +132,7 @@ class TerrainNodelet : public nodelet::Nodelet {
   bool always_subscribe_ = false;
   int queue_size_ = 1;                  // ~queue_size: the newest frame, not a backlog (latency)
   int crop_top_ = 0, crop_bottom_ = 0;  // ~crop_top, ~crop_bottom: telemetry rows left out
+  bool rectified_ = false;  // ~rectified: the input is rectified (intrinsics from P, no D)
   bool false_colour_warned_ = false;
   bool ready_ = false;
   std::mutex connect_mutex_;  // guards the camera subscription against connect callbacks

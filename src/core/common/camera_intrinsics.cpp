@@ -3,7 +3,9 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
 
 #include "ir_terrain/common/angles.h"
@@ -39,6 +41,73 @@ void CameraIntrinsics::validate() const {
   if (!std::isfinite(fy) || fy <= 0) fail("fy", fy, "must be finite and > 0");
   if (!std::isfinite(cx) || cx < 0 || cx > width) fail("cx", cx, "must lie inside the image");
   if (!std::isfinite(cy) || cy < 0 || cy > height) fail("cy", cy, "must lie inside the image");
+  for (size_t i = 0; i < distortion.size(); ++i) {
+    if (!std::isfinite(distortion[i])) {
+      fail("distortion[" + std::to_string(i) + "]", distortion[i], "must be finite");
+    }
+  }
+  if (!distorted()) return;
+  const size_t n = distortion.size();
+  auto failModel = [&](const std::string& rule) {
+    failParameter("camera intrinsics: distortion model",
+                  "'" + distortion_model + "' with " + std::to_string(n) + " coefficients", rule);
+  };
+  if (distortion_model == "plumb_bob") {
+    if (n != 4 && n != 5) failModel("plumb_bob has 4 or 5 coefficients (k1 k2 p1 p2 [k3])");
+  } else if (distortion_model == "rational_polynomial") {
+    if (n != 8) failModel("rational_polynomial has 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6)");
+  } else {
+    failModel(std::string("is not one this package applies (") + kDistortionModels +
+              "); rectify the images first and give the intrinsics of their projection");
+  }
+}
+
+bool CameraIntrinsics::distorted() const {
+  for (double d : distortion) {
+    if (d != 0) return true;
+  }
+  return false;
+}
+
+void CameraIntrinsics::toIdealPixels(const std::vector<cv::Point2f>& image,
+                                     std::vector<cv::Point2f>& ideal) const {
+  if (!distorted() || image.empty()) {
+    if (&ideal != &image) ideal = image;
+    return;
+  }
+  // OpenCV's default stops after 5 fixed-point steps, off by pixels in the corners of a
+  // wide lens; 1e-6 in normalised coordinates is under 1e-3 px at any focal length used.
+  const cv::TermCriteria until(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-9);
+  const cv::Mat K(this->K());
+  std::vector<cv::Point2f> out;
+  cv::undistortPoints(image, out, K, distortion, cv::noArray(), K, until);
+  ideal = std::move(out);
+}
+
+void CameraIntrinsics::toImagePixels(const std::vector<cv::Point2f>& ideal,
+                                     std::vector<cv::Point2f>& image) const {
+  if (!distorted() || ideal.empty()) {
+    if (&image != &ideal) image = ideal;
+    return;
+  }
+  std::vector<cv::Point3f> rays(ideal.size());
+  for (size_t i = 0; i < ideal.size(); ++i) {
+    rays[i] = {static_cast<float>((ideal[i].x - cx) / fx),
+               static_cast<float>((ideal[i].y - cy) / fy), 1.0f};
+  }
+  std::vector<cv::Point2f> out, back;
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K(), distortion, out);
+  // Beyond the range the lens was calibrated on, the polynomial folds back: a point far outside
+  // the image can land inside it. Such points are those that do not undistort to themselves.
+  toIdealPixels(out, back);
+  constexpr float kFoldTolerancePx = 0.05f;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const cv::Point2f d = back[i] - ideal[i];
+    if (!(std::abs(d.x) <= kFoldTolerancePx && std::abs(d.y) <= kFoldTolerancePx)) {
+      out[i] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN()};
+    }
+  }
+  image = std::move(out);
 }
 
 CameraIntrinsics CameraIntrinsics::withRowsCropped(int top, int bottom) const {

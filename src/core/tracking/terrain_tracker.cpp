@@ -150,6 +150,8 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
     Eigen::Vector2d uv;
     if (k.project(ray, &uv)) predicted_[j] = cv::Point2f(uv.x(), uv.y());
   }
+  // Matched where the image has the features.
+  k.toImagePixels(predicted_, predicted_);
   if (after_freeze_) {
     MatchingParams wide = params_.matching;
     wide.search_radius_px = params_.reacquire_radius_px;
@@ -191,8 +193,10 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   current.stamp = stamp;
   current.positions.resize(n);
   current.class_ids.resize(n);
+  for (size_t i = 0; i < n; ++i) current.positions[i] = keypoints[i].pt;
+  // The geometry below is the pinhole's: positions are kept undistorted.
+  intrinsics.toIdealPixels(current.positions, current.positions);
   for (size_t i = 0; i < n; ++i) {
-    current.positions[i] = keypoints[i].pt;
     current.class_ids[i] = keypoints[i].class_id;
     const int j = out.match_of[i];
     if (j >= 0 && previous_.valid) {
@@ -228,7 +232,9 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       Eigen::Isometry3d prior;
       const bool have_prior = filter_.initialized() && failures_ == 0 && !after_freeze_;
       if (have_prior) prior = filter_.predict(stamp).inverse() * odom_T_camera_;
-      rel = estimator_.estimate(p1, p2, classes, intrinsics, have_prior ? &prior : nullptr);
+      common::CameraIntrinsics pinhole = intrinsics;
+      pinhole.distortion.clear();
+      rel = estimator_.estimate(p1, p2, classes, pinhole, have_prior ? &prior : nullptr);
     } catch (const common::Error& e) {
       rel.valid = false;
       rel.failure = e.what();

@@ -14,6 +14,15 @@ IrRenderer::IrRenderer(const TerrainWorld& world, const IrAppearance& appearance
       intrinsics_(intrinsics),
       params_(params) {
   intrinsics_.validate();
+  if (intrinsics_.distorted()) {
+    // The lens moves every pixel: the ray of pixel (u, v) is that of its ideal pixel.
+    std::vector<cv::Point2f> pixels;
+    pixels.reserve(static_cast<size_t>(intrinsics_.width) * intrinsics_.height);
+    for (int v = 0; v < intrinsics_.height; ++v) {
+      for (int u = 0; u < intrinsics_.width; ++u) pixels.emplace_back(u, v);
+    }
+    intrinsics_.toIdealPixels(pixels, ideal_pixels_);
+  }
 }
 
 void IrRenderer::render(const Eigen::Isometry3d& world_T_camera, int frame_index, double seconds,
@@ -29,7 +38,11 @@ void IrRenderer::render(const Eigen::Isometry3d& world_T_camera, int frame_index
       float* out = radiance_.ptr<float>(v);
       std::uint8_t* lab = labels.ptr<std::uint8_t>(v);
       for (int u = 0; u < w; ++u) {
-        const Eigen::Vector3d ray_cam = intrinsics_.ray(u, v);
+        const Eigen::Vector3d ray_cam =
+            ideal_pixels_.empty()
+                ? intrinsics_.ray(u, v)
+                : intrinsics_.ray(ideal_pixels_[static_cast<size_t>(v) * w + u].x,
+                                  ideal_pixels_[static_cast<size_t>(v) * w + u].y);
         const double ray_len = ray_cam.norm();
         const Eigen::Vector3d dir = R * (ray_cam / ray_len);
         const RayHit hit = world_.castRay(origin, dir, params_.max_range_m);

@@ -1,7 +1,9 @@
-// Renders one frame of the IR drive by casting a ray through the centre of every pixel: the IR
-// image (through the sensor model) and the exact ground-truth label image (CV_8UC1, values of
-// TerrainClass, 0 for sky).
+// Renders one frame of the IR drive by casting a ray through the centre of every pixel (through
+// the lens' distortion when the intrinsics have one): the IR image (through the sensor model) and
+// the exact ground-truth label image (CV_8UC1, values of TerrainClass, 0 for sky).
 #pragma once
+
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -35,6 +37,7 @@ class IrRenderer {
   const IrAppearance& appearance_;
   const SensorModel& sensor_;
   common::CameraIntrinsics intrinsics_;
+  std::vector<cv::Point2f> ideal_pixels_;  // per pixel, row-major; empty without distortion
   RenderParams params_;
   cv::Mat radiance_;
 };
