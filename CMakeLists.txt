@@ -159,6 +159,15 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   endforeach()
   target_compile_definitions(ir_terrain_core PRIVATE IR_TERRAIN_AVX2_KERNELS)
 endif()
+# OpenCV 4.2 (ROS Noetic) has no USAC and no cv::SIFT: the code checks the version
+# (include/ir_terrain/common/opencv_support.h); this forces those fallbacks on a newer OpenCV, so
+# that they are compiled and tested (scripts/test --arm64 does). PUBLIC: every user of the core
+# sees the same.
+option(IR_TERRAIN_OPENCV_FALLBACKS "Use the fallbacks for OpenCV < 4.5 (RANSAC for USAC, no SIFT)"
+  OFF)
+if(IR_TERRAIN_OPENCV_FALLBACKS)
+  target_compile_definitions(ir_terrain_core PUBLIC IR_TERRAIN_FORCE_OPENCV_FALLBACKS)
+endif()
 # Their first include sets up OpenCV's intrinsics for their level (src/core/common/simd_mode.h):
 # nothing of OpenCV may come before it, neither a precompiled header nor, in a unity build,
 # another source.
@@ -364,6 +373,7 @@ set(IR_TERRAIN_OFFLINE_TEST_SOURCES
   test/offline/simulation/test_simulation.cpp
   test/offline/dataset/test_dataset.cpp
   test/offline/evaluation/test_detector_evaluation.cpp
+  test/offline/evaluation/test_tracking_evaluation.cpp
   test/offline/training/test_condensing.cpp
   test/offline/training/test_mlp.cpp
 )

@@ -14,6 +14,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ir_terrain/common/opencv_support.h"
 #include "ir_terrain/features/usurf.h"
 
 namespace {
@@ -111,6 +112,7 @@ void BM_OrbDetectCompute(benchmark::State& state, int nfeatures) {
   state.counters["features"] = static_cast<double>(keypoints.size());
 }
 
+#if IR_TERRAIN_HAVE_SIFT
 void BM_Sift(benchmark::State& state, int nfeatures) {
   const cv::Mat& image = graf1Gray();
   if (!requireImage(state, image)) return;
@@ -123,6 +125,7 @@ void BM_Sift(benchmark::State& state, int nfeatures) {
   }
   state.counters["features"] = static_cast<double>(keypoints.size());
 }
+#endif
 
 void registerFeatureBenchmarks() {
   auto ms = [](benchmark::internal::Benchmark* b) { b->Unit(benchmark::kMillisecond); };
@@ -132,7 +135,9 @@ void registerFeatureBenchmarks() {
   ms(benchmark::RegisterBenchmark("BM_USurf36_Describe/graf1", BM_USurf_Describe, 3));
   ms(benchmark::RegisterBenchmark("BM_USurf64_Describe/graf1", BM_USurf_Describe, 4));
   ms(benchmark::RegisterBenchmark("BM_OrbDetectCompute1500/graf1", BM_OrbDetectCompute, 1500));
+#if IR_TERRAIN_HAVE_SIFT
   ms(benchmark::RegisterBenchmark("BM_Sift1500/graf1", BM_Sift, 1500));
+#endif
 }
 
 }  // namespace

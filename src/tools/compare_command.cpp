@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "feature_options.h"
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/opencv_support.h"
 #include "ir_terrain/features/usurf.h"
 #include "ir_terrain/offline/evaluation/detector_evaluation.h"
 
@@ -75,7 +76,7 @@ int runCompare(const Arguments& args) {
       "detected in each image, descriptor matches, inliers of a fundamental matrix\n"
       "found by RANSAC, and inliers / mean detected; with --H, repeatability (2.5 px)\n"
       "and matching precision (3 px). U-SURF-36 and U-SURF-64 beside OpenCV's ORB\n"
-      "and SIFT (1500 features each).");
+      "and SIFT (1500 features each; SIFT only with OpenCV 4.4 or later).");
   p.addOption("img1", "first image", "");
   p.addOption("img2", "second image", "");
   p.addOption("H", "ground-truth homography img1 -> img2 (FileStorage matrix or 3x3 text)", "",
@@ -131,10 +132,12 @@ int runCompare(const Arguments& args) {
     };
   };
   const std::vector<std::pair<std::string, DetectFn>> detectors = {
-      {"U-SURF-36", usurfFn(usurf36)},
-      {"U-SURF-64", usurfFn(usurf64)},
-      {"ORB", opencvFn(cv::ORB::create(n_features))},
-      {"SIFT", opencvFn(cv::SIFT::create(n_features))},
+    {"U-SURF-36", usurfFn(usurf36)},
+    {"U-SURF-64", usurfFn(usurf64)},
+    {"ORB", opencvFn(cv::ORB::create(n_features))},
+#if IR_TERRAIN_HAVE_SIFT
+    {"SIFT", opencvFn(cv::SIFT::create(n_features))},
+#endif
   };
 
   std::vector<Row> rows;

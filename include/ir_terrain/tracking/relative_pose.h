@@ -94,6 +94,9 @@ enum class RobustEstimator { kRansac, kUsacMagsac, kUsacDefault };
 
 /// "ransac", "usac_magsac" or "usac_default": the names of the estimator parameter.
 const char* toString(RobustEstimator estimator);
+/// The estimator that runs when `requested` is asked for: itself, or RANSAC where OpenCV has no
+/// USAC (before 4.5, e.g. ROS Noetic's 4.2; common/opencv_support.h).
+RobustEstimator estimatorAvailable(RobustEstimator requested);
 /// The inverse of toString; throws InvalidParameter naming the text and the accepted names.
 RobustEstimator robustEstimatorFromString(const std::string& text);
 

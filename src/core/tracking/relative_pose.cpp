@@ -10,6 +10,7 @@
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
+#include "ir_terrain/common/opencv_support.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 #include "skew.h"
@@ -481,18 +482,27 @@ constexpr common::NameTable<RobustEstimator, 3> kRobustEstimatorNames = {{
 }};
 
 int methodOf(RobustEstimator estimator) {
-  switch (estimator) {
+  switch (estimatorAvailable(estimator)) {
     case RobustEstimator::kRansac:
       return cv::FM_RANSAC;
+#if IR_TERRAIN_HAVE_USAC
     case RobustEstimator::kUsacMagsac:
       return cv::USAC_MAGSAC;
     case RobustEstimator::kUsacDefault:
+      return cv::USAC_DEFAULT;
+#else
+    default:
       break;
+#endif
   }
-  return cv::USAC_DEFAULT;
+  return cv::FM_RANSAC;
 }
 
 }  // namespace
+
+RobustEstimator estimatorAvailable(RobustEstimator requested) {
+  return common::kHaveUsac ? requested : RobustEstimator::kRansac;
+}
 
 const char* toString(RobustEstimator estimator) {
   return common::nameOf(kRobustEstimatorNames, estimator);

@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/offline/evaluation/segmentation_evaluation.h"
+#include "ir_terrain/tracking/terrain_tracker.h"
 
 namespace ir_terrain::offline::evaluation {
 
@@ -45,12 +47,38 @@ double blinking(const cv::Mat& truth_prev, const cv::Mat& truth, const cv::Mat& 
   return stable ? static_cast<double>(changed) / stable : 0.0;
 }
 
+// Chi-square quantiles at 95 %.
+constexpr double kChi2Dof3 = 7.815, kChi2Dof6 = 12.592;
+
+double share(const std::vector<double>& v, double bound) {
+  if (v.empty()) return std::nan("");
+  return static_cast<double>(
+             std::count_if(v.begin(), v.end(), [bound](double x) { return x <= bound; })) /
+         v.size();
+}
+
+Eigen::Vector3d rotationVector(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
 struct Run {
   double blink_sum = 0, error_sum = 0, ms = 0;
   std::vector<double> blink;
 };
 
 }  // namespace
+
+double normalisedErrorSquared(const Eigen::VectorXd& error, const Eigen::MatrixXd& covariance) {
+  if (covariance.rows() != error.size() || covariance.cols() != error.size()) {
+    throw common::InvalidInput("normalisedErrorSquared: a " + std::to_string(error.size()) +
+                               "-vector against a " + std::to_string(covariance.rows()) + "x" +
+                               std::to_string(covariance.cols()) + " covariance");
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
+  if (llt.info() != Eigen::Success) return std::nan("");
+  return error.dot(llt.solve(error));
+}
 
 TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
                                     std::shared_ptr<const learning::TerrainModel> model,
@@ -73,6 +101,7 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
   TrackingEvaluation e;
   e.frames = static_cast<int>(frames.size());
   std::vector<double> rot_err, dir_err, pred_rot_err, px_err, base_err, scale_err;
+  std::vector<double> pose_nees, position_nees, rotation_nees, twist_nees;
   int measured = 0;
   double tracked = 0, classified = 0, features = 0;
   const int total_steps = 2 * e.frames;
@@ -87,6 +116,7 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
     Eigen::Isometry3d predicted_next = Eigen::Isometry3d::Identity(), estimate_prev;
     std::vector<cv::KeyPoint> previous_keypoints;
     bool have_prediction = false;
+    const Eigen::Isometry3d first_world_T_camera = dataset.pose(frames[0])->world_T_camera;
     for (size_t i = 0; i < frames.size(); ++i) {
       const cv::Mat image = dataset.image(frames[i]);
       const cv::Mat truth = dataset.labels(frames[i]);
@@ -121,6 +151,34 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
           }
         } else {
           e.rot_err_series.push_back(0);
+        }
+        if (t.state == tracking::TrackingState::kTracking) {
+          // The truth in odom (the first camera pose, as the tracker starts it), against the
+          // estimate and its covariance.
+          const Eigen::Isometry3d odom_T_true =
+              tracking::initialOdomTCamera() * first_world_T_camera.inverse() * gt.world_T_camera;
+          Eigen::Matrix<double, 6, 1> err;
+          err.head<3>() = odom_T_true.translation() - t.odom_T_camera.translation();
+          err.tail<3>() =
+              rotationVector(t.odom_T_camera.linear().transpose() * odom_T_true.linear());
+          pose_nees.push_back(normalisedErrorSquared(err, t.covariance));
+          position_nees.push_back(normalisedErrorSquared(
+              Eigen::Vector3d(err.head<3>()), Eigen::Matrix3d(t.covariance.topLeftCorner<3, 3>())));
+          rotation_nees.push_back(
+              normalisedErrorSquared(Eigen::Vector3d(err.tail<3>()),
+                                     Eigen::Matrix3d(t.covariance.bottomRightCorner<3, 3>())));
+          // The true twist over the frame interval: v in odom, w in the camera frame.
+          const double dt = gt.stamp - gt_prev.stamp;
+          const Eigen::Isometry3d odom_T_true_prev = tracking::initialOdomTCamera() *
+                                                     first_world_T_camera.inverse() *
+                                                     gt_prev.world_T_camera;
+          Eigen::Matrix<double, 6, 1> twist_err;
+          twist_err.head<3>() =
+              (odom_T_true.translation() - odom_T_true_prev.translation()) / dt - t.twist.head<3>();
+          twist_err.tail<3>() =
+              rotationVector(odom_T_true_prev.linear().transpose() * odom_T_true.linear()) / dt -
+              t.twist.tail<3>();
+          twist_nees.push_back(normalisedErrorSquared(twist_err, t.twist_covariance));
         }
         if (have_prediction) {
           // Predicted rotation from the last frame to this one against the true one.
@@ -177,6 +235,12 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
   e.measured_share = static_cast<double>(measured) / steps;
   e.tracked_per_frame = tracked / steps;
   e.classified_share_on = features > 0 ? classified / features : 1.0;
+  e.pose_nees_median = median(pose_nees);
+  e.pose_nees_share95 = share(pose_nees, kChi2Dof6);
+  e.position_nees_share95 = share(position_nees, kChi2Dof3);
+  e.rotation_nees_share95 = share(rotation_nees, kChi2Dof3);
+  e.twist_nees_median = median(twist_nees);
+  e.twist_nees_share95 = share(twist_nees, kChi2Dof6);
   return e;
 }
 
@@ -207,13 +271,19 @@ std::string trackingJson(const TrackingEvaluation& e) {
   field("ms_per_frame_off", e.ms_per_frame_off);
   field("measured_share", e.measured_share);
   field("tracked_per_frame", e.tracked_per_frame);
-  field("classified_share_on", e.classified_share_on, true);
+  field("classified_share_on", e.classified_share_on);
+  field("pose_nees_median", e.pose_nees_median);
+  field("pose_nees_share95", e.pose_nees_share95);
+  field("position_nees_share95", e.position_nees_share95);
+  field("rotation_nees_share95", e.rotation_nees_share95);
+  field("twist_nees_median", e.twist_nees_median);
+  field("twist_nees_share95", e.twist_nees_share95, true);
   out << "}\n";
   return out.str();
 }
 
 std::string trackingText(const TrackingEvaluation& e) {
-  char buffer[1400];
+  char buffer[1800];
   std::snprintf(
       buffer, sizeof(buffer),
       "tracking over %d frames\n"
@@ -226,11 +296,15 @@ std::string trackingText(const TrackingEvaluation& e) {
       "(medians)\n"
       "  predicted motion:    rotation error %.3f deg (median)\n"
       "  feature positions:   predicted %.2f px off, previous position %.2f px off (medians)\n"
-      "  height scale:        step length error %.1f %% (median)\n",
+      "  height scale:        step length error %.1f %% (median)\n"
+      "  covariance honesty:  pose NEES median %.3g, %.1f %% of frames inside the 95 %% bound "
+      "(position %.1f %%, rotation %.1f %%); twist NEES median %.3g, %.1f %% inside\n",
       e.frames, e.blink_on, e.blink_off, 100 * e.error_on, 100 * e.error_off, e.ms_per_frame_on,
       e.ms_per_frame_off, 100 * e.classified_share_on, e.tracked_per_frame, 100 * e.measured_share,
       e.rot_err_deg, e.trans_dir_err_deg, e.pred_rot_err_deg, e.pred_px_err, e.baseline_px_err,
-      100 * e.scale_err);
+      100 * e.scale_err, e.pose_nees_median, 100 * e.pose_nees_share95,
+      100 * e.position_nees_share95, 100 * e.rotation_nees_share95, e.twist_nees_median,
+      100 * e.twist_nees_share95);
   return buffer;
 }
 

@@ -11,6 +11,7 @@
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/camera_intrinsics.h"
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/opencv_support.h"
 #include "ir_terrain/tracking/relative_pose.h"
 
 namespace ir_terrain::tracking {
@@ -244,6 +245,29 @@ TEST(RelativePose, EstimatorsAgreeOnPlantedScene) {
     EXPECT_LT(f.rot_err_deg, 0.1) << name;
     EXPECT_LT(f.t_err_deg, 2.0) << name;
   }
+}
+
+TEST(RelativePose, UsacFallsBackToRansacWhereOpenCvHasNone) {
+  // Built against OpenCV >= 4.5 without IR_TERRAIN_OPENCV_FALLBACKS: each runs as asked; with
+  // them (the arm64 build) or before 4.5: RANSAC.
+  for (const RobustEstimator e :
+       {RobustEstimator::kRansac, RobustEstimator::kUsacMagsac, RobustEstimator::kUsacDefault}) {
+    EXPECT_EQ(estimatorAvailable(e), common::kHaveUsac ? e : RobustEstimator::kRansac)
+        << toString(e);
+  }
+  std::printf("OpenCV %s: USAC %s\n", CV_VERSION, common::kHaveUsac ? "used" : "not used (RANSAC)");
+  // The fallback gives the same pose as RANSAC asked for by name.
+  const Scene s = plantScene(SceneSpec());
+  RelativePoseParams ransac, magsac;
+  ransac.estimator = RobustEstimator::kRansac;
+  magsac.estimator = RobustEstimator::kUsacMagsac;
+  const RelativePose a =
+      RelativePoseEstimator(ransac).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+  const RelativePose b =
+      RelativePoseEstimator(magsac).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+  ASSERT_TRUE(a.valid && b.valid);
+  EXPECT_EQ(a.inlier_mask == b.inlier_mask, !common::kHaveUsac)
+      << "USAC and RANSAC keep other inliers on this scene: the fallback is told apart by them";
 }
 
 TEST(RelativePose, RepeatsAndLeavesTheCallersRngAlone) {

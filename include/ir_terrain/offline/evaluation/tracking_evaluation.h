@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
@@ -32,10 +34,23 @@ struct TrackingEvaluation {
   double measured_share = 0;       ///< frames with a measured relative pose
   double tracked_per_frame = 0;    ///< matched features per frame
   double classified_share_on = 0;  ///< features classified with tracking on (skipping)
+  /// How honest the covariances are: the normalised estimation error squared e^T P^-1 e of
+  /// each tracked frame, against the truth (odom is the first camera pose), with P the
+  /// tracker's covariance. Medians, and the share of frames inside the chi-square 95 % bound
+  /// (6 dof: 12.59; 3 dof: 7.81), which an honest covariance meets for 95 % of the frames.
+  /// Pose: [position (odom); rotation (camera)] of odom_T_camera; twist: [v (odom); w
+  /// (camera)] against the true motion over the frame interval.
+  double pose_nees_median = 0, pose_nees_share95 = 0;
+  double position_nees_share95 = 0, rotation_nees_share95 = 0;
+  double twist_nees_median = 0, twist_nees_share95 = 0;
   /// Per frame (index = frame - 1), for plots.
   std::vector<double> blink_on_series, blink_off_series, rot_err_series, px_err_series,
       baseline_px_series;
 };
+
+/// e^T P^-1 e (by a Cholesky factorisation): NaN when P is not symmetric positive definite.
+/// Throws InvalidInput when the sizes differ.
+double normalisedErrorSquared(const Eigen::VectorXd& error, const Eigen::MatrixXd& covariance);
 
 /// Runs the evaluation on up to `max_frames` consecutive frames (0 = all). Throws
 /// FileFormatError when the dataset has no camera.yaml or no poses.txt.
