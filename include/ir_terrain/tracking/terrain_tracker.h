@@ -47,6 +47,17 @@ struct TrackingParams {
   double position_sigma_m = 0.02;    ///< measured relative translation: noise floor
   double position_sigma_rel = 0.2;   ///< ... plus this share of the step's length
   double rotation_sigma_deg = 0.3;   ///< measured relative rotation noise
+  /// The drift of dead reckoning per frame, which the reported pose covariance accumulates
+  /// (the filters take each frame's pose as a measurement with one step's noise, so theirs
+  /// does not grow with the distance): position error as a share of the step's length, and
+  /// rotation error about each axis. A step the filters only predicted (no pose measured, a
+  /// frozen frame) drifts three times as much. Set from the NEES on the default drive and a
+  /// second world, checked on a third (doc/benchmarks.md, "Covariance honesty").
+  double drift_position_sigma_rel = 0.05;
+  double drift_rotation_sigma_deg = 0.08;
+  /// A bias of the height scale, the same for every step: the position's error along the way
+  /// from odom's origin, as a share of it.
+  double drift_scale_sigma = 0.03;
   /// Search radius for the first frame after a freeze (see TerrainTracker::hold()), >= the
   /// matching radius: a 6 degree drift of the predicted heading moves features by ~70 px.
   double reacquire_radius_px = 120.0;
@@ -89,6 +100,8 @@ struct TrackingFrame {
   /// The time odom_T_camera_predicted is for (s): this frame's stamp plus the last frame
   /// interval; this frame's stamp when there is nothing to predict with.
   double predicted_stamp = 0;
+  /// Of odom_T_camera, [position (odom); rotation (camera)]: the filters' own plus the drift
+  /// accumulated since odom started and the scale bias's (TrackingParams::drift_*).
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
   Eigen::Matrix<double, 6, 1> twist =
       Eigen::Matrix<double, 6, 1>::Zero();  ///< v (odom), w (camera)
@@ -143,6 +156,17 @@ class TerrainTracker {
     std::vector<Eigen::Vector3d> points;  // metric, in that frame's camera coordinates
   };
 
+  // Adds the drift of the step from `from` to `to` (both odom_T_camera) to drift_covariance_,
+  // carried along the step (first order: the rotation's error moves the position by the lever).
+  void accumulateDrift(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, bool measured);
+  Eigen::Matrix<double, 6, 6> driftAfter(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to,
+                                         bool measured) const;
+  // The covariance reported with `pose`: the filters' `filter_covariance`, `drift` and the
+  // scale bias's over the way from odom's origin.
+  Eigen::Matrix<double, 6, 6> reportedCovariance(
+      const Eigen::Matrix<double, 6, 6>& filter_covariance,
+      const Eigen::Matrix<double, 6, 6>& drift, const Eigen::Isometry3d& pose) const;
+
   TrackingParams params_;
   FeatureMatcher matcher_;
   RelativePoseEstimator estimator_;
@@ -150,6 +174,7 @@ class TerrainTracker {
   Frame previous_;
   common::CameraIntrinsics intrinsics_;  // of the last frame, for the predictions of the next
   Eigen::Isometry3d odom_T_camera_ = Eigen::Isometry3d::Identity();
+  Eigen::Matrix<double, 6, 6> drift_covariance_ = Eigen::Matrix<double, 6, 6>::Zero();
   int failures_ = 0;
   double frame_interval_ = 0;  // between the last two real frames, s
   bool after_freeze_ = false;  // hold() was called since the last real frame

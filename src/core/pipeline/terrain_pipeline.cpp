@@ -44,7 +44,8 @@ TerrainPipeline::TerrainPipeline(std::shared_ptr<const learning::TerrainModel> m
       params_(params),
       gain_(params.gain),
       usurf_(model_ ? model_->features : features::USurfParams()),
-      segmenter_(params.segmentation) {
+      segmenter_(params.segmentation),
+      tracker_(params.tracking) {
   if (!model_ || !model_->classifier) throw common::InvalidInput("terrain pipeline: no model");
   params_.validate();
 }

@@ -46,6 +46,12 @@ void TrackingParams::validate() const {
                            "must be >= 0");
   common::requireParameter(rotation_sigma_deg > 0, owner, "rotation_sigma_deg", rotation_sigma_deg,
                            "must be > 0");
+  common::requireParameter(drift_position_sigma_rel >= 0, owner, "drift_position_sigma_rel",
+                           drift_position_sigma_rel, "must be >= 0");
+  common::requireParameter(drift_rotation_sigma_deg >= 0, owner, "drift_rotation_sigma_deg",
+                           drift_rotation_sigma_deg, "must be >= 0");
+  common::requireParameter(drift_scale_sigma >= 0, owner, "drift_scale_sigma", drift_scale_sigma,
+                           "must be >= 0");
   common::requireParameter(reacquire_radius_px > 0, owner, "reacquire_radius_px",
                            reacquire_radius_px, "must be > 0");
   matching.validate();
@@ -83,8 +89,47 @@ void TerrainTracker::reset() {
   previous_ = Frame();
   filter_ = PoseFilter(params_.filter);
   odom_T_camera_ = initialOdomTCamera();
+  drift_covariance_.setZero();
   failures_ = 0;
   frame_interval_ = 0;
+}
+
+Eigen::Matrix<double, 6, 6> TerrainTracker::driftAfter(const Eigen::Isometry3d& from,
+                                                       const Eigen::Isometry3d& to,
+                                                       bool measured) const {
+  // [dp (odom); dtheta (camera)] with to = from * step: dp' = dp - R_from [t]x dtheta + R_from dt,
+  // dtheta' = R_step^T dtheta + dtheta_step.
+  const Eigen::Isometry3d step = from.inverse() * to;
+  const Eigen::Vector3d t = step.translation();
+  Eigen::Matrix3d t_cross;
+  t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity();
+  F.topRightCorner<3, 3>() = -from.linear() * t_cross;
+  F.bottomRightCorner<3, 3>() = step.linear().transpose();
+  const double grow = measured ? 1.0 : 3.0;
+  const double ps = grow * params_.drift_position_sigma_rel * t.norm();
+  const double rs = grow * params_.drift_rotation_sigma_deg * common::kDeg;
+  Eigen::Matrix<double, 6, 6> Q = Eigen::Matrix<double, 6, 6>::Zero();
+  // The step's position error is in the `from` camera frame: turned into odom.
+  Q.topLeftCorner<3, 3>() =
+      from.linear() * (ps * ps * Eigen::Matrix3d::Identity()) * from.linear().transpose();
+  Q.bottomRightCorner<3, 3>() = rs * rs * Eigen::Matrix3d::Identity();
+  return F * drift_covariance_ * F.transpose() + Q;
+}
+
+Eigen::Matrix<double, 6, 6> TerrainTracker::reportedCovariance(
+    const Eigen::Matrix<double, 6, 6>& filter_covariance, const Eigen::Matrix<double, 6, 6>& drift,
+    const Eigen::Isometry3d& pose) const {
+  const Eigen::Vector3d way = pose.translation() - initialOdomTCamera().translation();
+  const double s = params_.drift_scale_sigma;
+  Eigen::Matrix<double, 6, 6> cov = filter_covariance + drift;
+  cov.topLeftCorner<3, 3>() += s * s * way * way.transpose();
+  return cov;
+}
+
+void TerrainTracker::accumulateDrift(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to,
+                                     bool measured) {
+  drift_covariance_ = driftAfter(from, to, measured);
 }
 
 Eigen::Isometry3d TerrainTracker::predictPose(double stamp) const {
@@ -104,7 +149,9 @@ void TerrainTracker::hold(double stamp, TrackingFrame& out) {
   // The camera moves on while the image is frozen: report where the motion model puts it.
   out.odom_T_camera_prior = filter_.predict(stamp);
   out.odom_T_camera = out.odom_T_camera_prior;
-  out.covariance = filter_.predictedCovariance(stamp);
+  out.covariance =
+      reportedCovariance(filter_.predictedCovariance(stamp),
+                         driftAfter(odom_T_camera_, out.odom_T_camera, false), out.odom_T_camera);
   out.predicted_stamp = stamp;
   if (frame_interval_ > 0) {
     out.odom_T_camera_predicted = filter_.predict(stamp + frame_interval_);
@@ -289,10 +336,13 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       out.state = out.pose_measured ? TrackingState::kTracking : TrackingState::kCoasting;
     }
   }  // else: the first frame (or the first after a reset) anchors the pose; match() set the state
+  const Eigen::Isometry3d last_pose = odom_T_camera_;
   if (filter_.initialized()) odom_T_camera_ = filter_.estimate();
+  if (previous_.valid) accumulateDrift(last_pose, odom_T_camera_, out.pose_measured);
   out.odom_T_camera = odom_T_camera_;
-  out.covariance =
-      filter_.initialized() ? filter_.covariance() : Eigen::Matrix<double, 6, 6>::Identity();
+  out.covariance = filter_.initialized()
+                       ? reportedCovariance(filter_.covariance(), drift_covariance_, odom_T_camera_)
+                       : Eigen::Matrix<double, 6, 6>::Identity();
   out.twist = filter_.initialized() ? filter_.twist() : Eigen::Matrix<double, 6, 1>::Zero();
   out.twist_covariance =
       filter_.initialized() ? filter_.twistCovariance() : Eigen::Matrix<double, 6, 6>::Identity();

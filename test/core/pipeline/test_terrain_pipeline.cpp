@@ -15,6 +15,7 @@
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/tracking/camera_mounting.h"
 #include "ir_terrain/tracking/ground_level.h"
+#include "ir_terrain/tracking/terrain_tracker.h"
 #include "shipped_model.h"
 
 namespace ir_terrain::pipeline {
@@ -249,6 +250,64 @@ TEST_F(PipelineOnTheDefaultDrive, TheGroundLevelsOdomWithoutABaseFrame) {
   EXPECT_LT(worst_pitch, 1.0);
   EXPECT_LT(worst_roll, 1.0);
   EXPECT_GT(assumed_pitch, 5.0) << "the drive's camera is tilted: the level assumption is off";
+}
+
+struct CovarianceFigures {
+  int tracked = 0;
+  double worst_nees = 0, first_variance = 0, last_variance = 0;
+};
+
+TEST_F(PipelineOnTheDefaultDrive, ThePoseCovarianceGrowsWithTheDriftItMustCover) {
+  // Dead reckoning drifts with the distance driven: the reported covariance must cover the
+  // error of every frame (NEES inside the chi-square 99.9 % bound, 6 dof) and grow with the
+  // way. Without the drift terms (the filters' covariance alone, one step's worth) it does not.
+  // (Which also shows that the tracking parameters given to the constructor are the tracker's.)
+  constexpr double kChi2Dof6P999 = 22.46;
+  const Eigen::Isometry3d odom_T_world =
+      tracking::initialOdomTCamera() * frame(0).pose.world_T_camera.inverse();
+  auto run = [&](const TerrainPipelineParams& params) {
+    TerrainPipeline pipeline(model_, params);
+    FrameResult out;
+    CovarianceFigures c;
+    for (int i = 0; i < 40; ++i) {
+      pipeline.process(frame(i).image, frame(i).pose.stamp, intrinsics(), out);
+      const tracking::TrackingFrame& t = out.tracking;
+      if (t.state != tracking::TrackingState::kTracking) continue;
+      ++c.tracked;
+      const Eigen::Isometry3d truth = odom_T_world * frame(i).pose.world_T_camera;
+      Eigen::Matrix<double, 6, 1> e;
+      e.head<3>() = truth.translation() - t.odom_T_camera.translation();
+      const Eigen::AngleAxisd r(t.odom_T_camera.linear().transpose() * truth.linear());
+      e.tail<3>() = r.angle() * r.axis();
+      c.worst_nees = std::max(c.worst_nees, e.dot(t.covariance.ldlt().solve(e)));
+      const double variance = t.covariance.topLeftCorner<3, 3>().trace();
+      if (c.first_variance == 0) c.first_variance = variance;
+      c.last_variance = variance;
+    }
+    return c;
+  };
+  const CovarianceFigures with_drift = run(TerrainPipelineParams());
+  TerrainPipelineParams filters_only;
+  filters_only.tracking.drift_position_sigma_rel = 0;
+  filters_only.tracking.drift_rotation_sigma_deg = 0;
+  filters_only.tracking.drift_scale_sigma = 0;
+  const CovarianceFigures without = run(filters_only);
+  for (const auto& [name, c] :
+       {std::pair{"with the drift", with_drift}, std::pair{"the filters' alone", without}}) {
+    std::printf(
+        "pose covariance %s over %d tracked frames: worst NEES %.2f (bound %.2f), position "
+        "variance %.2g m^2 at the first, %.2g m^2 at the last\n",
+        name, c.tracked, c.worst_nees, kChi2Dof6P999, c.first_variance, c.last_variance);
+  }
+  ASSERT_GE(with_drift.tracked, 35);
+  EXPECT_LT(with_drift.worst_nees, kChi2Dof6P999);
+  EXPECT_GT(with_drift.last_variance, 4 * with_drift.first_variance)
+      << "the covariance does not grow with the way";
+  // The filters' covariance alone shrinks as measurements come in (measured: 0.006 -> 0.0033
+  // m^2, worst NEES 13.5 over these 40 frames, median 54.5 over the drive's 240).
+  EXPECT_LT(without.last_variance, without.first_variance)
+      << "the filters' covariance grows by itself: the drift terms may count twice";
+  EXPECT_GT(without.worst_nees, 2 * with_drift.worst_nees);
 }
 
 }  // namespace
