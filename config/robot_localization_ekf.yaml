@@ -18,10 +18,11 @@ odom_frame: odom             # ir_terrain's odom_frame
 base_link_frame: base_link   # ir_terrain's base_frame: odometry's child_frame_id
 world_frame: odom
 
-# ir_terrain's odometry: the twist, in base_link, with its covariance (too large by 50-140
-# times: under-weighted; doc/benchmarks.md, "Covariance honesty"). Its pose is dead reckoning
-# whose covariance grows with the drift: fuse it (x..yaw true) with odom0_differential: false
-# where ir_terrain is the only source of position, or differential: true beside wheel odometry.
+# ir_terrain's odometry: the twist, in base_link, with its covariance. Both its twist and its
+# pose covariance are calibrated against the truth of simulated drives (doc/benchmarks.md,
+# "Covariance honesty"); the pose is dead reckoning whose covariance grows with the drift. Fuse
+# the twist (below), or the pose too (x..yaw true) where ir_terrain is the only source of
+# position, with odom0_differential: true beside another odometry.
 odom0: /ir/terrain/odometry
 odom0_config: [false, false, false,   # x, y, z
                false, false, false,   # roll, pitch, yaw

@@ -58,6 +58,11 @@ struct TrackingParams {
   /// A bias of the height scale, the same for every step: the position's error along the way
   /// from odom's origin, as a share of it.
   double drift_scale_sigma = 0.03;
+  /// The filters' twist covariance is set by their measurement noise (position_sigma_*,
+  /// rotation_sigma_deg, pessimistic to keep their smoothing and gating robust), some 50 times
+  /// the twist's true error variance: the reported one is scaled by this. Measured on the
+  /// default drive and seed 7, checked on seed 11 (doc/benchmarks.md, "Covariance honesty").
+  double twist_covariance_scale = 0.03;
   /// Search radius for the first frame after a freeze (see TerrainTracker::hold()), >= the
   /// matching radius: a 6 degree drift of the predicted heading moves features by ~70 px.
   double reacquire_radius_px = 120.0;
@@ -105,7 +110,8 @@ struct TrackingFrame {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
   Eigen::Matrix<double, 6, 1> twist =
       Eigen::Matrix<double, 6, 1>::Zero();  ///< v (odom), w (camera)
-  /// Of twist: PoseFilter::twistCovariance(); the identity before the filters have a state.
+  /// Of twist: PoseFilter::twistCovariance() x TrackingParams::twist_covariance_scale; the
+  /// identity before the filters have a state.
   Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Identity();
   std::vector<Eigen::Vector3d> points_odom;  ///< triangulated points of this frame, odom frame
   /// The ground's up direction (unit) in odom from this frame's plane fit (the relative pose's

@@ -52,6 +52,7 @@ void TrackingParams::validate() const {
                            drift_rotation_sigma_deg, "must be >= 0");
   common::requireParameter(drift_scale_sigma >= 0, owner, "drift_scale_sigma", drift_scale_sigma,
                            "must be >= 0");
+  common::requirePositive(owner, "twist_covariance_scale", twist_covariance_scale);
   common::requireParameter(reacquire_radius_px > 0, owner, "reacquire_radius_px",
                            reacquire_radius_px, "must be > 0");
   matching.validate();
@@ -345,7 +346,9 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
                        : Eigen::Matrix<double, 6, 6>::Identity();
   out.twist = filter_.initialized() ? filter_.twist() : Eigen::Matrix<double, 6, 1>::Zero();
   out.twist_covariance =
-      filter_.initialized() ? filter_.twistCovariance() : Eigen::Matrix<double, 6, 6>::Identity();
+      filter_.initialized()
+          ? Eigen::Matrix<double, 6, 6>(params_.twist_covariance_scale * filter_.twistCovariance())
+          : Eigen::Matrix<double, 6, 6>::Identity();
   const double dt = previous_.valid ? stamp - previous_.stamp : 0.0;
   if (dt > 0) frame_interval_ = dt;
   const bool predicts = filter_.initialized() && dt > 0;

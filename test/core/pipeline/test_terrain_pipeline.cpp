@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <vector>
 
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/learning/terrain_model.h"
@@ -255,6 +256,7 @@ TEST_F(PipelineOnTheDefaultDrive, TheGroundLevelsOdomWithoutABaseFrame) {
 struct CovarianceFigures {
   int tracked = 0;
   double worst_nees = 0, first_variance = 0, last_variance = 0;
+  std::vector<double> twist_nees;
 };
 
 TEST_F(PipelineOnTheDefaultDrive, ThePoseCovarianceGrowsWithTheDriftItMustCover) {
@@ -280,6 +282,16 @@ TEST_F(PipelineOnTheDefaultDrive, ThePoseCovarianceGrowsWithTheDriftItMustCover)
       const Eigen::AngleAxisd r(t.odom_T_camera.linear().transpose() * truth.linear());
       e.tail<3>() = r.angle() * r.axis();
       c.worst_nees = std::max(c.worst_nees, e.dot(t.covariance.ldlt().solve(e)));
+      // The true twist over the frame interval: v in odom, w in the camera frame.
+      if (i > 0) {
+        const Eigen::Isometry3d truth_prev = odom_T_world * frame(i - 1).pose.world_T_camera;
+        const double dt = frame(i).pose.stamp - frame(i - 1).pose.stamp;
+        Eigen::Matrix<double, 6, 1> v;
+        v.head<3>() = (truth.translation() - truth_prev.translation()) / dt - t.twist.head<3>();
+        const Eigen::AngleAxisd w(truth_prev.linear().transpose() * truth.linear());
+        v.tail<3>() = w.angle() * w.axis() / dt - t.twist.tail<3>();
+        c.twist_nees.push_back(v.dot(t.twist_covariance.ldlt().solve(v)));
+      }
       const double variance = t.covariance.topLeftCorner<3, 3>().trace();
       if (c.first_variance == 0) c.first_variance = variance;
       c.last_variance = variance;
@@ -308,6 +320,19 @@ TEST_F(PipelineOnTheDefaultDrive, ThePoseCovarianceGrowsWithTheDriftItMustCover)
   EXPECT_LT(without.last_variance, without.first_variance)
       << "the filters' covariance grows by itself: the drift terms may count twice";
   EXPECT_GT(without.worst_nees, 2 * with_drift.worst_nees);
+  // The twist's: inside the 95 % bound (12.59) for most frames, and not far below it either
+  // (the filters' own covariance gave a median of 0.039 over the drive).
+  std::vector<double> twist = with_drift.twist_nees;
+  ASSERT_FALSE(twist.empty());
+  std::sort(twist.begin(), twist.end());
+  const double median = twist[twist.size() / 2];
+  const double inside =
+      static_cast<double>(std::upper_bound(twist.begin(), twist.end(), 12.59) - twist.begin()) /
+      twist.size();
+  std::printf("twist NEES over the same frames: median %.2f, %.0f %% inside the 95 %% bound\n",
+              median, 100 * inside);
+  EXPECT_GE(inside, 0.9);
+  EXPECT_GT(median, 0.5) << "the twist covariance is far larger than its error";
 }
 
 }  // namespace
