@@ -440,8 +440,11 @@ if(CATKIN_ENABLE_TESTING)
 
     # The ROS layer's conversions, without a master.
     catkin_add_gtest(ir_terrain_ros_tests test/gtest_main.cpp
-      test/ros_io/test_camera_info_conversion.cpp test/ros_io/test_image_conversion.cpp)
+      test/ros_io/test_camera_info_conversion.cpp test/ros_io/test_image_conversion.cpp
+      test/ros_io/test_parameter_agreement.cpp)
     target_include_directories(ir_terrain_ros_tests SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_compile_definitions(ir_terrain_ros_tests PRIVATE
+      IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_link_libraries(ir_terrain_ros_tests ir_terrain_ros)
     ir_terrain_precompile_headers(ir_terrain_ros_tests <gtest/gtest.h> <ros/ros.h>)
 

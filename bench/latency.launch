@@ -10,6 +10,7 @@
     <remap from="image" to="/ir/image_raw"/>
     <param name="model" value="$(find ir_terrain)/config/models/mlp-lm.yml"/>
     <param name="queue_size" value="1"/>
+    <param name="base_frame" value=""/>  <!-- the probe sends images only: no rover on tf -->
   </node>
   <node pkg="ir_terrain" type="ir_terrain_latency_probe" name="probe" output="screen"
         required="true">

@@ -49,9 +49,9 @@ ransac_threshold_px: 1.0
 camera_height_m: 1.6          # scale of the monocular translation
 reacquire_radius_px: 120.0    # search radius for the first frame after a freeze
 odom_frame: odom
-base_frame: ""                # the rover's frame (e.g. base_link): tf and odometry give
-                              # odom -> base_frame, the camera's mounting base_frame -> camera
-                              # frame is looked up on tf (URDF); empty: odom -> camera frame
+base_frame: base_link         # the rover's frame: tf and odometry give odom -> base_frame, the
+                              # camera's mounting base_frame -> camera frame is looked up on tf
+                              # (URDF); "": odom -> camera frame (a camera without a rover)
 camera_frame: ""              # empty: the image's frame_id
 publish_tf: true
 tf_pose: predicted            # predicted (for the image time) | estimated

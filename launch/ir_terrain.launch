@@ -10,7 +10,8 @@
                   a rover)
        model:    a model file (config/models/*.yml[.gz])
        base_frame, odom_frame, publish_tf, image_transport, queue_size: the nodelet's
-                 parameters of those names (README, "The nodelet"), set over the params file -->
+                 parameters of those names (README, "The nodelet"), set over the params file;
+                 base_frame:="" for a camera without a rover (odom -> the camera frame) -->
   <arg name="camera" default="ir"/>
   <arg name="image" default="/$(arg camera)/image_raw"/>
   <arg name="namespace" default="$(arg camera)/terrain"/>
@@ -18,7 +19,7 @@
   <arg name="manager" default=""/>
   <arg name="model" default="$(find ir_terrain)/config/models/mlp-lm.yml"/>
   <arg name="params" default="$(find ir_terrain)/config/ir_terrain.yaml"/>
-  <arg name="base_frame" default=""/>
+  <arg name="base_frame" default="base_link"/>
   <arg name="odom_frame" default="odom"/>
   <arg name="publish_tf" default="true"/>
   <arg name="image_transport" default="raw"/>
@@ -27,12 +28,14 @@
   <arg name="start_manager" value="$(eval manager == '')"/>
   <arg name="manager_name" value="$(eval 'ir_terrain_manager' if manager == '' else manager)"/>
   <group ns="$(arg namespace)">
+  <!-- Respawned after 1 s, the loader after 2 s: the new manager is up when the loader comes
+       back to load the nodelet into it (manager_restart.test). -->
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="ir_terrain_manager"
-        args="manager" output="screen" respawn="$(arg respawn)"/>
+        args="manager" output="screen" respawn="$(arg respawn)" respawn_delay="1"/>
 
   <node pkg="nodelet" type="nodelet" name="ir_terrain"
         args="load ir_terrain/TerrainNodelet $(arg manager_name)" output="screen"
-        respawn="$(arg respawn)">
+        respawn="$(arg respawn)" respawn_delay="2">
     <remap from="image" to="$(arg image)"/>
     <rosparam command="load" file="$(arg params)"/>
     <param name="model" value="$(arg model)"/>

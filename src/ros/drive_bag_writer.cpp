@@ -17,8 +17,11 @@
 namespace ir_terrain::ros_io {
 
 DriveBagWriter::DriveBagWriter(const std::string& path, const common::CameraIntrinsics& intrinsics,
-                               const DriveBagTopics& topics)
-    : bag_(std::make_unique<rosbag::Bag>()), intrinsics_(intrinsics), topics_(topics) {
+                               const Eigen::Isometry3d& base_T_camera, const DriveBagTopics& topics)
+    : bag_(std::make_unique<rosbag::Bag>()),
+      intrinsics_(intrinsics),
+      base_T_camera_(base_T_camera),
+      topics_(topics) {
   try {
     bag_->open(path, rosbag::bagmode::Write);
   } catch (const rosbag::BagException& e) {
@@ -42,39 +45,60 @@ void DriveBagWriter::write(const cv::Mat& image, const common::StampedPose& pose
 
   const sensor_msgs::CameraInfo info = cameraInfoOf(intrinsics_, header);
 
-  if (header.seq == 0 && !topics_.odom_frame.empty()) {
-    // Where the nodelet's odom starts: the first camera pose, levelled as the nodelet levels it
-    // from the ground (here from the true up), latched as a camera driver's static transforms
-    // are, so that rviz shows the estimated and the true camera in one tree.
-    const Eigen::Isometry3d world_T_tracker =
-        pose.world_T_camera * tracking::initialOdomTCamera().inverse();
-    const Eigen::Vector3d tracker_up =
-        world_T_tracker.linear().transpose() * Eigen::Vector3d::UnitZ();
-    const Eigen::Isometry3d world_T_odom =
-        world_T_tracker *
-        tracking::CameraMounting::cameraLevelled(tracker_up).odomTTracker().inverse();
-    geometry_msgs::TransformStamped odom = tf2::eigenToTransform(world_T_odom);
-    odom.header.stamp = stamp;
-    odom.header.frame_id = topics_.world_frame;
-    odom.child_frame_id = topics_.odom_frame;
+  const bool with_base = !topics_.base_frame.empty();
+  auto transform = [&](const Eigen::Isometry3d& parent_T_child, const std::string& parent,
+                       const std::string& child) {
+    geometry_msgs::TransformStamped t = tf2::eigenToTransform(parent_T_child);
+    t.header.stamp = stamp;
+    t.header.frame_id = parent;
+    t.child_frame_id = child;
+    return t;
+  };
+  if (header.seq == 0) {
+    // Latched, as robot_state_publisher's static transforms are: the mounting, and where the
+    // nodelet's odom starts, so that rviz shows the estimated and the true rover in one tree.
     tf2_msgs::TFMessage static_msg;
-    static_msg.transforms.push_back(odom);
-    // A connection header given to rosbag replaces the one it makes: it needs all the fields.
-    auto latched = boost::make_shared<ros::M_string>();
-    (*latched)["type"] = ros::message_traits::datatype(static_msg);
-    (*latched)["md5sum"] = ros::message_traits::md5sum(static_msg);
-    (*latched)["message_definition"] = ros::message_traits::definition(static_msg);
-    (*latched)["latching"] = "1";
-    (*latched)["callerid"] = "/ir_terrain_simulator";
-    bag_->write("/tf_static", stamp, static_msg, latched);
+    if (with_base) {
+      static_msg.transforms.push_back(
+          transform(base_T_camera_, topics_.base_frame, topics_.frame_id));
+    }
+    if (!topics_.odom_frame.empty()) {
+      Eigen::Isometry3d world_T_odom;
+      if (with_base) {
+        world_T_odom = pose.world_T_camera * base_T_camera_.inverse();  // the base's first pose
+      } else {
+        // The first camera pose, levelled as the nodelet levels it from the ground (here from
+        // the true up).
+        const Eigen::Isometry3d world_T_tracker =
+            pose.world_T_camera * tracking::initialOdomTCamera().inverse();
+        const Eigen::Vector3d tracker_up =
+            world_T_tracker.linear().transpose() * Eigen::Vector3d::UnitZ();
+        world_T_odom =
+            world_T_tracker *
+            tracking::CameraMounting::cameraLevelled(tracker_up).odomTTracker().inverse();
+      }
+      static_msg.transforms.push_back(
+          transform(world_T_odom, topics_.world_frame, topics_.odom_frame));
+    }
+    if (!static_msg.transforms.empty()) {
+      // A connection header given to rosbag replaces the one it makes: it needs all the fields.
+      auto latched = boost::make_shared<ros::M_string>();
+      (*latched)["type"] = ros::message_traits::datatype(static_msg);
+      (*latched)["md5sum"] = ros::message_traits::md5sum(static_msg);
+      (*latched)["message_definition"] = ros::message_traits::definition(static_msg);
+      (*latched)["latching"] = "1";
+      (*latched)["callerid"] = "/ir_terrain_simulator";
+      bag_->write("/tf_static", stamp, static_msg, latched);
+    }
   }
 
-  geometry_msgs::TransformStamped tf = tf2::eigenToTransform(pose.world_T_camera);
-  tf.header.stamp = stamp;
-  tf.header.frame_id = topics_.world_frame;
-  tf.child_frame_id = topics_.ground_truth_frame;
   tf2_msgs::TFMessage tf_msg;
-  tf_msg.transforms.push_back(tf);
+  tf_msg.transforms.push_back(
+      transform(pose.world_T_camera, topics_.world_frame, topics_.ground_truth_frame));
+  if (with_base) {
+    tf_msg.transforms.push_back(transform(pose.world_T_camera * base_T_camera_.inverse(),
+                                          topics_.world_frame, topics_.base_ground_truth_frame));
+  }
 
   bag_->write(topics_.camera_ns + "/image_raw", stamp, *msg);
   bag_->write(topics_.camera_ns + "/camera_info", stamp, info);

@@ -87,7 +87,7 @@ void TerrainNodelet::onInit() {
   pnh.param("max_stamp_regression", max_stamp_regression_, max_stamp_regression_);
   pnh.param("odom_frame", odom_frame_, odom_frame_);
   pnh.param<std::string>("camera_frame", camera_frame_, "");
-  pnh.param<std::string>("base_frame", base_frame_, "");
+  pnh.param<std::string>("base_frame", base_frame_, "base_link");
   pnh.param("publish_tf", publish_tf_, publish_tf_);
   pnh.param("always_subscribe", always_subscribe_, always_subscribe_);
   expected_rate_set_ = pnh.getParam("expected_rate", expected_rate_);
@@ -401,8 +401,6 @@ void TerrainNodelet::updateSubscriptionLocked() {
     NODELET_DEBUG("ir_terrain: nobody listens, unsubscribed from the camera");
   }
 }
-
-namespace {}  // namespace
 
 void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status) {
   // No budget before the rate is known.

@@ -67,7 +67,10 @@ int runSimulate(const Arguments& args) {
   p.addOption("guard", "frames kept out of training on each side of a test frame",
               std::to_string(offline::simulation::DefaultDrive::kGuardFrames));
 #ifdef IR_TERRAIN_WITH_ROSBAG
-  p.addOption("bag", "also write a rosbag with /ir/image_raw, /ir/camera_info and /tf", "", true);
+  p.addOption("bag",
+              "also write a rosbag with /ir/image_raw, /ir/camera_info, /tf (the true camera and "
+              "base_link) and /tf_static (the mounting base_link -> ir_optical)",
+              "", true);
 #else
   p.addOption("bag", "(not in this build: a build without ROS cannot write rosbags)", "", true);
 #endif
@@ -179,7 +182,10 @@ int runSimulate(const Arguments& args) {
   offline::dataset::DatasetWriter writer(out, params.intrinsics);
 #ifdef IR_TERRAIN_WITH_ROSBAG
   std::unique_ptr<ros_io::DriveBagWriter> bag;
-  if (p.has("bag")) bag = std::make_unique<ros_io::DriveBagWriter>(p.get("bag"), params.intrinsics);
+  if (p.has("bag")) {
+    bag = std::make_unique<ros_io::DriveBagWriter>(p.get("bag"), params.intrinsics,
+                                                   params.drive.baseTCamera());
+  }
 #else
   if (p.has("bag")) {
     throw UsageError(

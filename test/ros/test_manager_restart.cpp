@@ -1,5 +1,6 @@
 // manager_restart.test: kills the nodelet manager (SIGKILL) while frames flow, and checks that
-// after roslaunch respawned it the nodelet answers the frames again. The bag starts paused
+// after roslaunch respawned it (ir_terrain.launch's respawn) the nodelet answers the frames
+// again. The bag starts paused
 // (manager_restart.test): the test resumes it once the nodelet is up and connected.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -22,12 +23,16 @@ using ir_terrain::test::waitForNodelet;
 
 TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   ros::NodeHandle nh, pnh("~");
-  const std::string manager = pnh.param<std::string>("manager_name", "restart_manager");
+  // ir_terrain.launch's names: the namespace, the manager's and the loader's node names in it.
+  const std::string ns = pnh.param<std::string>("ns", "/ir/terrain");
+  const std::string manager_name = pnh.param<std::string>("manager_name", "ir_terrain_manager");
+  const std::string manager = ns + "/" + manager_name;
+  const std::string loader = ns + "/" + pnh.param<std::string>("nodelet_name", "ir_terrain");
   const double window_s = pnh.param("window_s", 3.0);  // answers counted after the recovery
   std::mutex mutex;
   long labels = 0, inputs = 0;
   auto labels_sub =
-      nh.subscribe<sensor_msgs::Image>("/labels", 100, [&](const sensor_msgs::ImageConstPtr&) {
+      nh.subscribe<sensor_msgs::Image>(ns + "/labels", 100, [&](const sensor_msgs::ImageConstPtr&) {
         std::lock_guard<std::mutex> lock(mutex);
         ++labels;
       });
@@ -52,41 +57,38 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
         },
         seconds, std::to_string(at_least) + " label images");
   };
-  ASSERT_TRUE(
-      waitForNodelet("/" + manager, "/terrain", {"/labels"}, {"/terrain/reload_model"}, 30.0));
+  ASSERT_TRUE(waitForNodelet(manager, loader, {ns + "/labels"}, {loader + "/reload_model"}, 30.0));
   ASSERT_TRUE(waitFor(
       [&] {
-        return connected("/player", "/ir/image_raw", "/" + manager) &&
-               connected("/player", "/ir/camera_info", "/" + manager) &&
+        return connected("/player", "/ir/image_raw", manager) &&
+               connected("/player", "/ir/camera_info", manager) &&
                connected("/player", "/ir/image_raw", ros::this_node::getName()) &&
                labels_sub.getNumPublishers() > 0;
       },
       30.0, "the player connected to the nodelet and to us, and the nodelet to us"));
   ASSERT_TRUE(setPlaybackPaused(false, 30.0));
   ASSERT_TRUE(waitForLabels(30, 40.0)) << "no labels before the fault";
-  // The loader (node /terrain) notices the manager's death by their bond: it must have formed
+  // The loader notices the manager's death by their bond: it must have formed
   // before the kill. (A manager killed 2 s after the load, before the bond had formed, and
   // respawned 1 s later left the loader waiting forever, and no label came back: measured.)
   // Formed once each side has had a heartbeat (1 s) of the other: the two connected both ways,
   // and two more heartbeats of each seen here.
-  const std::string bond = "/" + manager + "/bond";
+  const std::string bond = manager + "/bond";
   MessageCounter bonds(nh, bond);
   ASSERT_TRUE(waitFor(
       [&] {
-        return connected("/" + manager, bond, "/terrain") &&
-               connected("/terrain", bond, "/" + manager) && bonds.from("/" + manager) > 0 &&
-               bonds.from("/terrain") > 0;
+        return connected(manager, bond, loader) && connected(loader, bond, manager) &&
+               bonds.from(manager) > 0 && bonds.from(loader) > 0;
       },
       30.0, "the bond of the loader and the manager connected both ways (" + bond + ")"));
-  const long manager_beats = bonds.from("/" + manager), loader_beats = bonds.from("/terrain");
+  const long manager_beats = bonds.from(manager), loader_beats = bonds.from(loader);
   ASSERT_TRUE(waitFor(
       [&] {
-        return bonds.from("/" + manager) >= manager_beats + 2 &&
-               bonds.from("/terrain") >= loader_beats + 2;
+        return bonds.from(manager) >= manager_beats + 2 && bonds.from(loader) >= loader_beats + 2;
       },
       10.0, "two more heartbeats of each side on " + bond));
 
-  const int pid = pidOfNode(manager);
+  const int pid = pidOfNode(manager_name);
   ASSERT_GT(pid, 0);
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   // Respawned: a new manager process, and labels again.
@@ -94,7 +96,7 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   int new_pid = -1;
   ASSERT_TRUE(waitFor(
       [&] {
-        new_pid = pidOfNode(manager);
+        new_pid = pidOfNode(manager_name);
         return new_pid > 0 && new_pid != pid;
       },
       30.0, "a new process of " + manager))

@@ -1,5 +1,6 @@
 // replay.launch wiring: on simulated time from rosbag play --clock, the nodelet answers the
-// bag's frames at the input rate, with labels, status and the camera pose on tf. The bag starts
+// bag's frames at the input rate, with labels, status and the rover's pose on tf (odom ->
+// base_link, the camera mounted by the bag's /tf_static). The bag starts
 // paused (replay_launch.test): the test resumes it once the nodelet and every subscription here
 // are connected.
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -76,7 +77,8 @@ TEST(ReplayLaunch, AnswersTheBagOnSimulatedTime) {
       nh.subscribe<tf2_msgs::TFMessage>("/tf", 200, [&](const tf2_msgs::TFMessageConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         for (const auto& t : m->transforms) {
-          if (t.header.frame_id == "odom" && t.child_frame_id == "ir_optical") {
+          // ir_terrain.launch's base_frame, mounted by the bag's /tf_static.
+          if (t.header.frame_id == "odom" && t.child_frame_id == "base_link") {
             tf_stamps.insert(t.header.stamp);
           }
         }

@@ -41,7 +41,8 @@ struct CameraIntrinsics {
   bool distorted() const;
 
   /// Image pixels to the ideal (undistorted) pixels of the same K; a copy when not distorted.
-  /// Iterates to 1e-4 px on lenses OpenCV's calibration fits (in place is allowed).
+  /// Up to 50 fixed-point steps (round trip within 1e-3 px on a wide thermal lens; in place is
+  /// allowed).
   void toIdealPixels(const std::vector<cv::Point2f>& image, std::vector<cv::Point2f>& ideal) const;
   /// Ideal pixels to the image's (the distortion applied); a copy when not distorted. A point
   /// the distortion cannot take one to one (far outside the image, where the polynomial folds

@@ -5,7 +5,7 @@
 //   confidence    mono8, the winning membership x 255
 //   camera_info   of the three images (one pixel grid): the input's, binning, ROI and crop applied
 // and, with tracking (~use_tracking, default true), the camera pose:
-//   tf            ~odom_frame -> ~base_frame, the pose predicted for the image time
+//   tf            ~odom_frame -> ~base_frame (base_link), the pose predicted for the image time
 //                 (~tf_pose: predicted) or the filtered estimate. The camera's mounting
 //                 ~base_frame -> camera frame (~camera_frame, default the image's frame_id) is
 //                 looked up on tf (URDF, static transforms); odom is the base's first pose.

@@ -51,8 +51,8 @@ struct TrackingParams {
   /// (the filters take each frame's pose as a measurement with one step's noise, so theirs
   /// does not grow with the distance): position error as a share of the step's length, and
   /// rotation error about each axis. A step the filters only predicted (no pose measured, a
-  /// frozen frame) drifts three times as much. Set from the NEES on the default drive and a
-  /// second world, checked on a third (doc/benchmarks.md, "Covariance honesty").
+  /// frozen frame) drifts three times as much. Set from the NEES on the default drive and the
+  /// world of seed 7, checked on seeds 11 and 13 (doc/benchmarks.md, "Covariance honesty").
   double drift_position_sigma_rel = 0.05;
   double drift_rotation_sigma_deg = 0.08;
   /// A bias of the height scale, the same for every step: the position's error along the way
@@ -61,7 +61,8 @@ struct TrackingParams {
   /// The filters' twist covariance is set by their measurement noise (position_sigma_*,
   /// rotation_sigma_deg, pessimistic to keep their smoothing and gating robust), some 50 times
   /// the twist's true error variance: the reported one is scaled by this. Measured on the
-  /// default drive and seed 7, checked on seed 11 (doc/benchmarks.md, "Covariance honesty").
+  /// default drive and the worlds of seeds 7 and 11, checked on seed 13 (doc/benchmarks.md,
+  /// "Covariance honesty").
   double twist_covariance_scale = 0.03;
   /// Search radius for the first frame after a freeze (see TerrainTracker::hold()), >= the
   /// matching radius: a 6 degree drift of the predicted heading moves features by ~70 px.
@@ -162,9 +163,8 @@ class TerrainTracker {
     std::vector<Eigen::Vector3d> points;  // metric, in that frame's camera coordinates
   };
 
-  // Adds the drift of the step from `from` to `to` (both odom_T_camera) to drift_covariance_,
-  // carried along the step (first order: the rotation's error moves the position by the lever).
-  void accumulateDrift(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, bool measured);
+  // drift_covariance_ carried along the step from `from` to `to` (both odom_T_camera; first
+  // order: the rotation's error moves the position by the lever), plus the step's own drift.
   Eigen::Matrix<double, 6, 6> driftAfter(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to,
                                          bool measured) const;
   // The covariance reported with `pose`: the filters' `filter_covariance`, `drift` and the

@@ -76,7 +76,7 @@ void CameraIntrinsics::toIdealPixels(const std::vector<cv::Point2f>& image,
     return;
   }
   // OpenCV's default stops after 5 fixed-point steps, off by pixels in the corners of a
-  // wide lens; 1e-6 in normalised coordinates is under 1e-3 px at any focal length used.
+  // wide lens; these run to convergence (epsilon 1e-9), at most 50.
   const cv::TermCriteria until(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-9);
   const cv::Mat K(this->K());
   std::vector<cv::Point2f> out;

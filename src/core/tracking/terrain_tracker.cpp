@@ -8,6 +8,7 @@
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
+#include "skew.h"
 
 namespace ir_terrain::tracking {
 
@@ -102,10 +103,8 @@ Eigen::Matrix<double, 6, 6> TerrainTracker::driftAfter(const Eigen::Isometry3d& 
   // dtheta' = R_step^T dtheta + dtheta_step.
   const Eigen::Isometry3d step = from.inverse() * to;
   const Eigen::Vector3d t = step.translation();
-  Eigen::Matrix3d t_cross;
-  t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
   Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity();
-  F.topRightCorner<3, 3>() = -from.linear() * t_cross;
+  F.topRightCorner<3, 3>() = -from.linear() * detail::skew(t);
   F.bottomRightCorner<3, 3>() = step.linear().transpose();
   const double grow = measured ? 1.0 : 3.0;
   const double ps = grow * params_.drift_position_sigma_rel * t.norm();
@@ -121,16 +120,12 @@ Eigen::Matrix<double, 6, 6> TerrainTracker::driftAfter(const Eigen::Isometry3d& 
 Eigen::Matrix<double, 6, 6> TerrainTracker::reportedCovariance(
     const Eigen::Matrix<double, 6, 6>& filter_covariance, const Eigen::Matrix<double, 6, 6>& drift,
     const Eigen::Isometry3d& pose) const {
-  const Eigen::Vector3d way = pose.translation() - initialOdomTCamera().translation();
+  // odom's origin is the first camera position: the way is the position.
+  const Eigen::Vector3d way = pose.translation();
   const double s = params_.drift_scale_sigma;
   Eigen::Matrix<double, 6, 6> cov = filter_covariance + drift;
   cov.topLeftCorner<3, 3>() += s * s * way * way.transpose();
   return cov;
-}
-
-void TerrainTracker::accumulateDrift(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to,
-                                     bool measured) {
-  drift_covariance_ = driftAfter(from, to, measured);
 }
 
 Eigen::Isometry3d TerrainTracker::predictPose(double stamp) const {
@@ -339,7 +334,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   }  // else: the first frame (or the first after a reset) anchors the pose; match() set the state
   const Eigen::Isometry3d last_pose = odom_T_camera_;
   if (filter_.initialized()) odom_T_camera_ = filter_.estimate();
-  if (previous_.valid) accumulateDrift(last_pose, odom_T_camera_, out.pose_measured);
+  if (previous_.valid) drift_covariance_ = driftAfter(last_pose, odom_T_camera_, out.pose_measured);
   out.odom_T_camera = odom_T_camera_;
   out.covariance = filter_.initialized()
                        ? reportedCovariance(filter_.covariance(), drift_covariance_, odom_T_camera_)

@@ -26,6 +26,13 @@ double bump(double t, double amplitude, std::uint32_t seed) {
   return amplitude * sum;
 }
 
+// Optical axes expressed in the body frame: x_opt = -y_body, y_opt = -z_body, z_opt = x_body.
+Eigen::Matrix3d bodyROptical() {
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return R;
+}
+
 }  // namespace
 
 void DriveParams::validate() const {
@@ -43,6 +50,14 @@ void DriveParams::validate() const {
   require(fps > 0 && fps <= 1000, "fps", fps, "must be in (0, 1000]");
   require(std::isfinite(start_stamp) && start_stamp >= 0, "start_stamp", start_stamp,
           "must be finite and >= 0");
+}
+
+Eigen::Isometry3d DriveParams::baseTCamera() const {
+  // As worldTcameraAt() composes the camera: body pitched by the tilt, optical axes in the body.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(tilt_down_deg * kDeg, Eigen::Vector3d::UnitY()) * bodyROptical();
+  T.translation() = Eigen::Vector3d(0, 0, camera_height_m);
+  return T;
 }
 
 DriveTrajectory::DriveTrajectory(const TerrainWorld& world, const DriveParams& params)
@@ -85,11 +100,8 @@ Eigen::Isometry3d DriveTrajectory::worldTcameraAt(double seconds) const {
                                         Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                                         Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                                            .toRotationMatrix();
-  // Optical axes expressed in the body frame: x_opt = -y_body, y_opt = -z_body, z_opt = x_body.
-  Eigen::Matrix3d body_R_optical;
-  body_R_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = world_R_body * body_R_optical;
+  pose.linear() = world_R_body * bodyROptical();
   pose.translation() = Eigen::Vector3d(xy.x(), xy.y(), z);
   return pose;
 }

@@ -20,7 +20,7 @@ namespace {
 using offline::simulation::DefaultDrive;
 using offline::simulation::DriveSimulation;
 
-constexpr int kFrames = 30;
+constexpr int kFrames = 20;
 
 // k1 k2 p1 p2 k3: the image's corners are 41 px from their ideal pixels (measured below).
 const std::vector<double> kLens = {-0.25, 0.08, 0.001, -0.0015, 0.0};

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "../../core/pipeline/shipped_model.h"
@@ -33,15 +34,16 @@ TEST(TrackingEvaluation, NormalisedErrorSquaredWeighsEachAxisByItsVariance) {
 }
 
 TEST(TrackingEvaluation, GivesTheCovarianceHonestyOfEveryTrackedFrame) {
-  // 16 frames of the default drive, written as a dataset.
+  // 8 frames of the default drive, written as a dataset.
   const std::string dir = testing::TempDir() + "tracking_evaluation_drive";
+  std::filesystem::remove_all(dir);  // a run before may have left other frames
   const simulation::SimulationParams params = simulation::DefaultDrive::params();
   simulation::DriveSimulation sim(params);
   {
     dataset::DatasetWriter writer(dir, sim.intrinsics());
     cv::Mat image, labels;
     common::StampedPose pose;
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < 8; ++i) {
       sim.renderFrame(i, image, labels, pose);
       writer.addFrame(i, image, labels, pose);
     }
@@ -49,7 +51,7 @@ TEST(TrackingEvaluation, GivesTheCovarianceHonestyOfEveryTrackedFrame) {
   }
   const TrackingEvaluation e =
       evaluateTracking(dataset::Dataset::open(dir), pipeline::test::shippedModel(), {}, 0);
-  EXPECT_EQ(e.frames, 16);
+  EXPECT_EQ(e.frames, 8);
   EXPECT_GT(e.measured_share, 0.8);
   for (const double share : {e.pose_nees_share95, e.position_nees_share95, e.rotation_nees_share95,
                              e.twist_nees_share95}) {

@@ -25,6 +25,12 @@ struct DriveParams {
   std::uint32_t seed = 1;
 
   void validate() const;  ///< throws InvalidParameter naming the field and value
+
+  /// The camera's mounting on the rover's base frame (base_link: on the ground below the
+  /// camera, x forward, y left, z up): camera_height_m above it, the optical frame pitched down
+  /// by tilt_down_deg. The bumps move the base; the mounting is rigid, so the base's pose is
+  /// the camera's through it (world_T_base = world_T_camera * baseTCamera().inverse()).
+  Eigen::Isometry3d baseTCamera() const;
 };
 
 class DriveTrajectory {
