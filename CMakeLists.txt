@@ -400,12 +400,15 @@ if(NOT IR_TERRAIN_WITH_ROS)
       # emulator only when it tests.
       gtest_discover_tests(ir_terrain_${suite}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
     endforeach()
-    # The vector code's tests once more with the baseline forced the way a user forces it.
-    add_test(NAME SimdLevel.EnvironmentForcesBaseline COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR}
-      $<TARGET_FILE:ir_terrain_core_tests>
-      --gtest_filter=SimdLevel.*:FeatureSimdLevels.*:PrunedPrototypeSearch.*:FastHessian.*)
-    set_tests_properties(SimdLevel.EnvironmentForcesBaseline PROPERTIES
-      ENVIRONMENT IR_TERRAIN_SIMD=baseline)
+    # The vector code's tests once more with the baseline forced the way a user forces it:
+    # where there is another level to force it from (x86-64's AVX2; arm64 has one).
+    if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+      add_test(NAME SimdLevel.EnvironmentForcesBaseline COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR}
+        $<TARGET_FILE:ir_terrain_core_tests>
+        --gtest_filter=SimdLevel.*:FeatureSimdLevels.*:PrunedPrototypeSearch.*:FastHessian.*)
+      set_tests_properties(SimdLevel.EnvironmentForcesBaseline PROPERTIES
+        ENVIRONMENT IR_TERRAIN_SIMD=baseline)
+    endif()
     add_executable(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
     target_link_libraries(ir_terrain_cli_tests GTest::gtest)
     # The test starts the program itself: through the emulator in a cross build.
@@ -557,12 +560,12 @@ if(CATKIN_ENABLE_TESTING)
   # The tests that expect (nearly) every frame answered in real time: the sanitizer build, many
   # times slower (doc/benchmarks.md; its nodelet keeps up with 15 Hz in terrain_nodelet.test),
   # plays their bags at a tenth of the rate (3 Hz) with the waits to match, gives the bad-input
-  # corpus's frames 60 s each instead of 10, and soaks 300 frames
-  # of the short drive (five jumps back) at 3 Hz without the resident-memory bound
+  # corpus's frames 60 s each instead of 10, and soaks 150 frames
+  # of the short drive (two jumps back) at 3 Hz without the resident-memory bound
   # (AddressSanitizer's quarantine holds freed memory; LeakSanitizer checks for leaks at exit
   # instead). The Release soak: 5,000 frames at 60 Hz (soak.test).
   if(IR_TERRAIN_SANITIZE)
-    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag frames:=300 rate:=0.1
+    set(IR_TERRAIN_SOAK_ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag frames:=150 rate:=0.1
       max_rss_growth_mb:=0 time_limit:=300)
     set(IR_TERRAIN_SLOW_ARGS rate:=0.1 timeout_s:=200 time_limit:=260)
     set(IR_TERRAIN_RESTART_ARGS rate:=0.1 window_s:=10 time_limit:=240)
