@@ -592,6 +592,9 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
                           header.seq);
   }
   bool track = use_tracking_ && stamped;
+  // The labels' camera_info, when someone listens: of the intrinsics, or as it came.
+  const bool info_wanted = camera_info_pub_.getNumSubscribers() > 0;
+  sensor_msgs::CameraInfo labels_info;
   try {
     // The false-colour check samples each colour frame: only until it has warned.
     bool false_colour = false;
@@ -614,32 +617,32 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     // the camera_info as it came).
     common::CameraIntrinsics intrinsics;
     bool have_intrinsics = false;
-    try {
-      intrinsics = intrinsicsFromCameraInfo(info, rectified_);
-      // camera_info describes the frame as the camera sends it, telemetry rows included.
-      if (intrinsics.width != input.cols || intrinsics.height != input.rows) {
-        throw common::InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
-                                   std::to_string(intrinsics.height) +
-                                   " (after binning and ROI), the image " +
-                                   std::to_string(input.cols) + "x" + std::to_string(input.rows));
-      }
-      if (crop_top_ + crop_bottom_ > 0) {
-        intrinsics = intrinsics.withRowsCropped(crop_top_, crop_bottom_);
-        intrinsics.validate();
-      }
-      have_intrinsics = true;
-    } catch (const common::Error& e) {
-      if (track) {
-        track = false;
-        ++bad_camera_info_;
-        reportProblem(std::string(e.what()) + ": frame labelled, not tracked", &header);
+    if (track || info_wanted) {
+      try {
+        intrinsics = intrinsicsFromCameraInfo(info, rectified_);
+        // camera_info describes the frame as the camera sends it, telemetry rows included.
+        if (intrinsics.width != input.cols || intrinsics.height != input.rows) {
+          throw common::InvalidInput("camera_info is " + std::to_string(intrinsics.width) + "x" +
+                                     std::to_string(intrinsics.height) +
+                                     " (after binning and ROI), the image " +
+                                     std::to_string(input.cols) + "x" + std::to_string(input.rows));
+        }
+        if (crop_top_ + crop_bottom_ > 0) {
+          intrinsics = intrinsics.withRowsCropped(crop_top_, crop_bottom_);
+          intrinsics.validate();
+        }
+        have_intrinsics = true;
+      } catch (const common::Error& e) {
+        if (track) {
+          track = false;
+          ++bad_camera_info_;
+          reportProblem(std::string(e.what()) + ": frame labelled, not tracked", &header);
+        }
       }
     }
-    if (have_intrinsics) {
-      labels_info_ = cameraInfoOf(intrinsics, header);
-    } else {
-      labels_info_ = info;
-      labels_info_.header = header;
+    if (info_wanted) {
+      labels_info = have_intrinsics ? cameraInfoOf(intrinsics, header) : info;
+      labels_info.header = header;
     }
     if (track) {
       pipeline_->process(frame, header.stamp.toSec(), intrinsics, result_);
@@ -677,7 +680,7 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     result_.segmentation.confidence.convertTo(confidence8, CV_8U, 255.0);
     confidence_pub_.publish(cv_bridge::CvImage(header, enc::MONO8, confidence8).toImageMsg());
   }
-  if (camera_info_pub_.getNumSubscribers() > 0) camera_info_pub_.publish(labels_info_);
+  if (info_wanted) camera_info_pub_.publish(labels_info);
   if (track) {
     if (!odom_level_) ground_level_.add(result_.tracking.ground_up);
     publishPose(header, result_.tracking);

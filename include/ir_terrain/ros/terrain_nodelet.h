@@ -110,7 +110,6 @@ class TerrainNodelet : public nodelet::Nodelet {
   // camera_info of the three images: the frame's intrinsics after binning, ROI and the rows
   // cropped, lens included (the labels are in the input's pixels).
   ros::Publisher camera_info_pub_;
-  sensor_msgs::CameraInfo labels_info_;
   ros::Publisher odometry_pub_, predicted_pub_, points_pub_, features_pub_, status_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<pipeline::TerrainPipeline> pipeline_;
