@@ -488,8 +488,15 @@ if(CATKIN_ENABLE_TESTING)
             --bag ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag
     DEPENDS ir_terrain_cli
     COMMENT "Rendering the short test drive through a distorting lens")
-  # Drives of cameras at other rates: a 9 Hz Lepton (4 s) and a 60 Hz Boson (2 s).
-  foreach(rate_frames 9:36 60:120)
+  # Drives of cameras at other rates: a 9 Hz Lepton (4 s) and a 60 Hz Boson (2 s). Not in the
+  # sanitizer build, whose tests do not replay them (below): their 156 frames took two fifths of
+  # its rendering, 2.5 CPU-minutes.
+  set(IR_TERRAIN_TEST_RATES 9:36 60:120)
+  if(IR_TERRAIN_SANITIZE)
+    set(IR_TERRAIN_TEST_RATES "")
+  endif()
+  set(IR_TERRAIN_TEST_BAGS short_drive.bag short_drive16.bag short_drive_distorted.bag)
+  foreach(rate_frames ${IR_TERRAIN_TEST_RATES})
     string(REPLACE ":" ";" rate_frames ${rate_frames})
     list(GET rate_frames 0 rate)
     list(GET rate_frames 1 frames)
@@ -501,6 +508,7 @@ if(CATKIN_ENABLE_TESTING)
               --bag ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz.bag
       DEPENDS ir_terrain_cli
       COMMENT "Rendering a short test drive at ${rate} Hz")
+    list(APPEND IR_TERRAIN_TEST_BAGS short_drive_${rate}hz.bag)
   endforeach()
   function(ir_terrain_edit_test_bag input output)
     add_custom_command(
@@ -509,22 +517,20 @@ if(CATKIN_ENABLE_TESTING)
               --out ${IR_TERRAIN_TEST_DATA}/${output} ${ARGN}
       DEPENDS ${IR_TERRAIN_TEST_DATA}/${input} ir_terrain_bag_edit
       COMMENT "Test bag ${output}")
+    list(APPEND IR_TERRAIN_TEST_BAGS ${output})
+    set(IR_TERRAIN_TEST_BAGS ${IR_TERRAIN_TEST_BAGS} PARENT_SCOPE)
   endfunction()
   ir_terrain_edit_test_bag(short_drive.bag short_drive_jpeg.bag --compress jpeg)
   ir_terrain_edit_test_bag(short_drive16.bag short_drive16_png.bag --compress png)
   ir_terrain_edit_test_bag(short_drive16.bag short_drive16_ffc.bag --freeze 20:30)
-  ir_terrain_edit_test_bag(short_drive.bag short_drive_x10.bag --repeat 10)
+  if(NOT IR_TERRAIN_SANITIZE)  # the Release soak's bag (the sanitizer soaks 150 frames)
+    ir_terrain_edit_test_bag(short_drive.bag short_drive_x10.bag --repeat 10)
+  endif()
   ir_terrain_edit_test_bag(short_drive.bag short_drive_drops.bag --drop 0.2 --seed 3)
   ir_terrain_edit_test_bag(short_drive.bag short_drive_bgr8.bag --encoding bgr8)
   ir_terrain_edit_test_bag(short_drive16.bag short_drive16_telemetry.bag --telemetry-rows 2)
-  add_custom_target(ir_terrain_test_data DEPENDS
-    ${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive_jpeg.bag ${IR_TERRAIN_TEST_DATA}/short_drive16_png.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive16_ffc.bag ${IR_TERRAIN_TEST_DATA}/short_drive_x10.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive_drops.bag ${IR_TERRAIN_TEST_DATA}/short_drive_bgr8.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive16_telemetry.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag ${IR_TERRAIN_TEST_DATA}/short_drive_9hz.bag
-    ${IR_TERRAIN_TEST_DATA}/short_drive_60hz.bag)
+  list(TRANSFORM IR_TERRAIN_TEST_BAGS PREPEND ${IR_TERRAIN_TEST_DATA}/)
+  add_custom_target(ir_terrain_test_data DEPENDS ${IR_TERRAIN_TEST_BAGS})
 
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)

@@ -11,7 +11,10 @@
        model:    a model file (config/models/*.yml[.gz])
        base_frame, odom_frame, publish_tf, image_transport, queue_size: the nodelet's
                  parameters of those names (README, "The nodelet"), set over the params file;
-                 base_frame:="" for a camera without a rover (odom -> the camera frame) -->
+                 base_frame:="" for a camera without a rover (odom -> the camera frame)
+       launch_prefix: put before the manager started here, e.g. "valgrind" or "xterm -e gdb
+                 -ex run -args" (default: the environment's IR_TERRAIN_MANAGER_PREFIX, which the
+                 sanitizer tests set to preload AddressSanitizer) -->
   <arg name="camera" default="ir"/>
   <arg name="image" default="/$(arg camera)/image_raw"/>
   <arg name="namespace" default="$(arg camera)/terrain"/>
@@ -24,6 +27,7 @@
   <arg name="publish_tf" default="true"/>
   <arg name="image_transport" default="raw"/>
   <arg name="queue_size" default="1"/>
+  <arg name="launch_prefix" default="$(optenv IR_TERRAIN_MANAGER_PREFIX)"/>
 
   <arg name="start_manager" value="$(eval manager == '')"/>
   <arg name="manager_name" value="$(eval 'ir_terrain_manager' if manager == '' else manager)"/>
@@ -31,7 +35,8 @@
   <!-- Respawned after 1 s, the loader after 2 s: the new manager is up when the loader comes
        back to load the nodelet into it (manager_restart.test). -->
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="ir_terrain_manager"
-        args="manager" output="screen" respawn="$(arg respawn)" respawn_delay="1"/>
+        args="manager" output="screen" respawn="$(arg respawn)" respawn_delay="1"
+        launch-prefix="$(arg launch_prefix)"/>
 
   <node pkg="nodelet" type="nodelet" name="ir_terrain"
         args="load ir_terrain/TerrainNodelet $(arg manager_name)" output="screen"

@@ -49,21 +49,30 @@ void bruteForce(const cv::Mat& rows, const cv::Mat& queries, int k, cv::Mat& ind
   }
 }
 
+// The first k columns of a brute-force answer for more neighbours: the answer for k (the
+// reference is computed once for the largest k; under qemu it was most of these tests' time).
+cv::Mat firstColumns(const cv::Mat& m, int k) {
+  return m.colRange(0, std::min(k, m.cols));
+}
+
 TEST(PrunedPrototypeSearch, AgreesWithBruteForce) {
-  for (const bool simd : {true, false}) {
-    for (const int rows : {1, 5, 31, 33, 500, 3001}) {
-      for (const int cols : {3, 36}) {
-        const cv::Mat data = clusteredRows(rows, cols, 10 + rows);
-        const cv::Mat queries = clusteredRows(200, cols, 20 + rows);
+  for (const int rows : {1, 5, 31, 33, 500, 3001}) {
+    for (const int cols : {3, 36}) {
+      const cv::Mat data = clusteredRows(rows, cols, 10 + rows);
+      const cv::Mat queries = clusteredRows(200, cols, 20 + rows);
+      cv::Mat all_indices, all_distances;
+      bruteForce(data, queries, 12, all_indices, all_distances);
+      for (const bool simd : {true, false}) {
         PrunedSearchParams params;
         params.use_simd = simd;
         PrunedPrototypeSearch search(params);
         search.build(data);
         ASSERT_EQ(search.size(), rows);
         for (const int k : {1, 4, 12}) {
-          cv::Mat indices, distances, expected_indices, expected_distances;
+          cv::Mat indices, distances;
           search.knn(queries, k, indices, distances);
-          bruteForce(data, queries, k, expected_indices, expected_distances);
+          const cv::Mat expected_indices = firstColumns(all_indices, k);
+          const cv::Mat expected_distances = firstColumns(all_distances, k);
           ASSERT_EQ(indices.size(), expected_indices.size());
           int mismatches = 0;
           for (int i = 0; i < queries.rows; ++i) {
@@ -132,15 +141,18 @@ TEST(PrunedPrototypeSearch, AgreesWithBruteForceOverAllCells) {
   const cv::Mat data = clusteredRows(9000, 36, 40);
   cv::Mat queries = clusteredRows(300, 36, 41);
   queries.rowRange(250, 300) *= 4.0;
+  cv::Mat all_indices, all_distances;
+  bruteForce(data, queries, 5, all_indices, all_distances);
   for (const bool simd : {true, false}) {
     PrunedSearchParams params;
     params.use_simd = simd;
     PrunedPrototypeSearch search(params);
     search.build(data);
     for (const int k : {1, 5}) {
-      cv::Mat indices, distances, expected_indices, expected_distances;
+      cv::Mat indices, distances;
       search.knn(queries, k, indices, distances);
-      bruteForce(data, queries, k, expected_indices, expected_distances);
+      const cv::Mat expected_indices = firstColumns(all_indices, k);
+      const cv::Mat expected_distances = firstColumns(all_distances, k);
       EXPECT_EQ(cv::norm(indices, expected_indices, cv::NORM_INF), 0.0) << "simd " << simd;
       EXPECT_LE(cv::norm(distances, expected_distances, cv::NORM_INF), 1e-5) << "simd " << simd;
     }
