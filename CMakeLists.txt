@@ -69,7 +69,7 @@ option(IR_TERRAIN_WITH_ROS "Build the ROS layer (needs catkin and the ROS packag
 if(IR_TERRAIN_WITH_ROS)
   set(IR_TERRAIN_CATKIN_DEPS
     roscpp nodelet pluginlib image_transport rosbag cv_bridge sensor_msgs std_msgs geometry_msgs
-    nav_msgs tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
+    nav_msgs tf2 tf2_msgs tf2_ros tf2_eigen diagnostic_updater dynamic_reconfigure message_filters
     std_srvs image_geometry)
   find_package(catkin REQUIRED COMPONENTS ${IR_TERRAIN_CATKIN_DEPS} message_generation)
 endif()
@@ -92,6 +92,8 @@ if(IR_TERRAIN_WITH_ROS)
   set(IR_TERRAIN_GLOBAL_BIN_DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
   set(IR_TERRAIN_INCLUDE_DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 else()
+  # catkin_lint reads both branches of an if() it cannot decide: the plain build's are not its.
+  #catkin_lint: skip
   include(GNUInstallDirs)
   set(IR_TERRAIN_LIB_DESTINATION ${CMAKE_INSTALL_LIBDIR})
   set(IR_TERRAIN_BIN_DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -211,6 +213,18 @@ add_library(ir_terrain_offline
 target_link_libraries(ir_terrain_offline PUBLIC ir_terrain_core)
 set_target_properties(ir_terrain_offline PROPERTIES EXPORT_NAME offline)
 ir_terrain_precompile_headers(ir_terrain_offline)
+# LabelMe's JSON files (`ir_terrain labels import`) with nlohmann-json (Debian's
+# nlohmann-json3-dev, header-only) where it is found; a build without it says so. Its headers
+# only: nothing of it for the installed package's users to find.
+find_package(nlohmann_json 3 QUIET)
+if(nlohmann_json_FOUND)
+  target_sources(ir_terrain_offline PRIVATE src/offline/dataset/label_polygons.cpp
+    src/offline/dataset/labelme_file.cpp src/offline/dataset/labelme_import.cpp)
+  target_include_directories(ir_terrain_offline SYSTEM PRIVATE
+    $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_compile_definitions(ir_terrain_offline PUBLIC IR_TERRAIN_WITH_LABELME)
+  list(APPEND IR_TERRAIN_OFFLINE_TEST_SOURCES test/offline/dataset/test_labelme.cpp)
+endif()
 
 if(IR_TERRAIN_WITH_ROS)
   # --- ROS layer: message conversion, bag I/O ---------------------------------------------
@@ -236,6 +250,12 @@ if(IR_TERRAIN_WITH_ROS)
   add_executable(ir_terrain_bag_montage src/ros/bag_montage.cpp)
   target_include_directories(ir_terrain_bag_montage SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(ir_terrain_bag_montage PRIVATE ir_terrain_ros ir_terrain_offline)
+  # Bag to dataset folder (`ir_terrain export`): the ROS layer and the offline library's dataset
+  # writer, apart from ir_terrain_ros so that the nodelet does not link the offline library.
+  add_library(ir_terrain_bag_export STATIC src/ros/bag_export.cpp)
+  set_target_properties(ir_terrain_bag_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(ir_terrain_bag_export SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_bag_export PUBLIC ir_terrain_ros ir_terrain_offline)
   add_executable(ir_terrain_bag_edit src/ros/bag_edit.cpp)
   target_include_directories(ir_terrain_bag_edit SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(ir_terrain_bag_edit PRIVATE ir_terrain_ros)
@@ -253,13 +273,15 @@ add_executable(ir_terrain_cli
   src/tools/train_command.cpp
   src/tools/analyze_command.cpp
   src/tools/evaluate_command.cpp
+  src/tools/export_command.cpp
+  src/tools/labels_command.cpp
 )
 set_target_properties(ir_terrain_cli PROPERTIES OUTPUT_NAME ir_terrain)
 target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_offline)
 ir_terrain_precompile_headers(ir_terrain_cli)
 if(IR_TERRAIN_WITH_ROS)
-  # `simulate --bag` writes rosbags.
-  target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_ros)
+  # `simulate --bag` writes rosbags, `export` reads them.
+  target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_ros ir_terrain_bag_export)
   target_compile_definitions(ir_terrain_cli PRIVATE IR_TERRAIN_WITH_ROSBAG)
 endif()
 
@@ -284,6 +306,7 @@ if(IR_TERRAIN_WITH_ROS)
   install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
   install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 else()
+  #catkin_lint: skip
   include(CMakePackageConfigHelpers)
   set(IR_TERRAIN_CMAKE_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ir_terrain_core)
   install(EXPORT ir_terrain_coreTargets NAMESPACE ir_terrain:: FILE ir_terrain_coreTargets.cmake
@@ -369,7 +392,7 @@ set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/tracking/test_pose_filters.cpp
   test/core/tracking/test_relative_pose.cpp
 )
-set(IR_TERRAIN_OFFLINE_TEST_SOURCES
+list(APPEND IR_TERRAIN_OFFLINE_TEST_SOURCES
   test/offline/simulation/test_simulation.cpp
   test/offline/dataset/test_dataset.cpp
   test/offline/evaluation/test_detector_evaluation.cpp
@@ -432,6 +455,19 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
+  # The test drives and their bags, rendered at build time for the rostests and the export
+  # test; or, with IR_TERRAIN_TEST_DATA_FROM, those another build rendered: the sanitizer build
+  # reads the Release build's (scripts/test --sanitize), which are an input to what it tests and
+  # took it 2.3 CPU-minutes to render sanitized. Its own simulator and bag editor are tested
+  # sanitized on small bags (SimulateCommand, BagEdit).
+  set(IR_TERRAIN_TEST_DATA_FROM "" CACHE PATH
+    "A folder of test drives rendered by another build of this package (not rendered here)")
+  if(IR_TERRAIN_TEST_DATA_FROM)
+    set(IR_TERRAIN_TEST_DATA ${IR_TERRAIN_TEST_DATA_FROM})
+  else()
+    set(IR_TERRAIN_TEST_DATA ${PROJECT_BINARY_DIR}/test_data)
+  endif()
+
   # The gtests of the core and the command line (scripts/test runs them here, in the Release and
   # the sanitizer builds; OFF leaves them to a plain CMake build).
   option(IR_TERRAIN_CORE_GTESTS "catkin: build and run the core and command-line gtests" ON)
@@ -443,94 +479,87 @@ if(CATKIN_ENABLE_TESTING)
 
     # The ROS layer's conversions, without a master.
     catkin_add_gtest(ir_terrain_ros_tests test/gtest_main.cpp
+      test/ros_io/test_bag_edit.cpp test/ros_io/test_bag_export.cpp
       test/ros_io/test_camera_info_conversion.cpp test/ros_io/test_image_conversion.cpp
       test/ros_io/test_parameter_agreement.cpp)
     target_include_directories(ir_terrain_ros_tests SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_compile_definitions(ir_terrain_ros_tests PRIVATE
-      IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_link_libraries(ir_terrain_ros_tests ir_terrain_ros)
+      IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      IR_TERRAIN_BAG_EDIT="$<TARGET_FILE:ir_terrain_bag_edit>")
+    add_dependencies(ir_terrain_ros_tests ir_terrain_bag_edit)
+    target_link_libraries(ir_terrain_ros_tests ir_terrain_ros ir_terrain_bag_export)
     ir_terrain_precompile_headers(ir_terrain_ros_tests <gtest/gtest.h> <ros/ros.h>)
 
     # Command-line checks: bad options are refused with messages naming them.
+    # Here with ROS: `simulate --bag` and `export`.
     catkin_add_gtest(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
     target_compile_definitions(ir_terrain_cli_tests PRIVATE
-      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>")
+      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>" IR_TERRAIN_CLI_WITH_ROSBAG)
     add_dependencies(ir_terrain_cli_tests ir_terrain_cli)
   endif()
 
-  # A short simulated drive with its bag, rendered at build time for the rostests.
-  set(IR_TERRAIN_TEST_DATA ${PROJECT_BINARY_DIR}/test_data)
-  add_custom_command(
-    OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive.bag
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
-    COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames 60 --train 20 --test 4
-            --out ${IR_TERRAIN_TEST_DATA}/short_drive --bag ${IR_TERRAIN_TEST_DATA}/short_drive.bag
-    DEPENDS ir_terrain_cli
-    COMMENT "Rendering the short test drive")
-  # The same drive as a thermal camera gives it (mono16), and copies with the faults of real
-  # recordings (ir_terrain_bag_edit): compressed images, a 1 s flat-field freeze, frames lost in
-  # transport, bgr8, telemetry rows.
-  add_custom_command(
-    OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
-    COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames 60 --train 20 --test 4 --bit-depth 16
-            --out ${IR_TERRAIN_TEST_DATA}/short_drive16
-            --bag ${IR_TERRAIN_TEST_DATA}/short_drive16.bag
-    DEPENDS ir_terrain_cli
-    COMMENT "Rendering the short test drive in 16 bits")
-  # The same drive through a wide lens (barrel distortion, camera_info's D).
-  add_custom_command(
-    OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
-    COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames 60 --train 20 --test 4
-            --distortion=-0.25,0.08,0.001,-0.0015
-            --out ${IR_TERRAIN_TEST_DATA}/short_drive_distorted
-            --bag ${IR_TERRAIN_TEST_DATA}/short_drive_distorted.bag
-    DEPENDS ir_terrain_cli
-    COMMENT "Rendering the short test drive through a distorting lens")
-  # Drives of cameras at other rates: a 9 Hz Lepton (4 s) and a 60 Hz Boson (2 s). Not in the
-  # sanitizer build, whose tests do not replay them (below): their 156 frames took two fifths of
-  # its rendering, 2.5 CPU-minutes.
-  set(IR_TERRAIN_TEST_RATES 9:36 60:120)
-  if(IR_TERRAIN_SANITIZE)
-    set(IR_TERRAIN_TEST_RATES "")
-  endif()
-  set(IR_TERRAIN_TEST_BAGS short_drive.bag short_drive16.bag short_drive_distorted.bag)
-  foreach(rate_frames ${IR_TERRAIN_TEST_RATES})
-    string(REPLACE ":" ";" rate_frames ${rate_frames})
-    list(GET rate_frames 0 rate)
-    list(GET rate_frames 1 frames)
-    add_custom_command(
-      OUTPUT ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz.bag
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA}
-      COMMAND $<TARGET_FILE:ir_terrain_cli> simulate --frames ${frames} --fps ${rate} --train 12
-              --test 2 --out ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz
-              --bag ${IR_TERRAIN_TEST_DATA}/short_drive_${rate}hz.bag
-      DEPENDS ir_terrain_cli
-      COMMENT "Rendering a short test drive at ${rate} Hz")
-    list(APPEND IR_TERRAIN_TEST_BAGS short_drive_${rate}hz.bag)
-  endforeach()
-  function(ir_terrain_edit_test_bag input output)
-    add_custom_command(
-      OUTPUT ${IR_TERRAIN_TEST_DATA}/${output}
-      COMMAND $<TARGET_FILE:ir_terrain_bag_edit> --in ${IR_TERRAIN_TEST_DATA}/${input}
-              --out ${IR_TERRAIN_TEST_DATA}/${output} ${ARGN}
-      DEPENDS ${IR_TERRAIN_TEST_DATA}/${input} ir_terrain_bag_edit
-      COMMENT "Test bag ${output}")
-    list(APPEND IR_TERRAIN_TEST_BAGS ${output})
+  set(IR_TERRAIN_TEST_BAGS "")
+  # ir_terrain_test_bag(OUTPUT COMMENT COMMAND... DEPENDS...): one bag of the test data.
+  function(ir_terrain_test_bag output comment)
+    set(IR_TERRAIN_TEST_BAGS ${IR_TERRAIN_TEST_BAGS} ${IR_TERRAIN_TEST_DATA}/${output} PARENT_SCOPE)
+    if(NOT IR_TERRAIN_TEST_DATA_FROM)
+      add_custom_command(OUTPUT ${IR_TERRAIN_TEST_DATA}/${output}
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${IR_TERRAIN_TEST_DATA} ${ARGN}
+        COMMENT "${comment}")
+    endif()
+  endfunction()
+  function(ir_terrain_simulated_bag output comment)
+    string(REPLACE ".bag" "" drive ${output})
+    ir_terrain_test_bag(${output} "${comment}"
+      COMMAND $<TARGET_FILE:ir_terrain_cli> simulate ${ARGN} --out ${IR_TERRAIN_TEST_DATA}/${drive}
+              --bag ${IR_TERRAIN_TEST_DATA}/${output}
+      DEPENDS ir_terrain_cli)
     set(IR_TERRAIN_TEST_BAGS ${IR_TERRAIN_TEST_BAGS} PARENT_SCOPE)
   endfunction()
-  ir_terrain_edit_test_bag(short_drive.bag short_drive_jpeg.bag --compress jpeg)
-  ir_terrain_edit_test_bag(short_drive16.bag short_drive16_png.bag --compress png)
-  ir_terrain_edit_test_bag(short_drive16.bag short_drive16_ffc.bag --freeze 20:30)
-  if(NOT IR_TERRAIN_SANITIZE)  # the Release soak's bag (the sanitizer soaks 150 frames)
-    ir_terrain_edit_test_bag(short_drive.bag short_drive_x10.bag --repeat 10)
+  # Copies with the faults of real recordings (ir_terrain_bag_edit).
+  function(ir_terrain_edited_bag input output)
+    ir_terrain_test_bag(${output} "Test bag ${output}"
+      COMMAND $<TARGET_FILE:ir_terrain_bag_edit> --in ${IR_TERRAIN_TEST_DATA}/${input}
+              --out ${IR_TERRAIN_TEST_DATA}/${output} ${ARGN}
+      DEPENDS ${IR_TERRAIN_TEST_DATA}/${input} ir_terrain_bag_edit)
+    set(IR_TERRAIN_TEST_BAGS ${IR_TERRAIN_TEST_BAGS} PARENT_SCOPE)
+  endfunction()
+
+  # The short drive; the same as a thermal camera gives it (mono16); through a wide lens
+  # (barrel distortion, camera_info's D).
+  ir_terrain_simulated_bag(short_drive.bag "Rendering the short test drive"
+    --frames 60 --train 20 --test 4)
+  ir_terrain_simulated_bag(short_drive16.bag "Rendering the short test drive in 16 bits"
+    --frames 60 --train 20 --test 4 --bit-depth 16)
+  ir_terrain_simulated_bag(short_drive_distorted.bag
+    "Rendering the short test drive through a distorting lens"
+    --frames 60 --train 20 --test 4 --distortion=-0.25,0.08,0.001,-0.0015)
+  # Drives of cameras at other rates: a 9 Hz Lepton (4 s) and a 60 Hz Boson (2 s), and the
+  # Release soak's ten-fold bag. Not for the sanitizer build, whose tests do not replay them.
+  if(NOT IR_TERRAIN_SANITIZE)
+    ir_terrain_simulated_bag(short_drive_9hz.bag "Rendering a short test drive at 9 Hz"
+      --frames 36 --fps 9 --train 12 --test 2)
+    ir_terrain_simulated_bag(short_drive_60hz.bag "Rendering a short test drive at 60 Hz"
+      --frames 120 --fps 60 --train 12 --test 2)
+    ir_terrain_edited_bag(short_drive.bag short_drive_x10.bag --repeat 10)
   endif()
-  ir_terrain_edit_test_bag(short_drive.bag short_drive_drops.bag --drop 0.2 --seed 3)
-  ir_terrain_edit_test_bag(short_drive.bag short_drive_bgr8.bag --encoding bgr8)
-  ir_terrain_edit_test_bag(short_drive16.bag short_drive16_telemetry.bag --telemetry-rows 2)
-  list(TRANSFORM IR_TERRAIN_TEST_BAGS PREPEND ${IR_TERRAIN_TEST_DATA}/)
-  add_custom_target(ir_terrain_test_data DEPENDS ${IR_TERRAIN_TEST_BAGS})
+  # Compressed images, a 1 s flat-field freeze, frames lost in transport, bgr8, telemetry rows.
+  ir_terrain_edited_bag(short_drive.bag short_drive_jpeg.bag --compress jpeg)
+  ir_terrain_edited_bag(short_drive16.bag short_drive16_png.bag --compress png)
+  ir_terrain_edited_bag(short_drive16.bag short_drive16_ffc.bag --freeze 20:30)
+  ir_terrain_edited_bag(short_drive.bag short_drive_drops.bag --drop 0.2 --seed 3)
+  ir_terrain_edited_bag(short_drive.bag short_drive_bgr8.bag --encoding bgr8)
+  ir_terrain_edited_bag(short_drive16.bag short_drive16_telemetry.bag --telemetry-rows 2)
+  if(IR_TERRAIN_TEST_DATA_FROM)
+    # Checked when a test needs them (not at build time: the other build may still be running).
+    string(REPLACE ";" "|" IR_TERRAIN_TEST_BAG_FILES "${IR_TERRAIN_TEST_BAGS}")
+    add_custom_target(ir_terrain_test_data
+      COMMAND ${CMAKE_COMMAND} "-DFILES=${IR_TERRAIN_TEST_BAG_FILES}"
+              -P ${PROJECT_SOURCE_DIR}/cmake/check_test_data.cmake
+      VERBATIM)
+  else()
+    add_custom_target(ir_terrain_test_data DEPENDS ${IR_TERRAIN_TEST_BAGS})
+  endif()
 
   # A gtest node run by rostest with launch arguments (add_rostest_gtest takes no ARGS).
   function(ir_terrain_add_rostest_gtest target launch_file source)
@@ -628,5 +657,7 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${IR_TERRAIN_TEST_DATA}/short_drive.bag ${IR_TERRAIN_SLOW_ARGS}
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   add_dependencies(ir_terrain_test_replay_loop ${PROJECT_NAME}_generate_messages_cpp)
-  add_dependencies(tests ir_terrain_test_data)
+  if(NOT IR_TERRAIN_TEST_DATA_FROM)
+    add_dependencies(tests ir_terrain_test_data)
+  endif()
 endif()

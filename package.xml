@@ -24,6 +24,7 @@
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>tf2</depend>
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
@@ -36,6 +37,7 @@
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
   <depend>zlib</depend>
+  <depend>nlohmann-json-dev</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>robot_state_publisher</test_depend>

@@ -787,8 +787,7 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header, const tracking:
     held_poses_.push_back({header, t});
     return;
   }
-  const std::string camera = camera_frame_.empty() ? header.frame_id : camera_frame_;
-  const tracking::CameraMounting* mounting = mountingFor(camera);
+  const tracking::CameraMounting* mounting = mountingFor(cameraFrameOf(header));
   if (!mounting) {
     reportProblem(mounting_error_, &header);
     held_poses_.clear();
@@ -808,8 +807,7 @@ void TerrainNodelet::publishPose(const std_msgs::Header& header, const tracking:
 
 void TerrainNodelet::sendPose(const std_msgs::Header& header, const tracking::TrackingFrame& t,
                               const tracking::CameraMounting& mounting) {
-  const std::string camera = camera_frame_.empty() ? header.frame_id : camera_frame_;
-  const std::string child = base_frame_.empty() ? camera : base_frame_;
+  const std::string& child = base_frame_.empty() ? cameraFrameOf(header) : base_frame_;
   if (publish_tf_) {
     geometry_msgs::TransformStamped tf = tf2::eigenToTransform(
         mounting.odomTChild(tf_predicted_ ? t.odom_T_camera_prior : t.odom_T_camera));

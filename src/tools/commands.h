@@ -15,5 +15,7 @@ int runAnalyze(const Arguments& args);
 int runFeatures(const Arguments& args);
 int runCompare(const Arguments& args);
 int runEvaluate(const Arguments& args);
+int runExport(const Arguments& args);
+int runLabels(const Arguments& args);
 
 }  // namespace ir_terrain::tools

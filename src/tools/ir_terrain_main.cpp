@@ -24,6 +24,8 @@ const std::map<std::string, Command>& commands() {
       {"train", {runTrain, "train a terrain classifier (nn, mlp-rprop, mlp-lm) into a model file"}},
       {"evaluate", {runEvaluate, "per-image error table of models on a dataset's splits"}},
       {"analyze", {runAnalyze, "class-separation tables and PCA plots of a training set"}},
+      {"export", {runExport, "a dataset folder from a rosbag of an IR drive, labels/ to fill"}},
+      {"labels", {runLabels, "labels import / prelabel: LabelMe's JSON files and a dataset"}},
   };
   return table;
 }
@@ -35,8 +37,8 @@ void printUsage() {
   }
 #ifndef IR_TERRAIN_WITH_ROSBAG
   std::fprintf(stderr,
-               "\nThis ir_terrain was built without ROS (plain CMake): `simulate --bag` is not "
-               "available;\nthe catkin build has it.\n");
+               "\nThis ir_terrain was built without ROS (plain CMake): `export` and `simulate "
+               "--bag` are not\navailable (they need rosbag); the catkin build has them.\n");
 #endif
 }
 

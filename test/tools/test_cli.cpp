@@ -6,6 +6,11 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -82,5 +87,85 @@ TEST(SimulateCommand, WritesTheDatasetFolder) {
   EXPECT_EQ(run("--help").exit_code, 0);
   EXPECT_NE(run("simulate --help").output.find("--texture"), std::string::npos);
 }
+
+TEST(ExportCommand, RefusesBadOptionsByName) {
+  expectRefused("export --out /tmp/x", "--bag is required");
+#ifdef IR_TERRAIN_CLI_WITH_ROSBAG
+  const std::string bag = "export --bag /nonexistent.bag --out /tmp/x";
+  expectRefused(bag + " --every 0", "BagExportOptions.every = 0");
+  expectRefused(bag + " --min-motion 1,2,3", "expected METRES or METRES,DEGREES");
+  expectRefused(bag + " --min-motion 0.5", "needs the camera's poses");
+  const Result missing = run(bag);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("/nonexistent.bag: cannot read the bag"), std::string::npos)
+      << missing.output;
+#else
+  expectRefused("export --bag x.bag --out /tmp/x", "built without ROS");
+#endif
+}
+
+#ifdef IR_TERRAIN_CLI_WITH_ROSBAG
+std::vector<std::vector<double>> poseLines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<double>> out;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<double> values(8);
+    for (double& v : values) fields >> v;
+    out.push_back(values);
+  }
+  return out;
+}
+
+std::string bytesOf(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string frameFile(int index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "images/%06d.png", index);
+  return name;
+}
+
+// A simulated drive and its bag (`simulate --bag`), and the drive back from the bag: every
+// other frame, byte for byte, and the true camera poses the simulator wrote (world ->
+// ir_optical_gt on /tf).
+TEST(ExportCommand, GivesBackTheSimulatedDriveFromItsBag) {
+  namespace fs = std::filesystem;
+  const fs::path drive = fs::path(testing::TempDir()) / "cli_bag_drive";
+  const fs::path out = fs::path(testing::TempDir()) / "cli_export";
+  fs::remove_all(drive);
+  fs::remove_all(out);
+  const Result simulated = run("simulate --out " + drive.string() + " --bag " + drive.string() +
+                               ".bag --frames 12 --train 6 --test 2 --width 64 --height 48");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  const Result r = run("export --bag " + drive.string() + ".bag --out " + out.string() +
+                       " --pose-frame ir_optical_gt --every 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("export: 6 frames of 12 messages on /ir/image_raw"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("camera.yaml from /ir/camera_info"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("poses.txt: ir_optical_gt in world"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  const auto truth = poseLines(drive / "poses.txt");
+  const auto exported = poseLines(out / "poses.txt");
+  ASSERT_EQ(truth.size(), 12u);
+  ASSERT_EQ(exported.size(), 6u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(bytesOf(out / frameFile(i)), bytesOf(drive / frameFile(2 * i))) << "frame " << i;
+    const std::vector<double>& e = exported[i];
+    const std::vector<double>& t = truth[2 * i];
+    // q and -q are one rotation.
+    const double sign = e[4] * t[4] + e[5] * t[5] + e[6] * t[6] + e[7] * t[7] < 0 ? -1 : 1;
+    for (int k = 0; k < 8; ++k) {
+      EXPECT_NEAR(e[k], (k >= 4 ? sign : 1) * t[k], 2e-6) << "pose " << i << " value " << k;
+    }
+  }
+  EXPECT_NE(bytesOf(out / "camera.yaml").find("image_width: 64"), std::string::npos);
+  EXPECT_TRUE(fs::is_empty(out / "labels"));
+}
+#endif
 
 }  // namespace

@@ -165,6 +165,10 @@ class TerrainNodelet : public nodelet::Nodelet {
   void publishPose(const std_msgs::Header& header, const tracking::TrackingFrame& t);
   void sendPose(const std_msgs::Header& header, const tracking::TrackingFrame& t,
                 const tracking::CameraMounting& mounting);
+  // ~camera_frame, or else the image's frame_id.
+  const std::string& cameraFrameOf(const std_msgs::Header& header) const {
+    return camera_frame_.empty() ? header.frame_id : camera_frame_;
+  }
   // Without a base frame: odom's level from the first frames' ground planes.
   tracking::GroundLevel ground_level_;
   std::optional<tracking::CameraMounting> odom_level_;  // the camera-only mounting, once decided

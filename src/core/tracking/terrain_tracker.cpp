@@ -6,6 +6,7 @@
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
+#include "ir_terrain/common/optical_frame.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
 #include "skew.h"
@@ -62,11 +63,8 @@ void TrackingParams::validate() const {
 }
 
 Eigen::Isometry3d initialOdomTCamera() {
-  // Optical axes in a z-up odom frame: x_opt = -y, y_opt = -z, z_opt = +x.
-  Eigen::Matrix3d R;
-  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
+  T.linear() = common::bodyROptical();  // a z-up odom, x forward
   return T;
 }
 
@@ -110,9 +108,8 @@ Eigen::Matrix<double, 6, 6> TerrainTracker::driftAfter(const Eigen::Isometry3d& 
   const double ps = grow * params_.drift_position_sigma_rel * t.norm();
   const double rs = grow * params_.drift_rotation_sigma_deg * common::kDeg;
   Eigen::Matrix<double, 6, 6> Q = Eigen::Matrix<double, 6, 6>::Zero();
-  // The step's position error is in the `from` camera frame: turned into odom.
-  Q.topLeftCorner<3, 3>() =
-      from.linear() * (ps * ps * Eigen::Matrix3d::Identity()) * from.linear().transpose();
+  // The step's position error, isotropic in the `from` camera frame, is the same in odom.
+  Q.topLeftCorner<3, 3>() = ps * ps * Eigen::Matrix3d::Identity();
   Q.bottomRightCorner<3, 3>() = rs * rs * Eigen::Matrix3d::Identity();
   return F * drift_covariance_ * F.transpose() + Q;
 }

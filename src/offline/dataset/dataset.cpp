@@ -161,7 +161,8 @@ std::optional<common::StampedPose> Dataset::pose(const std::string& name) const 
   return it->second;
 }
 
-DatasetWriter::DatasetWriter(const std::string& dir, const common::CameraIntrinsics& intrinsics)
+DatasetWriter::DatasetWriter(const std::string& dir,
+                             const std::optional<common::CameraIntrinsics>& intrinsics)
     : dir_(dir) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "images", ec);
@@ -169,18 +170,30 @@ DatasetWriter::DatasetWriter(const std::string& dir, const common::CameraIntrins
   if (ec)
     throw common::FileFormatError(dir + ": cannot create the dataset folder (" + ec.message() +
                                   ")");
-  common::writeCameraYaml((fs::path(dir) / "camera.yaml").string(), intrinsics);
+  if (intrinsics) common::writeCameraYaml((fs::path(dir) / "camera.yaml").string(), *intrinsics);
 }
+
+namespace {
+
+void writePng(const fs::path& path, const cv::Mat& image) {
+  const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
+  if (!cv::imwrite(path.string(), image, png)) {
+    throw common::FileFormatError(path.string() + ": cannot be written");
+  }
+}
+
+}  // namespace
 
 void DatasetWriter::addFrame(int index, const cv::Mat& image, const cv::Mat& labels,
                              const common::StampedPose& pose) {
-  const std::string name = frameName(index) + ".png";
-  const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
-  if (!cv::imwrite((fs::path(dir_) / "images" / name).string(), image, png) ||
-      !cv::imwrite((fs::path(dir_) / "labels" / name).string(), labels, png)) {
-    throw common::FileFormatError(dir_ + ": cannot write frame " + name);
-  }
-  poses_[index] = pose;
+  addImage(index, image, pose);
+  writePng(fs::path(dir_) / "labels" / (frameName(index) + ".png"), labels);
+}
+
+void DatasetWriter::addImage(int index, const cv::Mat& image,
+                             const std::optional<common::StampedPose>& pose) {
+  writePng(fs::path(dir_) / "images" / (frameName(index) + ".png"), image);
+  if (pose) poses_[index] = *pose;
 }
 
 void DatasetWriter::writeSplit(const std::string& split, const std::vector<int>& indices) const {
@@ -207,7 +220,7 @@ void DatasetWriter::writePoses() const {
 
 DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
   if (frames < 1) common::failParameter("frames", common::formatValue(frames), "must be >= 1");
-  if (train < 0 || test < 0 || train + test > frames) {
+  if ((train < 0 && train != kEveryFreeFrame) || test < 0 || std::max(train, 0) + test > frames) {
     throw common::InvalidParameter("split of " + std::to_string(train) + " training and " +
                                    std::to_string(test) + " test frames does not fit in " +
                                    std::to_string(frames) + " frames");
@@ -223,6 +236,10 @@ DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
   std::vector<int> free;
   for (int f = 0; f < frames; ++f) {
     if (!blocked[f]) free.push_back(f);
+  }
+  if (train == kEveryFreeFrame) {
+    split.train = free;
+    return split;
   }
   if (static_cast<int>(free.size()) < train) {
     // Too short a drive for the guard band: fall back to every frame that is not a test frame.

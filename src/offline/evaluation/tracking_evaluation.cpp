@@ -80,6 +80,26 @@ double normalisedErrorSquared(const Eigen::VectorXd& error, const Eigen::MatrixX
   return error.dot(llt.solve(error));
 }
 
+Eigen::Matrix<double, 6, 1> poseError(const Eigen::Isometry3d& odom_T_true,
+                                      const Eigen::Isometry3d& odom_T_estimated) {
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = odom_T_true.translation() - odom_T_estimated.translation();
+  e.tail<3>() = rotationVector(odom_T_estimated.linear().transpose() * odom_T_true.linear());
+  return e;
+}
+
+Eigen::Matrix<double, 6, 1> twistError(const Eigen::Isometry3d& odom_T_true_previous,
+                                       const Eigen::Isometry3d& odom_T_true, double dt,
+                                       const Eigen::Matrix<double, 6, 1>& estimated_twist) {
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = (odom_T_true.translation() - odom_T_true_previous.translation()) / dt -
+                estimated_twist.head<3>();
+  e.tail<3>() =
+      rotationVector(odom_T_true_previous.linear().transpose() * odom_T_true.linear()) / dt -
+      estimated_twist.tail<3>();
+  return e;
+}
+
 TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
                                     std::shared_ptr<const learning::TerrainModel> model,
                                     const pipeline::TerrainPipelineParams& params, int max_frames,
@@ -157,10 +177,7 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
           // estimate and its covariance.
           const Eigen::Isometry3d odom_T_true =
               tracking::initialOdomTCamera() * first_world_T_camera.inverse() * gt.world_T_camera;
-          Eigen::Matrix<double, 6, 1> err;
-          err.head<3>() = odom_T_true.translation() - t.odom_T_camera.translation();
-          err.tail<3>() =
-              rotationVector(t.odom_T_camera.linear().transpose() * odom_T_true.linear());
+          const Eigen::Matrix<double, 6, 1> err = poseError(odom_T_true, t.odom_T_camera);
           pose_nees.push_back(normalisedErrorSquared(err, t.covariance));
           position_nees.push_back(normalisedErrorSquared(
               Eigen::Vector3d(err.head<3>()), Eigen::Matrix3d(t.covariance.topLeftCorner<3, 3>())));
@@ -172,13 +189,8 @@ TrackingEvaluation evaluateTracking(const offline::dataset::Dataset& dataset,
           const Eigen::Isometry3d odom_T_true_prev = tracking::initialOdomTCamera() *
                                                      first_world_T_camera.inverse() *
                                                      gt_prev.world_T_camera;
-          Eigen::Matrix<double, 6, 1> twist_err;
-          twist_err.head<3>() =
-              (odom_T_true.translation() - odom_T_true_prev.translation()) / dt - t.twist.head<3>();
-          twist_err.tail<3>() =
-              rotationVector(odom_T_true_prev.linear().transpose() * odom_T_true.linear()) / dt -
-              t.twist.tail<3>();
-          twist_nees.push_back(normalisedErrorSquared(twist_err, t.twist_covariance));
+          twist_nees.push_back(normalisedErrorSquared(
+              twistError(odom_T_true_prev, odom_T_true, dt, t.twist), t.twist_covariance));
         }
         if (have_prediction) {
           // Predicted rotation from the last frame to this one against the true one.

@@ -5,6 +5,7 @@
 
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
+#include "ir_terrain/common/optical_frame.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/offline/simulation/procedural_noise.h"
 
@@ -24,13 +25,6 @@ double bump(double t, double amplitude, std::uint32_t seed) {
     sum += kWeight[i] * std::sin(2 * M_PI * kFreqHz[i] * t + phase);
   }
   return amplitude * sum;
-}
-
-// Optical axes expressed in the body frame: x_opt = -y_body, y_opt = -z_body, z_opt = x_body.
-Eigen::Matrix3d bodyROptical() {
-  Eigen::Matrix3d R;
-  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  return R;
 }
 
 }  // namespace
@@ -55,7 +49,8 @@ void DriveParams::validate() const {
 Eigen::Isometry3d DriveParams::baseTCamera() const {
   // As worldTcameraAt() composes the camera: body pitched by the tilt, optical axes in the body.
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(tilt_down_deg * kDeg, Eigen::Vector3d::UnitY()) * bodyROptical();
+  T.linear() =
+      Eigen::AngleAxisd(tilt_down_deg * kDeg, Eigen::Vector3d::UnitY()) * common::bodyROptical();
   T.translation() = Eigen::Vector3d(0, 0, camera_height_m);
   return T;
 }
@@ -101,7 +96,7 @@ Eigen::Isometry3d DriveTrajectory::worldTcameraAt(double seconds) const {
                                         Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                                            .toRotationMatrix();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = world_R_body * bodyROptical();
+  pose.linear() = world_R_body * common::bodyROptical();
   pose.translation() = Eigen::Vector3d(xy.x(), xy.y(), z);
   return pose;
 }

@@ -12,6 +12,7 @@
 
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/learning/terrain_model.h"
+#include "ir_terrain/offline/evaluation/tracking_evaluation.h"
 #include "ir_terrain/offline/simulation/drive_simulation.h"
 #include "ir_terrain/pipeline/terrain_pipeline.h"
 #include "ir_terrain/tracking/camera_mounting.h"
@@ -277,20 +278,19 @@ TEST_F(PipelineOnTheDefaultDrive, ThePoseCovarianceGrowsWithTheDriftItMustCover)
       if (t.state != tracking::TrackingState::kTracking) continue;
       ++c.tracked;
       const Eigen::Isometry3d truth = odom_T_world * frame(i).pose.world_T_camera;
-      Eigen::Matrix<double, 6, 1> e;
-      e.head<3>() = truth.translation() - t.odom_T_camera.translation();
-      const Eigen::AngleAxisd r(t.odom_T_camera.linear().transpose() * truth.linear());
-      e.tail<3>() = r.angle() * r.axis();
-      c.worst_nees = std::max(c.worst_nees, e.dot(t.covariance.ldlt().solve(e)));
+      const double nees = offline::evaluation::normalisedErrorSquared(
+          offline::evaluation::poseError(truth, t.odom_T_camera), t.covariance);
+      EXPECT_TRUE(std::isfinite(nees)) << "frame " << i << ": the pose covariance is not "
+                                       << "positive definite";
+      c.worst_nees = std::max(c.worst_nees, nees);
       // The true twist over the frame interval: v in odom, w in the camera frame.
       if (i > 0) {
         const Eigen::Isometry3d truth_prev = odom_T_world * frame(i - 1).pose.world_T_camera;
         const double dt = frame(i).pose.stamp - frame(i - 1).pose.stamp;
-        Eigen::Matrix<double, 6, 1> v;
-        v.head<3>() = (truth.translation() - truth_prev.translation()) / dt - t.twist.head<3>();
-        const Eigen::AngleAxisd w(truth_prev.linear().transpose() * truth.linear());
-        v.tail<3>() = w.angle() * w.axis() / dt - t.twist.tail<3>();
-        c.twist_nees.push_back(v.dot(t.twist_covariance.ldlt().solve(v)));
+        const double twist_nees = offline::evaluation::normalisedErrorSquared(
+            offline::evaluation::twistError(truth_prev, truth, dt, t.twist), t.twist_covariance);
+        EXPECT_TRUE(std::isfinite(twist_nees)) << "frame " << i << ": the twist covariance";
+        c.twist_nees.push_back(twist_nees);
       }
       const double variance = t.covariance.topLeftCorner<3, 3>().trace();
       if (c.first_variance == 0) c.first_variance = variance;

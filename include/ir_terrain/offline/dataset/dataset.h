@@ -58,11 +58,13 @@ class Dataset {
 /// Writes a dataset folder frame by frame.
 class DatasetWriter {
  public:
-  /// Creates dir/images and dir/labels and writes camera.yaml.
-  DatasetWriter(const std::string& dir, const common::CameraIntrinsics& intrinsics);
+  /// Creates dir/images and dir/labels and writes camera.yaml when the intrinsics are given.
+  DatasetWriter(const std::string& dir, const std::optional<common::CameraIntrinsics>& intrinsics);
 
   void addFrame(int index, const cv::Mat& image, const cv::Mat& labels,
                 const common::StampedPose& pose);
+  /// A frame without labels yet (labels/ is left to fill), with its pose if it has one.
+  void addImage(int index, const cv::Mat& image, const std::optional<common::StampedPose>& pose);
   void writeSplit(const std::string& split, const std::vector<int>& indices) const;
   /// Writes poses.txt for the frames added so far, in index order.
   void writePoses() const;
@@ -78,6 +80,8 @@ class DatasetWriter {
 struct DriveSplit {
   std::vector<int> train, test;
 };
+/// `train` kEveryFreeFrame: every frame that the test frames and their guard bands leave.
+constexpr int kEveryFreeFrame = -1;
 DriveSplit makeDriveSplit(int frames, int train, int test, int guard);
 
 /// Reads a label PNG and checks it against an image size (tests and tools share this).

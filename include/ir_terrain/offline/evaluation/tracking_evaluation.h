@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/offline/dataset/dataset.h"
@@ -51,6 +52,19 @@ struct TrackingEvaluation {
 /// e^T P^-1 e (by a Cholesky factorisation): NaN when P is not symmetric positive definite.
 /// Throws InvalidInput when the sizes differ.
 double normalisedErrorSquared(const Eigen::VectorXd& error, const Eigen::MatrixXd& covariance);
+
+/// The error of an estimated odom_T_camera against the true one, in the order of
+/// TrackingFrame::covariance: [true - estimated position (odom); rotation vector of
+/// estimated^-1 * true (camera)].
+Eigen::Matrix<double, 6, 1> poseError(const Eigen::Isometry3d& odom_T_true,
+                                      const Eigen::Isometry3d& odom_T_estimated);
+
+/// The error of an estimated twist [v (odom); w (camera)] against the true motion from
+/// odom_T_true_previous to odom_T_true over dt seconds, in the order of
+/// TrackingFrame::twist_covariance.
+Eigen::Matrix<double, 6, 1> twistError(const Eigen::Isometry3d& odom_T_true_previous,
+                                       const Eigen::Isometry3d& odom_T_true, double dt,
+                                       const Eigen::Matrix<double, 6, 1>& estimated_twist);
 
 /// Runs the evaluation on up to `max_frames` consecutive frames (0 = all). Throws
 /// FileFormatError when the dataset has no camera.yaml or no poses.txt.
