@@ -213,17 +213,18 @@ add_library(ir_terrain_offline
 target_link_libraries(ir_terrain_offline PUBLIC ir_terrain_core)
 set_target_properties(ir_terrain_offline PROPERTIES EXPORT_NAME offline)
 ir_terrain_precompile_headers(ir_terrain_offline)
-# LabelMe's JSON files (`ir_terrain labels import`) with nlohmann-json (Debian's
-# nlohmann-json3-dev, header-only) where it is found; a build without it says so. Its headers
-# only: nothing of it for the installed package's users to find.
+# LabelMe's JSON files (`ir_terrain labels import`, `prelabel`) with nlohmann-json (Debian's
+# nlohmann-json3-dev, header-only) where it is found; a build without it says so, and installs
+# no header of it. Its headers only: nothing of it for the installed package's users to find.
 find_package(nlohmann_json 3 QUIET)
+set(IR_TERRAIN_LABELME_HEADERS PATTERN label_polygons.h EXCLUDE PATTERN labelme_*.h EXCLUDE)
 if(nlohmann_json_FOUND)
   target_sources(ir_terrain_offline PRIVATE src/offline/dataset/label_polygons.cpp
     src/offline/dataset/labelme_file.cpp src/offline/dataset/labelme_import.cpp)
   target_include_directories(ir_terrain_offline SYSTEM PRIVATE
     $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
-  target_compile_definitions(ir_terrain_offline PUBLIC IR_TERRAIN_WITH_LABELME)
   list(APPEND IR_TERRAIN_OFFLINE_TEST_SOURCES test/offline/dataset/test_labelme.cpp)
+  set(IR_TERRAIN_LABELME_HEADERS "")
 endif()
 
 if(IR_TERRAIN_WITH_ROS)
@@ -279,6 +280,9 @@ add_executable(ir_terrain_cli
 set_target_properties(ir_terrain_cli PROPERTIES OUTPUT_NAME ir_terrain)
 target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_offline)
 ir_terrain_precompile_headers(ir_terrain_cli)
+if(nlohmann_json_FOUND)
+  target_compile_definitions(ir_terrain_cli PRIVATE IR_TERRAIN_WITH_LABELME)
+endif()
 if(IR_TERRAIN_WITH_ROS)
   # `simulate --bag` writes rosbags, `export` reads them.
   target_link_libraries(ir_terrain_cli PRIVATE ir_terrain_ros ir_terrain_bag_export)
@@ -294,7 +298,7 @@ install(TARGETS ir_terrain_core ir_terrain_offline EXPORT ir_terrain_coreTargets
   INCLUDES DESTINATION ${IR_TERRAIN_INCLUDE_DESTINATION})
 install(TARGETS ir_terrain_cli RUNTIME DESTINATION ${IR_TERRAIN_BIN_DESTINATION})
 install(DIRECTORY include/ir_terrain DESTINATION ${IR_TERRAIN_INCLUDE_DESTINATION}
-  PATTERN ros EXCLUDE)
+  PATTERN ros EXCLUDE ${IR_TERRAIN_LABELME_HEADERS})
 if(IR_TERRAIN_WITH_ROS)
   install(TARGETS ir_terrain_ros ir_terrain_nodelet
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

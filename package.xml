@@ -37,7 +37,7 @@
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
   <depend>zlib</depend>
-  <depend>nlohmann-json-dev</depend>
+  <build_depend>nlohmann-json-dev</build_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>robot_state_publisher</test_depend>

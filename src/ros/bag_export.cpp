@@ -92,8 +92,8 @@ std::string cameraInfoBeside(std::string image_topic) {
     image_topic.erase(image_topic.size() - compressed.size());
   }
   const size_t slash = image_topic.rfind('/');
-  return (slash == std::string::npos ? std::string() : image_topic.substr(0, slash)) +
-         "/camera_info";
+  return slash == std::string::npos ? "camera_info"  // a relative topic, beside it
+                                    : image_topic.substr(0, slash) + "/camera_info";
 }
 
 // The intrinsics of the first camera_info, or why there are none.
@@ -163,11 +163,23 @@ std::string describe(const cv::Mat& image, const std::string& encoding) {
   return std::to_string(image.cols) + "x" + std::to_string(image.rows) + " " + encoding;
 }
 
-bool hasFrames(const fs::path& images) {
+bool holdsFiles(const fs::path& dir) {
   std::error_code ec;
-  if (!fs::is_directory(images, ec)) return false;
-  return fs::directory_iterator(images, ec) != fs::directory_iterator();
+  if (!fs::exists(dir, ec)) return false;
+  if (!fs::is_directory(dir, ec)) return true;
+  return fs::directory_iterator(dir, ec) != fs::directory_iterator();
 }
+
+// The dataset is written beside the output folder and moved there when complete: an export
+// that fails leaves nothing behind.
+struct StagingFolder {
+  fs::path path;
+  bool kept = false;
+  ~StagingFolder() {
+    std::error_code ec;
+    if (!kept) fs::remove_all(path, ec);
+  }
+};
 
 }  // namespace
 
@@ -176,7 +188,7 @@ void BagExportOptions::validate() const {
   if (out.empty()) common::failParameter("out", "''", "an output folder is needed");
   common::requireRange("BagExportOptions", "every", every, 1, 1e9);
   common::requireRange("BagExportOptions", "min_motion_m", min_motion_m, 0, 1e9);
-  common::requireRange("BagExportOptions", "min_motion_deg", min_motion_deg, 0, 360);
+  common::requireRange("BagExportOptions", "min_motion_deg", min_motion_deg, 0, 180);
   common::requireRange("BagExportOptions", "start_s", start_s, 0, 1e9);
   common::requireRange("BagExportOptions", "duration_s", duration_s, 0, 1e9);
   common::requireRange("BagExportOptions", "test", test, -1, 1e9);
@@ -206,10 +218,13 @@ BagExportResult exportBag(const BagExportOptions& options,
   result.image_topic = topic.name;
   result.image_type = topic.type;
   const fs::path out(options.out);
-  if (hasFrames(out / "images")) {
-    throw common::FileFormatError((out / "images").string() +
-                                  " already holds frames: export into a new folder");
+  if (holdsFiles(out)) {
+    throw common::FileFormatError(out.string() +
+                                  " is not empty: export into a new or an empty folder");
   }
+  StagingFolder staging{out.string() + ".partial"};
+  std::error_code ec;
+  fs::remove_all(staging.path, ec);  // what an export killed before its end left
 
   result.camera_info_topic =
       options.camera_info_topic.empty() ? cameraInfoBeside(topic.name) : options.camera_info_topic;
@@ -239,6 +254,7 @@ BagExportResult exportBag(const BagExportOptions& options,
   std::optional<offline::dataset::DatasetWriter> writer;
   std::optional<Eigen::Isometry3d> last_taken, first_pose;
   bool pose_changed = false;
+  int poses = 0;
   const bool by_motion = options.min_motion_m > 0 || options.min_motion_deg > 0;
   for (const rosbag::MessageInstance& m : images) {
     const int number = result.messages++;
@@ -269,6 +285,7 @@ BagExportResult exportBag(const BagExportOptions& options,
         if (result.without_pose++ == 0) result.first_pose_problem = e.what();
         continue;
       }
+      ++poses;
       if (!first_pose) first_pose = pose->world_T_camera;
       pose_changed = pose_changed || !pose->world_T_camera.isApprox(*first_pose, 1e-12);
       if (by_motion && last_taken) {
@@ -290,12 +307,12 @@ BagExportResult exportBag(const BagExportOptions& options,
             describe(frame.image, frame.encoding);
         intrinsics.reset();
       }
-      writer.emplace(options.out, intrinsics);
+      writer.emplace(staging.path.string(), intrinsics);
       result.camera_yaml = intrinsics.has_value();
     }
     writer->addImage(result.frames++, frame.image, pose);
   }
-  result.poses_static = first_pose.has_value() && !pose_changed && result.messages > 1;
+  result.poses_static = poses > 1 && !pose_changed;
   if (result.frames == 0) {
     throw InvalidInput(options.bag + ": no frame to export from " + topic.name + " (" +
                        std::to_string(result.messages) + " messages in the time window" +
@@ -313,6 +330,13 @@ BagExportResult exportBag(const BagExportOptions& options,
   writer->writeSplit("train", result.split.train);
   writer->writeSplit("test", result.split.test);
   if (!options.pose_frame.empty()) writer->writePoses();
+  fs::remove(out, ec);  // an empty folder, or none
+  fs::rename(staging.path, out, ec);
+  if (ec) {
+    throw common::FileFormatError(out.string() + ": cannot move the export there from " +
+                                  staging.path.string() + " (" + ec.message() + ")");
+  }
+  staging.kept = true;
   return result;
 }
 

@@ -21,7 +21,7 @@ int runExport(const Arguments& args) {
       "8- or 16-bit), camera.yaml (its camera_info), poses.txt (with --pose-frame),\n"
       "train.txt and test.txt (a default split), and an empty labels/ to fill.");
   p.addOption("bag", "the rosbag to read", "");
-  p.addOption("out", "the dataset folder to write (new, or without frames)", "");
+  p.addOption("out", "the dataset folder to write (new, or empty)", "");
   p.addOption("image-topic",
               "sensor_msgs/Image or CompressedImage topic (default: the bag's only one; a raw "
               "topic's name finds its /compressed recording too)",

@@ -10,7 +10,6 @@
 #ifdef IR_TERRAIN_WITH_LABELME
 #include <filesystem>
 
-#include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/learning/terrain_model.h"
 #include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/offline/dataset/label_polygons.h"
@@ -77,6 +76,7 @@ int runPrelabel(const Arguments& args) {
   p.addOption("split", "the frames: all, train, test, or a list file", "all");
   p.addOption("epsilon", "the largest distance of a simplified outline from the region, px", "1.5");
   p.addOption("min-area", "regions of fewer pixels are left to the region around them", "24");
+  p.addFlag("overwrite", "replace JSON files in --out (corrections made in labelme are lost)");
   if (!p.parse(args)) {
     std::printf("%s", p.usage().c_str());
     return 0;
@@ -101,9 +101,14 @@ int runPrelabel(const Arguments& args) {
   pipeline::TerrainPipelineParams pipeline_params;
   pipeline_params.hold_frozen_frames = false;  // every frame on its own, repeats too
   pipeline::TerrainPipeline segmenter(model, pipeline_params);
-  std::map<int, std::string> names = {{0, "unknown"}};
-  for (int i = 0; i < common::kNumClasses; ++i) names[i + 1] = common::terrainClassNames()[i];
+  const std::map<int, std::string> names = offline::dataset::defaultLabelNames();
   const fs::path out(p.get("out"));
+  for (const std::string& frame : frames) {
+    if (!p.getFlag("overwrite") && fs::exists(out / (frame + ".json"))) {
+      throw UsageError("ir_terrain labels prelabel: " + (out / (frame + ".json")).string() +
+                       " exists (corrected in labelme?): --overwrite replaces it");
+    }
+  }
   fs::create_directories(out);
   ProgressBar progress("prelabel", static_cast<int>(frames.size()));
   pipeline::FrameResult result;

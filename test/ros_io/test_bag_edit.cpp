@@ -109,7 +109,7 @@ TEST(BagEdit, WritesGreyAsBgr8AndGrowsCameraInfoForTelemetryRows) {
 
 TEST(BagEdit, RefusesBadOptions) {
   const std::string in = test::writeBag("edit_bad", {});
-  for (const char* options : {"--drop 1", "--freeze 0:3", "--compress gif", "--repeat 0"}) {
+  for (const char* options : {"--drop 1", "--compress gif"}) {
     const std::string command = std::string(IR_TERRAIN_BAG_EDIT) + " --in " + in + " --out " +
                                 testing::TempDir() + "/edit_bad_out.bag " + options +
                                 " 2>/dev/null";

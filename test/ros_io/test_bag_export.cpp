@@ -9,6 +9,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,13 @@ TEST(BagExport, SaysWhenOnlyStaticTransformsGiveThePose) {
   const BagExportResult r = exportBag(o);
   EXPECT_EQ(r.frames, kFrames);
   EXPECT_TRUE(r.poses_static);
+  // One posed frame says nothing of motion.
+  BagExportOptions one = optionsFor(o.bag, "static_one");
+  one.pose_frame = "ir_optical_gt";
+  one.duration_s = 0.05;
+  const BagExportResult single = exportBag(one);
+  EXPECT_EQ(single.frames, 1);
+  EXPECT_FALSE(single.poses_static);
 }
 
 TEST(BagExport, PicksFramesByEveryAndByMotionWithinTheTimeWindow) {
@@ -191,6 +199,28 @@ TEST(BagExport, RefusesAFrameOfAnotherSizeNamingIt) {
   EXPECT_NE(e.find("32x24 mono8, the frames before it 64x48 mono8"), std::string::npos) << e;
 }
 
+TEST(BagExport, RefusesBadOptionsByName) {
+  auto refusal = [](const std::function<void(BagExportOptions&)>& change) {
+    BagExportOptions o;
+    o.bag = "drive.bag";
+    o.out = "out";
+    change(o);
+    return errorOf([&] { o.validate(); });
+  };
+  EXPECT_NE(refusal([](BagExportOptions& o) { o.every = 0; }).find("every = 0"), std::string::npos);
+  EXPECT_NE(refusal([](BagExportOptions& o) { o.min_motion_deg = 200; }).find("min_motion_deg"),
+            std::string::npos);
+  EXPECT_NE(refusal([](BagExportOptions& o) { o.min_motion_m = 0.5; }).find("needs the camera's"),
+            std::string::npos);
+  EXPECT_NE(refusal([](BagExportOptions& o) { o.out.clear(); }).find("output folder"),
+            std::string::npos);
+  EXPECT_EQ(refusal([](BagExportOptions& o) {
+              o.pose_frame = "ir_optical";
+              o.min_motion_m = 1;
+            }),
+            "(no error)");
+}
+
 TEST(BagExport, WithoutCameraInfoThereIsNoCameraYamlAndTheResultSaysWhy) {
   BagSpec bare;
   bare.camera_info = false;
@@ -214,7 +244,27 @@ TEST(BagExport, WithoutCameraInfoThereIsNoCameraYamlAndTheResultSaysWhy) {
             std::string::npos);
   // An output folder that holds frames already is not written into.
   BagExportOptions again = o;
-  EXPECT_NE(errorOf([&] { exportBag(again); }).find("already holds frames"), std::string::npos);
+  EXPECT_NE(errorOf([&] { exportBag(again); }).find("is not empty"), std::string::npos);
+}
+
+TEST(BagExport, AFailedExportLeavesNothingBehind) {
+  // A split that does not fit the frames is known at the end, a frame of another size midway.
+  BagExportOptions split = optionsFor(writeBag("raw8_split", {}), "failed_split");
+  split.test = 50;
+  EXPECT_NE(errorOf([&] { exportBag(split); }).find("does not fit in 30 frames"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(split.out));
+  EXPECT_FALSE(fs::exists(split.out + ".partial"));
+  BagSpec odd;
+  odd.odd_size_frame = 12;
+  const BagExportOptions mixed = optionsFor(writeBag("mixed_again", odd), "failed_mixed");
+  errorOf([&] { exportBag(mixed); });
+  EXPECT_FALSE(fs::exists(mixed.out));
+  // An empty folder is taken, and filled.
+  BagExportOptions empty = optionsFor(writeBag("raw8_empty", {}), "into_empty");
+  fs::create_directories(empty.out);
+  EXPECT_EQ(exportBag(empty).frames, kFrames);
+  EXPECT_TRUE(fs::exists(fs::path(empty.out) / "images" / "000029.png"));
 }
 
 }  // namespace

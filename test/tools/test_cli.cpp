@@ -91,10 +91,9 @@ TEST(SimulateCommand, WritesTheDatasetFolder) {
 TEST(ExportCommand, RefusesBadOptionsByName) {
   expectRefused("export --out /tmp/x", "--bag is required");
 #ifdef IR_TERRAIN_CLI_WITH_ROSBAG
+  // The options' own checks: BagExport.RefusesBadOptionsByName.
   const std::string bag = "export --bag /nonexistent.bag --out /tmp/x";
-  expectRefused(bag + " --every 0", "BagExportOptions.every = 0");
   expectRefused(bag + " --min-motion 1,2,3", "expected METRES or METRES,DEGREES");
-  expectRefused(bag + " --min-motion 0.5", "needs the camera's poses");
   const Result missing = run(bag);
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.output.find("/nonexistent.bag: cannot read the bag"), std::string::npos)

@@ -16,7 +16,7 @@ namespace ir_terrain::ros_io {
 
 struct BagExportOptions {
   std::string bag;  ///< the bag file
-  std::string out;  ///< the dataset folder to write (new, or without frames in images/)
+  std::string out;  ///< the dataset folder to write: new, or empty
   /// sensor_msgs/Image or sensor_msgs/CompressedImage; empty: the bag's only image topic. A raw
   /// topic's name finds its compressed recording too (/ir/image_raw -> /ir/image_raw/compressed).
   std::string image_topic;
@@ -42,7 +42,7 @@ struct BagExportOptions {
 
 struct BagExportResult {
   std::string image_topic, image_type;  ///< the topic read, its message type
-  std::string encoding;                 ///< of its first frame ("mono8", "png compressed", ...)
+  std::string encoding;                 ///< of its first frame ("mono8", "mono16; png compressed")
   cv::Size size;                        ///< every frame's size
   int depth = CV_8U;                    ///< CV_8U or CV_16U, as stored
   int messages = 0;                     ///< image messages in the time window
@@ -69,12 +69,13 @@ struct BagTopic {
 /// for a bag that cannot be read.
 std::vector<BagTopic> imageTopics(const std::string& bag);
 
-/// Writes the dataset folder; `progress(done, total)` is called after each image message of the
-/// window. Throws common::InvalidParameter for bad options, and common::InvalidInput or
+/// Writes the dataset folder (in `out`.partial, moved to `out` when complete: a failed export
+/// leaves nothing); `progress(done, total)` is called as each image message of the window is
+/// read. Throws common::InvalidParameter for bad options, and common::InvalidInput or
 /// FileFormatError naming the problem: an image topic that is missing or ambiguous (the bag's
 /// image topics listed), motion selection without poses, a frame whose size or encoding differs
 /// from the first (named by its number and stamp), an image that cannot be decoded, an output
-/// folder that already holds frames, no frame in the window.
+/// folder that is not empty, no frame in the window, a split that does not fit the frames.
 BagExportResult exportBag(const BagExportOptions& options,
                           const std::function<void(int done, int total)>& progress = {});
 

@@ -221,9 +221,11 @@ void DatasetWriter::writePoses() const {
 DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
   if (frames < 1) common::failParameter("frames", common::formatValue(frames), "must be >= 1");
   if ((train < 0 && train != kEveryFreeFrame) || test < 0 || std::max(train, 0) + test > frames) {
-    throw common::InvalidParameter("split of " + std::to_string(train) + " training and " +
-                                   std::to_string(test) + " test frames does not fit in " +
-                                   std::to_string(frames) + " frames");
+    const std::string training =
+        train == kEveryFreeFrame ? std::string() : std::to_string(train) + " training and ";
+    throw common::InvalidParameter("split of " + training + std::to_string(test) +
+                                   " test frames does not fit in " + std::to_string(frames) +
+                                   " frames");
   }
   DriveSplit split;
   std::vector<bool> blocked(frames, false);
@@ -237,16 +239,16 @@ DriveSplit makeDriveSplit(int frames, int train, int test, int guard) {
   for (int f = 0; f < frames; ++f) {
     if (!blocked[f]) free.push_back(f);
   }
-  if (train == kEveryFreeFrame) {
-    split.train = free;
-    return split;
-  }
-  if (static_cast<int>(free.size()) < train) {
-    // Too short a drive for the guard band: fall back to every frame that is not a test frame.
+  // Too short a drive for the guard band: every frame that is not a test frame.
+  if (static_cast<int>(free.size()) < train || (train == kEveryFreeFrame && free.empty())) {
     free.clear();
     for (int f = 0; f < frames; ++f) {
       if (std::find(split.test.begin(), split.test.end(), f) == split.test.end()) free.push_back(f);
     }
+  }
+  if (train == kEveryFreeFrame) {
+    split.train = free;
+    return split;
   }
   for (int i = 0; i < train && !free.empty(); ++i) {
     split.train.push_back(free[static_cast<size_t>((i + 0.5) * free.size() / train)]);

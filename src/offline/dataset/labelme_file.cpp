@@ -39,7 +39,7 @@ void fillPolygon(cv::Mat& labels, const std::vector<cv::Point>& v, std::uint8_t 
   }
   const size_t n = v.size();
   std::vector<double> crossings;
-  for (int y = std::max(top, 0); y <= std::min(bottom, labels.rows); ++y) {
+  for (int y = std::max(top, 0); y <= std::min(bottom, labels.rows - 1); ++y) {
     crossings.clear();
     for (size_t i = 0; i < n; ++i) {
       const cv::Point a = v[i], b = v[(i + 1) % n];
@@ -100,7 +100,8 @@ LabelMeFile readLabelMeFile(const std::string& path) {
     }
     file.image_width = doc["imageWidth"].get<int>();
     file.image_height = doc["imageHeight"].get<int>();
-    if (file.image_width < 1 || file.image_height < 1) {
+    if (file.image_width < 1 || file.image_height < 1 || file.image_width > 100000 ||
+        file.image_height > 100000) {
       fail("image size " + std::to_string(file.image_width) + "x" +
            std::to_string(file.image_height));
     }
@@ -124,7 +125,17 @@ LabelMeFile readLabelMeFile(const std::string& path) {
       if (!s.contains("points") || !s["points"].is_array()) fail(where + " has no points");
       for (const json& p : s["points"]) {
         if (!p.is_array() || p.size() != 2) fail(where + ": a point is not [x, y]");
-        shape.points.emplace_back(p[0].get<double>(), p[1].get<double>());
+        const cv::Point2d point(p[0].get<double>(), p[1].get<double>());
+        // Beyond a few image sizes a point is not one drawn on this image (and would not fit
+        // the pixel arithmetic).
+        const double reach = 4.0 * std::max(file.image_width, file.image_height);
+        if (!(std::abs(point.x) <= reach && std::abs(point.y) <= reach)) {
+          fail(where + " ('" + shape.label + "'): point (" + std::to_string(point.x) + ", " +
+               std::to_string(point.y) + ") is far outside the " +
+               std::to_string(file.image_width) + "x" + std::to_string(file.image_height) +
+               " image");
+        }
+        shape.points.push_back(point);
       }
       const size_t expected = pointsFor(type);
       const size_t least = type == "polygon" ? 3 : type == "linestrip" ? 2 : expected;

@@ -36,6 +36,12 @@ std::map<std::string, int> defaultLabelValues() {
   return values;
 }
 
+std::map<int, std::string> defaultLabelNames() {
+  std::map<int, std::string> names = {{0, "unknown"}};
+  for (int i = 0; i < common::kNumClasses; ++i) names[i + 1] = common::terrainClassNames()[i];
+  return names;
+}
+
 void addLabelMappings(const std::vector<std::string>& mappings,
                       std::map<std::string, int>& value_of_label) {
   const std::map<std::string, int> classes = defaultLabelValues();

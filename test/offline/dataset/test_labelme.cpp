@@ -178,6 +178,14 @@ TEST(LabelMe, RefusesBadFilesNamingThemAndWritesNothing) {
                                         R"([[1, 1], [5, 5]], "shape_type": "ellipse"}]})")
                 .find("unknown shape_type 'ellipse'"),
             std::string::npos);
+  EXPECT_NE(refusal("far", header + R"("shapes": [{"label": "grass", "points": )"
+                                    R"([[1, 1], [5, 5], [1e12, 3]], "shape_type": "polygon"}]})")
+                .find("far.json: shape 0 ('grass'): point (1000000000000.000000, 3.000000) is far"),
+            std::string::npos);
+  EXPECT_NE(refusal("000000_again", R"({"imagePath": "000000.png", "imageHeight": 48, )"
+                                    R"("imageWidth": 64, "shapes": []})")
+                .find("both annotate frame 000000"),
+            std::string::npos);
   EXPECT_NE(refusal("nowhere", R"({"imagePath": "IMG_0042.png", "imageHeight": 48, )"
                                R"("imageWidth": 64, "shapes": []})")
                 .find("nowhere.json: annotates 'IMG_0042.png', which is not a frame"),
@@ -211,8 +219,7 @@ TEST(LabelPolygons, PaintTheLabelImageBackInOrder) {
   cv::circle(labels, {60, 70}, 8, cv::Scalar(1), cv::FILLED);
   cv::line(labels, {100, 119}, {150, 40}, cv::Scalar(3), 5);
   cv::rectangle(labels, cv::Rect(120, 90, 12, 9), cv::Scalar(0), cv::FILLED);
-  const std::map<int, std::string> names = {
-      {0, "unknown"}, {1, "grass"}, {2, "trees"}, {3, "road"}};
+  const std::map<int, std::string> names = defaultLabelNames();
   const std::vector<LabelMeShape> shapes = labelPolygons(labels, names);
   LabelMeFile file;
   file.image_width = labels.cols;
@@ -234,8 +241,7 @@ TEST(LabelPolygons, PaintTheLabelImageBackInOrder) {
 TEST(LabelPolygons, ARoundTripGivesBackAModelsSegmentation) {
   simulation::DriveSimulation sim(simulation::DefaultDrive::params());
   pipeline::TerrainPipeline segmenter(pipeline::test::shippedModel());
-  const std::map<int, std::string> names = {
-      {0, "unknown"}, {1, "grass"}, {2, "trees"}, {3, "road"}};
+  const std::map<int, std::string> names = defaultLabelNames();
   for (const int index : {0, 120}) {
     cv::Mat image, truth;
     common::StampedPose pose;

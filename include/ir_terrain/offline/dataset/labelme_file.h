@@ -26,8 +26,8 @@ struct LabelMeFile {
 };
 
 /// Reads a LabelMe JSON file. Throws FileFormatError naming the file and what is wrong: not JSON,
-/// no shapes, image size or path, a shape without label or with points of the wrong number for
-/// its type, an unknown shape type.
+/// no shapes or image size, a shape without label, with points of the wrong number for its type
+/// or far outside the image, an unknown shape type. (imagePath may be absent.)
 LabelMeFile readLabelMeFile(const std::string& path);
 
 /// Writes one, as labelme saves it (version, flags, shapes with group_id and flags, imagePath,

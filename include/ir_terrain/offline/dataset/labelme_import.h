@@ -14,6 +14,10 @@ namespace ir_terrain::offline::dataset {
 /// for value 0, "unlabelled", "unknown" and labelme's "_background_".
 std::map<std::string, int> defaultLabelValues();
 
+/// The name a label value gets in the LabelMe files `labels prelabel` writes: the class names,
+/// and "unknown" for 0.
+std::map<int, std::string> defaultLabelNames();
+
 /// Adds NAME=CLASS mappings ("grass_tall=grass", "water=0") to a table; CLASS is a class name,
 /// "unlabelled" or a label value 0-3. Throws InvalidParameter naming the mapping.
 void addLabelMappings(const std::vector<std::string>& mappings,
