@@ -459,8 +459,8 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
-  # The test drives and their bags, rendered at build time for the rostests and the export
-  # test; or, with IR_TERRAIN_TEST_DATA_FROM, those another build rendered: the sanitizer build
+  # The test drives and their bags, rendered at build time for the rostests; or, with
+  # IR_TERRAIN_TEST_DATA_FROM, those another build rendered: the sanitizer build
   # reads the Release build's (scripts/test --sanitize), which are an input to what it tests and
   # took it 2.3 CPU-minutes to render sanitized. Its own simulator and bag editor are tested
   # sanitized on small bags (SimulateCommand, BagEdit).

@@ -217,7 +217,8 @@ BagExportResult exportBag(const BagExportOptions& options,
   const BagTopic topic = chooseImageTopic(options.bag, options.image_topic, imageTopicsOf(bag));
   result.image_topic = topic.name;
   result.image_type = topic.type;
-  const fs::path out(options.out);
+  fs::path out = fs::path(options.out).lexically_normal();
+  if (out.filename().empty()) out = out.parent_path();  // "my_drive/"
   if (holdsFiles(out)) {
     throw common::FileFormatError(out.string() +
                                   " is not empty: export into a new or an empty folder");

@@ -121,7 +121,7 @@ TEST(Reconfigure, TheNextFramesFollowANewThreshold) {
   ros::AsyncSpinner spinner(1);
   spinner.start();
   ASSERT_TRUE(nodeletUp());
-  const int manager_pid = pidOfNode(kManager.substr(1));
+  const int manager_pid = pidOfNode(kManager);
   ASSERT_GT(manager_pid, 0) << "no process of the nodelet manager " << kManager;
   ASSERT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() > 0; }, 15.0,
                       "a subscriber on " + kCamera + " once /status has one"));
@@ -176,7 +176,7 @@ TEST(Reconfigure, TheNextFramesFollowANewThreshold) {
   EXPECT_DOUBLE_EQ(set, 0.009) << "the configuration the nodelet answered with";
   const auto [answered_after, after] = featuresOfNextFrames(200, "after the reconfiguration");
   // Still alive: the same manager process, its service answering, every frame answered.
-  EXPECT_EQ(pidOfNode(kManager.substr(1)), manager_pid) << "the nodelet manager died or restarted";
+  EXPECT_EQ(pidOfNode(kManager), manager_pid) << "the nodelet manager died or restarted";
   EXPECT_TRUE(serviceAnswers(kNodelet + "/set_parameters")) << "the nodelet is gone";
   ASSERT_EQ(answered_after, 3u) << "the nodelet stopped answering after the reconfiguration";
   EXPECT_LT(after, before / 4) << "features " << before << " -> " << after;

@@ -88,7 +88,7 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
       },
       10.0, "two more heartbeats of each side on " + bond));
 
-  const int pid = pidOfNode(manager_name);
+  const int pid = pidOfNode(manager);
   ASSERT_GT(pid, 0);
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   // Respawned: a new manager process, and labels again.
@@ -96,7 +96,7 @@ TEST(ManagerRestart, LabelsComeBackAfterTheManagerIsKilled) {
   int new_pid = -1;
   ASSERT_TRUE(waitFor(
       [&] {
-        new_pid = pidOfNode(manager_name);
+        new_pid = pidOfNode(manager);
         return new_pid > 0 && new_pid != pid;
       },
       30.0, "a new process of " + manager))

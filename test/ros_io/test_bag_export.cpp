@@ -260,9 +260,10 @@ TEST(BagExport, AFailedExportLeavesNothingBehind) {
   const BagExportOptions mixed = optionsFor(writeBag("mixed_again", odd), "failed_mixed");
   errorOf([&] { exportBag(mixed); });
   EXPECT_FALSE(fs::exists(mixed.out));
-  // An empty folder is taken, and filled.
+  // An empty folder is taken, and filled; named with a slash at its end too.
   BagExportOptions empty = optionsFor(writeBag("raw8_empty", {}), "into_empty");
   fs::create_directories(empty.out);
+  empty.out += "/";
   EXPECT_EQ(exportBag(empty).frames, kFrames);
   EXPECT_TRUE(fs::exists(fs::path(empty.out) / "images" / "000029.png"));
 }
