@@ -108,7 +108,8 @@ add_library(ir_terrain_core
   src/core/common/camera_intrinsics.cpp
   src/core/common/parameter_checks.cpp
   src/core/common/simd_level.cpp
-  src/core/common/terrain_class.cpp
+  src/core/common/class_set.cpp
+  src/core/common/class_set_file.cpp
   src/core/common/yaml_text_check.cpp
   src/core/features/integral_image.cpp
   src/core/features/fast_hessian.cpp
@@ -371,6 +372,7 @@ endif()
 # --- Core gtests: the same sources in both builds (catkin_add_gtest, or ctest) -------------
 set(IR_TERRAIN_CORE_TEST_SOURCES
   test/core/common/test_camera_intrinsics.cpp
+  test/core/common/test_class_set.cpp
   test/core/common/test_name_table.cpp
   test/core/common/test_simd_level.cpp
   test/core/features/test_integral_image.cpp

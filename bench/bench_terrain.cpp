@@ -188,10 +188,11 @@ BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_margin_0_05, learning::Neig
 BENCHMARK_CAPTURE(BM_ClassifyNn1500, exact_condensed_hart, learning::NeighborSearch::kExact, 0.0, 0)
     ->Unit(benchmark::kMicrosecond);
 
-void plantedFeatures(std::vector<cv::Point2f>& positions, cv::Mat& memberships) {
+void plantedFeatures(std::vector<cv::Point2f>& positions, cv::Mat& memberships,
+                     int class_count = 3) {
   cv::RNG rng(1);
   positions.resize(1500);
-  memberships.create(1500, common::kNumClasses, CV_32F);
+  memberships.create(1500, class_count, CV_32F);
   for (auto& p : positions) p = {rng.uniform(0.f, 640.f), rng.uniform(0.f, 512.f)};
   rng.fill(memberships, cv::RNG::UNIFORM, 0.0, 1.0);
 }
@@ -210,6 +211,27 @@ void BM_Segment1500(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Segment1500)->ArgName("grid")->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+
+// The cost of a class set's size (the default grid): memberships of 2, 3 (the method's), 4 and
+// 8 classes.
+void BM_Segment1500Classes(benchmark::State& state) {
+  std::vector<cv::Point2f> positions;
+  cv::Mat memberships;
+  plantedFeatures(positions, memberships, static_cast<int>(state.range(0)));
+  segmentation::MembershipSegmenter segmenter;
+  segmentation::Segmentation out;
+  for (auto _ : state) {
+    segmenter.segment(positions, memberships, {640, 512}, out);
+    benchmark::DoNotOptimize(out.labels.data);
+  }
+}
+BENCHMARK(BM_Segment1500Classes)
+    ->ArgName("classes")
+    ->Arg(2)
+    ->Arg(3)
+    ->Arg(4)
+    ->Arg(8)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_SegmentDirect1500(benchmark::State& state) {
   std::vector<cv::Point2f> positions;

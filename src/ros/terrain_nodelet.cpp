@@ -438,6 +438,15 @@ void TerrainNodelet::diagnosePipeline(diagnostic_updater::DiagnosticStatusWrappe
   status.add("frames with bad camera_info (not tracked)", bad_camera_info_);
   status.add("frames without a model (not processed)", without_model_);
   status.add("model", model_path_);
+  if (pipeline_) {
+    // What the label values mean: 1..N in this order (0 unknown).
+    const common::ClassSet& classes = pipeline_->model().classes;
+    std::string list;
+    for (int label = 1; label <= classes.size(); ++label) {
+      list += (label > 1 ? ", " : "") + std::to_string(label) + " " + classes.name(label);
+    }
+    status.add("label values", "0 unknown, " + list);
+  }
   status.add("odom frame", odom_frame_);
   status.add("base frame", base_frame_.empty() ? std::string("(the camera's)") : base_frame_);
   status.add("odom level",
@@ -672,7 +681,7 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
     color_pub_.publish(
         cv_bridge::CvImage(header, enc::BGR8,
                            visualization::overlayLabels(result_.image8, result_.segmentation.labels,
-                                                        overlay_alpha_))
+                                                        pipeline_->model().classes, overlay_alpha_))
             .toImageMsg());
   }
   if (confidence_pub_.getNumSubscribers() > 0) {
@@ -693,7 +702,7 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
   if (features_pub_.getNumSubscribers() > 0) {
     ir_terrain::TerrainFeatures msg;
     msg.header = header;
-    msg.class_names.assign(common::terrainClassNames().begin(), common::terrainClassNames().end());
+    msg.class_names = pipeline_->model().classes.names();
     msg.features.resize(result_.keypoints.size());
     for (size_t i = 0; i < result_.keypoints.size(); ++i) {
       const cv::KeyPoint& k = result_.keypoints[i];
@@ -704,7 +713,7 @@ void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
       f.response = k.response;
       f.laplacian_sign = static_cast<std::int8_t>(k.class_id);
       const float* m = result_.memberships.ptr<float>(static_cast<int>(i));
-      f.membership.assign(m, m + common::kNumClasses);
+      f.membership.assign(m, m + result_.memberships.cols);
       f.track_id = i < t.track_id.size() ? t.track_id[i] : -1;
       f.age = i < t.age.size() ? t.age[i] : 0;
     }

@@ -30,6 +30,19 @@ struct SplitResult {
   double ms_per_frame = 0;
 };
 
+// A model's predictions are label values of its class set: scoring them against a dataset
+// labelled with other classes would compare values that mean different things.
+void requireDatasetClasses(const std::string& file, const learning::TerrainModel& model,
+                           const offline::dataset::Dataset& dataset) {
+  if (model.classes.names() != dataset.classes().names()) {
+    throw common::InvalidInput(file + ": the model knows the classes " +
+                               model.classes.listOfNames() + " (label values 1-" +
+                               std::to_string(model.classes.size()) + "), but " + dataset.dir() +
+                               " is labelled with " + dataset.classes().listOfNames() +
+                               " (classes.yaml): evaluate a model trained on this class set");
+  }
+}
+
 std::string jsonNumber(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.4f", v);
@@ -99,6 +112,7 @@ int runEvaluate(const Arguments& args) {
   std::map<std::string, int> seen;
   for (const auto& file : model_files) {
     auto model = std::make_shared<learning::TerrainModel>(learning::loadModel(file));
+    requireDatasetClasses(file, *model, dataset);
     std::string key = model->name.empty() ? model->type() : model->name;
     if (seen[key]++) key += "-" + std::to_string(seen[key]);
     models.emplace_back(key, model);
@@ -143,6 +157,7 @@ int runEvaluate(const Arguments& args) {
       ProgressBar bar(key + " " + split, static_cast<int>(frames.size()));
       std::vector<offline::evaluation::ImageScore> scores;
       SplitResult& result = results[key][split];
+      result.confusion = offline::evaluation::ConfusionMatrix(dataset.classes());
       pipeline::FrameResult frame_result;
       double total_ms = 0;
       std::ofstream per_frame(dir / "per_frame.csv");
@@ -165,7 +180,8 @@ int runEvaluate(const Arguments& args) {
                         100 * score.error);
           cv::imwrite((dir / "frames" / (frames[i] + ".png")).string(),
                       offline::evaluation::drawSegmentationComparison(
-                          frame_result.image8, truth, frame_result.segmentation.labels, caption));
+                          frame_result.image8, truth, frame_result.segmentation.labels,
+                          dataset.classes(), caption));
         }
         char note[48];
         std::snprintf(note, sizeof(note), "error %.1f%%", 100 * score.error);
@@ -213,7 +229,13 @@ int runEvaluate(const Arguments& args) {
            << ", \"min\": " << jsonNumber(r.stats.min) << ", \"max\": " << jsonNumber(r.stats.max)
            << ", \"coverage\": " << jsonNumber(r.stats.coverage)
            << ", \"covered_error\": " << jsonNumber(r.stats.covered_error)
-           << ", \"frames\": " << r.stats.images
+           << ", \"frames\": " << r.stats.images << ", \"recall\": {";
+      // Per class: a class can vanish behind a good mean.
+      for (int c = 1; c <= dataset.classes().size(); ++c) {
+        json << (c > 1 ? ", " : "") << "\"" << dataset.classes().name(c)
+             << "\": " << jsonNumber(r.confusion.recall(c));
+      }
+      json << "}"
            << ", \"ms_per_frame\": " << jsonNumber(r.ms_per_frame) << "}";
     }
     json << "}" << (m + 1 < models.size() ? "," : "") << "\n";

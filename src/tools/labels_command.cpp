@@ -27,12 +27,13 @@ int runImport(const Arguments& args) {
                    "Rasterises the LabelMe JSON files of a folder into the dataset's labels/, as\n"
                    "labelme's own tools do: shapes in order, later ones over earlier ones;\n"
                    "polygons, rectangles and circles (lines and points mark no area: left out).\n"
-                   "Label names: grass, trees, road; unlabelled, unknown, _background_ for 0.");
+                   "Label names: the dataset's classes (classes.yaml; without one grass, trees,\n"
+                   "road); unlabelled, unknown, _background_ for 0.");
   p.addOption("labelme", "the folder of LabelMe JSON files (one per frame)", "");
   p.addOption("dataset", "the dataset folder whose labels/ they fill", "");
   p.addRepeated("map",
-                "NAME=CLASS: a label name of yours for a class (grass, trees, road, "
-                "unlabelled) or a label value 0-3, e.g. --map tall_grass=grass");
+                "NAME=CLASS: a label name of yours for a class of the dataset (e.g. grass, "
+                "unlabelled) or a label value, e.g. --map tall_grass=grass");
   if (!p.parse(args)) {
     std::printf("%s", p.usage().c_str());
     return 0;
@@ -42,9 +43,10 @@ int runImport(const Arguments& args) {
       "ir_terrain labels import: reading LabelMe's JSON needs nlohmann-json (Debian's "
       "nlohmann-json3-dev), which this build did not find");
 #else
-  std::map<std::string, int> values = offline::dataset::defaultLabelValues();
+  const common::ClassSet classes = offline::dataset::Dataset::open(p.get("dataset")).classes();
+  std::map<std::string, int> values = offline::dataset::defaultLabelValues(classes);
   try {
-    offline::dataset::addLabelMappings(p.getAll("map"), values);
+    offline::dataset::addLabelMappings(p.getAll("map"), classes, values);
   } catch (const common::InvalidParameter& e) {
     throw UsageError(std::string("ir_terrain labels import: ") + e.what());
   }
@@ -101,7 +103,9 @@ int runPrelabel(const Arguments& args) {
   pipeline::TerrainPipelineParams pipeline_params;
   pipeline_params.hold_frozen_frames = false;  // every frame on its own, repeats too
   pipeline::TerrainPipeline segmenter(model, pipeline_params);
-  const std::map<int, std::string> names = offline::dataset::defaultLabelNames();
+  // The model's class names: `labels import` maps them to the dataset's classes (classes.yaml),
+  // which may add classes the model does not know for people to draw.
+  const std::map<int, std::string> names = offline::dataset::defaultLabelNames(model->classes);
   const fs::path out(p.get("out"));
   for (const std::string& frame : frames) {
     if (!p.getFlag("overwrite") && fs::exists(out / (frame + ".json"))) {

@@ -9,6 +9,7 @@
 
 #include "argument_parser.h"
 #include "commands.h"
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/offline/simulation/drive_simulation.h"
@@ -58,6 +59,10 @@ int runSimulate(const Arguments& args) {
   p.addOption("vignetting", "relative brightness loss at the corners (0 = off)", "0.15");
   p.addOption("gain-drift", "relative amplitude of a slow gain drift (0 = off)", "0");
   p.addOption("bit-depth", "8 (mono8) or 16 (mono16, a narrow band of raw counts)", "8");
+  p.addOption("ponds",
+              "ponds per hectare (0-25): water, a fourth class (label 4, written to "
+              "classes.yaml); 0 keeps the method's three",
+              "0");
   p.addRepeated("texture", "CLASS=PNG: tile a grayscale image over class grass, trees or road");
   p.addOption("texture-tile", "metres covered by the width of a --texture image", "2");
   p.addOption("train", "frames in the default training split",
@@ -149,15 +154,21 @@ int runSimulate(const Arguments& args) {
   params.sensor.gain_drift = p.getDouble("gain-drift");
   params.sensor.bit_depth = bit_depth;
   params.texture_tile_m = p.getDouble("texture-tile");
+  params.world.ponds_per_hectare = p.getDouble("ponds");
+  try {
+    params.world.validate();
+  } catch (const common::InvalidParameter& e) {
+    throw UsageError(std::string("ir_terrain simulate: --ponds: ") + e.what());
+  }
   for (const auto& spec : p.getAll("texture")) {
     const auto eq = spec.find('=');
     if (eq == std::string::npos) {
       throw UsageError("ir_terrain simulate: --texture = '" + spec + "': expected CLASS=PNG");
     }
     const std::string name = spec.substr(0, eq), file = spec.substr(eq + 1);
-    common::TerrainClass cls;
+    int label = 0;
     try {
-      cls = common::terrainClassFromName(name);
+      label = common::ClassSet::method().labelOf(name);  // the textured classes
     } catch (const common::InvalidParameter& e) {
       throw UsageError(std::string("ir_terrain simulate: --texture: ") + e.what());
     }
@@ -165,7 +176,7 @@ int runSimulate(const Arguments& args) {
       throw UsageError("ir_terrain simulate: --texture " + spec + ": file '" + file +
                        "' does not exist");
     }
-    params.texture_files[static_cast<int>(cls) - 1] = file;
+    params.texture_files[label - 1] = file;
   }
   params.fitWorldToDrive(frames);
   const int train = p.getInt("train"), test = p.getInt("test");
@@ -179,7 +190,7 @@ int runSimulate(const Arguments& args) {
 
   offline::simulation::DriveSimulation sim(params);
   const std::string out = p.get("out");
-  offline::dataset::DatasetWriter writer(out, params.intrinsics);
+  offline::dataset::DatasetWriter writer(out, params.intrinsics, sim.world().classes());
 #ifdef IR_TERRAIN_WITH_ROSBAG
   std::unique_ptr<ros_io::DriveBagWriter> bag;
   if (p.has("bag")) {
@@ -231,8 +242,8 @@ int runSimulate(const Arguments& args) {
               split.train.size(), split.test.size());
   if (p.has("bag")) std::printf("simulate: bag %s\n", p.get("bag").c_str());
   if (p.has("contact-sheet")) {
-    const cv::Mat sheet =
-        offline::visualization::makeContactSheet(sheet_images, sheet_labels, captions, 2, 640);
+    const cv::Mat sheet = offline::visualization::makeContactSheet(
+        sheet_images, sheet_labels, captions, sim.world().classes(), 2, 640);
     if (!cv::imwrite(p.get("contact-sheet"), sheet)) {
       throw common::FileFormatError(p.get("contact-sheet") + ": cannot write the contact sheet");
     }

@@ -38,14 +38,27 @@ std::vector<int> parseLayers(const std::string& text) {
   return layers;
 }
 
-std::string perClass(const std::array<int, common::kNumClasses>& counts) {
+std::string perClass(const common::ClassSet& classes, const std::vector<int>& counts) {
   std::ostringstream out;
   int total = 0;
-  for (int c = 0; c < common::kNumClasses; ++c) {
-    out << (c ? ", " : "") << common::terrainClassNames()[c] << " " << counts[c];
+  for (int c = 0; c < classes.size(); ++c) {
+    out << (c ? ", " : "") << classes.name(c + 1) << " " << counts[c];
     total += counts[c];
   }
   return std::to_string(total) + " (" + out.str() + ")";
+}
+
+// A class the classifier never sees is a class it never predicts: said, not hidden in a mean.
+void warnAboutMissingClasses(const common::ClassSet& classes, const std::vector<int>& counts,
+                             const char* stage) {
+  for (int c = 0; c < classes.size(); ++c) {
+    if (counts[c] == 0) {
+      std::fprintf(stderr,
+                   "train: warning: class '%s' has no feature %s: the model will never "
+                   "predict it\n",
+                   classes.name(c + 1).c_str(), stage);
+    }
+  }
 }
 
 }  // namespace
@@ -125,8 +138,10 @@ int runTrain(const Arguments& args) {
   extract_bar.finish();
   if (set.size() == 0)
     throw common::InvalidInput("no labelled feature found in the training frames");
-  std::printf("train: %zu frames, %s features\n", frames.size(),
-              perClass(set.countPerClass()).c_str());
+  std::printf("train: %zu frames, %d classes (%s), %s features\n", frames.size(),
+              set.classes.size(), set.classes.listOfNames().c_str(),
+              perClass(set.classes, set.countPerClass()).c_str());
+  warnAboutMissingClasses(set.classes, set.countPerClass(), "in the labelled training frames");
 
   learning::TrainingSummary summary;
   summary.dataset = std::filesystem::absolute(p.get("dataset")).string();
@@ -140,7 +155,8 @@ int runTrain(const Arguments& args) {
     summary.editing_k = editing.k;
     summary.editing_min_agreeing = editing.min_agreeing;
     std::printf("train: editing (k = %d, min agreeing = %d) kept %s\n", editing.k,
-                editing.min_agreeing, perClass(report.after).c_str());
+                editing.min_agreeing, perClass(set.classes, report.after).c_str());
+    warnAboutMissingClasses(set.classes, report.after, "left after editing");
   }
   summary.kept = set.countPerClass();
 
@@ -165,7 +181,8 @@ int runTrain(const Arguments& args) {
   if (tp.classifier == learning::ClassifierKind::kNearestNeighbor && tp.condense) {
     summary.condensing_margin = tp.condensing.margin;
     std::printf("train: condensing (margin %g, %d passes) kept %s prototypes\n",
-                tp.condensing.margin, condensing.passes, perClass(condensing.after).c_str());
+                tp.condensing.margin, condensing.passes,
+                perClass(set.classes, condensing.after).c_str());
   }
 
   // Held-out accuracy before saving, so that the model records how well it did when made.
@@ -198,6 +215,7 @@ int runTrain(const Arguments& args) {
 
   learning::TerrainModel model;
   model.name = p.has("name") ? p.get("name") : toString(tp.classifier);
+  model.classes = set.classes;
   model.features = extraction.features;
   model.training = summary;
   model.classifier = classifier;

@@ -124,7 +124,7 @@ void readEverything(const std::string& dir) {
         cv::minMaxLoc(labels, nullptr, &max_label);
       }
       if (labels.type() != CV_8UC1 || labels.size() != image.size() ||
-          max_label > ir_terrain::common::kNumClasses) {
+          max_label > dataset.classes().size()) {
         brokenPromise("labels of " + name + " do not match the image or hold unknown values");
       }
     } catch (const ir_terrain::common::FileFormatError&) {

@@ -42,10 +42,17 @@ std::shared_ptr<const TerrainModel> smallNearestNeighborModel() {
   cv::RNG rng(3);
   rng.fill(descriptors, cv::RNG::UNIFORM, -0.5, 0.5);
   std::vector<int> labels(descriptors.rows);
-  for (int i = 0; i < descriptors.rows; ++i) labels[i] = 1 + i % ir_terrain::common::kNumClasses;
+  // Eight classes: memberships wider than one vector in the segmentation.
+  std::vector<ir_terrain::common::TerrainClassInfo> classes;
+  for (int c = 1; c <= 8; ++c) {
+    classes.push_back(
+        {"class" + std::to_string(c), ir_terrain::common::paletteColor(c), c % 2 == 1});
+  }
+  for (int i = 0; i < descriptors.rows; ++i) labels[i] = 1 + i % 8;
   auto nn = std::make_shared<ir_terrain::learning::NearestNeighborClassifier>();
-  nn->train(descriptors, labels);
+  nn->train(descriptors, labels, 8);
   auto model = std::make_shared<TerrainModel>();
+  model->classes = ir_terrain::common::ClassSet(std::move(classes));
   model->classifier = nn;
   return model;
 }
@@ -62,14 +69,15 @@ const std::shared_ptr<const TerrainModel>& model(int choice) {
   std::abort();
 }
 
-void checkResult(const cv::Mat& image, const ir_terrain::pipeline::FrameResult& r) {
+void checkResult(const cv::Mat& image, const ir_terrain::pipeline::FrameResult& r,
+                 int class_count) {
   const ir_terrain::segmentation::Segmentation& s = r.segmentation;
   if (s.labels.type() != CV_8UC1 || s.labels.size() != image.size()) {
     brokenPromise("label image of another size or type", image);
   }
   double max_label = 0;
   cv::minMaxLoc(s.labels, nullptr, &max_label);
-  if (max_label > ir_terrain::common::kNumClasses) brokenPromise("unknown label value", image);
+  if (max_label > class_count) brokenPromise("unknown label value", image);
   if (s.confidence.type() != CV_32FC1 || s.confidence.size() != image.size() ||
       !cv::checkRange(s.confidence, true, nullptr, 0.0, 1.0001)) {
     brokenPromise("confidence of another size or outside [0, 1]", image);
@@ -114,6 +122,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   ir_terrain::pipeline::TerrainPipelineParams params;
   params.tracking.enabled = true;
   ir_terrain::pipeline::TerrainPipeline pipeline(model(flags & 3), params);
+  const int class_count = model(flags & 3)->classes.size();
   ir_terrain::pipeline::FrameResult result;
   const bool tracking = flags & 4;
   const auto intrinsics = ir_terrain::common::CameraIntrinsics::fromFieldOfView(
@@ -129,7 +138,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
     return 0;
   }
   if (!supported) brokenPromise("accepted", image);
-  checkResult(image, result);
+  checkResult(image, result, class_count);
   if (tracking) {
     // The next frame: the scene moved a few pixels right and down.
     const int dx = std::min(3, image.cols - 1), dy = std::min(2, image.rows - 1);
@@ -137,7 +146,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
     image(cv::Rect(0, 0, image.cols - dx, image.rows - dy))
         .copyTo(next(cv::Rect(dx, dy, image.cols - dx, image.rows - dy)));
     pipeline.process(next, 10.0 + 1.0 / 30, intrinsics, result);
-    checkResult(next, result);
+    checkResult(next, result, class_count);
   }
   return 0;
 }

@@ -46,7 +46,7 @@ void checkClassifies(const ir_terrain::learning::TerrainModel& model) {
   cv::Mat descriptors(3, size, CV_32F), memberships;
   cv::randu(descriptors, -1.0, 1.0);
   model.classifier->classify(descriptors, memberships);
-  if (memberships.rows != 3 || memberships.cols != ir_terrain::common::kNumClasses ||
+  if (memberships.rows != 3 || memberships.cols != model.classes.size() ||
       memberships.type() != CV_32F || !cv::checkRange(memberships, true, nullptr, 0.0, 1.0001)) {
     std::fprintf(stderr, "loaded model gives memberships outside [0, 1]\n");
     std::abort();

@@ -10,11 +10,13 @@ namespace ir_terrain::learning {
 
 class MlpClassifier : public TerrainClassifier {
  public:
-  /// `kind` is kMlpRprop or kMlpLm (the trainer); throws InvalidParameter for kNearestNeighbor.
+  /// `kind` is kMlpRprop or kMlpLm (the trainer); throws InvalidParameter for kNearestNeighbor
+  /// and for an output layer of fewer than two units (one per class).
   MlpClassifier(Mlp mlp, ClassifierKind kind, int epochs = 0, double best_validation_mse = 0);
 
   ClassifierKind kind() const override { return kind_; }
   int descriptorSize() const override { return mlp_.inputSize(); }
+  int classCount() const override { return mlp_.outputSize(); }
   void classify(const cv::Mat& descriptors, cv::Mat& memberships) const override;
 
   const Mlp& mlp() const { return mlp_; }

@@ -50,16 +50,18 @@ class NearestNeighborClassifier : public TerrainClassifier {
  public:
   explicit NearestNeighborClassifier(const NearestNeighborParams& params = {});
 
-  /// Stores the prototypes (copied) and builds the index. d0 is measured from the rows of
-  /// `training_features` (the whole training set the prototypes were chosen from), or from the
-  /// prototypes themselves when it is empty.
-  void train(const cv::Mat& descriptors, const std::vector<int>& labels,
+  /// Stores the prototypes (copied, labels 1..class_count) and builds the index. d0 is measured
+  /// from the rows of `training_features` (the whole training set the prototypes were chosen
+  /// from), or from the prototypes themselves when it is empty.
+  void train(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count,
              const cv::Mat& training_features = cv::Mat());
   /// Restores a trained classifier (model files): no measuring, d0 as stored.
-  void restore(const cv::Mat& descriptors, const std::vector<int>& labels, double typical_distance);
+  void restore(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count,
+               double typical_distance);
 
   ClassifierKind kind() const override { return ClassifierKind::kNearestNeighbor; }
   int descriptorSize() const override { return descriptors_.cols; }
+  int classCount() const override { return class_count_; }
   bool trained() const { return !descriptors_.empty(); }
   void classify(const cv::Mat& descriptors, cv::Mat& memberships) const override;
 
@@ -80,6 +82,7 @@ class NearestNeighborClassifier : public TerrainClassifier {
   PrunedPrototypeSearch pruned_;
   DescriptorIndex flann_;
   double typical_distance_ = 1.0;
+  int class_count_ = 0;
 };
 
 }  // namespace ir_terrain::learning

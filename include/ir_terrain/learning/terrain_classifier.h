@@ -1,5 +1,6 @@
 // What every feature classifier of the project promises: for each descriptor row, a membership
-// per terrain class in [0, 1] (column c is class c + 1), from which segmentation builds labels.
+// per terrain class in [0, 1] (column c is the class of label value c + 1 in the model's class
+// set, class_set.h), from which segmentation builds labels.
 #pragma once
 
 #include <string>
@@ -36,7 +37,9 @@ class TerrainClassifier {
   std::string type() const { return toString(kind()); }
   /// Columns a descriptor must have.
   virtual int descriptorSize() const = 0;
-  /// `descriptors`: CV_32F, N x descriptorSize(); `memberships`: CV_32F, N x kNumClasses.
+  /// Classes it tells apart: the columns of its memberships.
+  virtual int classCount() const = 0;
+  /// `descriptors`: CV_32F, N x descriptorSize(); `memberships`: CV_32F, N x classCount().
   /// Throws InvalidInput for descriptors of another width or type.
   virtual void classify(const cv::Mat& descriptors, cv::Mat& memberships) const = 0;
 };

@@ -46,7 +46,7 @@ struct FrameResult {
   cv::Mat image8;  ///< the 8-bit image the features were computed on
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;  ///< CV_32F, one row per keypoint
-  cv::Mat memberships;  ///< CV_32F, keypoints x kNumClasses
+  cv::Mat memberships;  ///< CV_32F, keypoints x the model's classes
   int classified = 0;   ///< features the classifier ran on (the others kept a tracked membership)
   segmentation::Segmentation segmentation;
   tracking::TrackingFrame tracking;  ///< state "off" without tracking
@@ -83,7 +83,8 @@ class TerrainPipeline {
   void setFeatureParams(const features::USurfParams& params);
 
   /// Replaces the model between frames (its feature settings too). Tracking goes on unless
-  /// the descriptor layout changed. Throws InvalidInput for a null model; `*this` unchanged.
+  /// the descriptor layout or the class count changed. Throws InvalidInput for a null model;
+  /// `*this` unchanged.
   void setModel(std::shared_ptr<const learning::TerrainModel> model);
 
   const TerrainPipelineParams& params() const { return params_; }

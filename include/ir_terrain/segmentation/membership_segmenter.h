@@ -18,8 +18,6 @@
 
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/common/terrain_class.h"
-
 namespace ir_terrain::segmentation {
 
 struct SegmentationParams {
@@ -31,7 +29,7 @@ struct SegmentationParams {
 };
 
 struct Segmentation {
-  cv::Mat labels;      ///< CV_8UC1, values 0..kNumClasses
+  cv::Mat labels;      ///< CV_8UC1, values 0..N (N classes: the memberships' columns)
   cv::Mat confidence;  ///< CV_32FC1, the winning membership, 0 where unknown
 };
 
@@ -39,8 +37,8 @@ class MembershipSegmenter {
  public:
   explicit MembershipSegmenter(const SegmentationParams& params = {});
 
-  /// `positions`: feature centres in pixels; `memberships`: CV_32F, positions.size() x
-  /// kNumClasses. Output images have `image_size`.
+  /// `positions`: feature centres in pixels; `memberships`: CV_32F, positions.size() x N for N
+  /// classes (2-16, column c for label value c + 1). Output images have `image_size`.
   void segment(const std::vector<cv::Point2f>& positions, const cv::Mat& memberships,
                const cv::Size& image_size, Segmentation& out);
 

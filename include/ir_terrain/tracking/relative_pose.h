@@ -77,6 +77,7 @@
 // height changes (pitching body, suspension) which enter the scale one to one.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -174,15 +175,16 @@ class RelativePoseEstimator {
   explicit RelativePoseEstimator(const RelativePoseParams& params);
 
   /// Relative pose from matched pixel positions pts1[i] (frame 1) <-> pts2[i] (frame 2).
-  /// `classes` holds the terrain class of each match (see terrain_class.h) or is empty (no
-  /// scale then). Throws InvalidInput when the sizes differ or a point is not finite, and
-  /// InvalidParameter when the intrinsics are not valid. Deterministic.
-  /// `prior`, when given, is a predicted camera2_T_camera1 (e.g. from the pose filters): its
-  /// rotation and translation direction seed the calibrated refinement in place of the global
-  /// search over directions of t, which costs most of the time (measured: about 150 ms against
-  /// a few ms per frame on the simulated drive).
+  /// `on_ground` holds 1 for each match whose feature lies on the ground (its class is a ground
+  /// class, class_set.h) and 0 otherwise, or is empty (no scale then). Throws InvalidInput when the
+  /// sizes differ or a point is not finite, and InvalidParameter when the intrinsics are not valid.
+  /// Deterministic. `prior`, when given, is a predicted camera2_T_camera1 (e.g. from the pose
+  /// filters): its rotation and translation direction seed the calibrated refinement in place of
+  /// the global search over directions of t, which costs most of the time (measured: about 150 ms
+  /// against a few ms per frame on the simulated drive).
   RelativePose estimate(const std::vector<cv::Point2f>& pts1, const std::vector<cv::Point2f>& pts2,
-                        const std::vector<int>& classes, const common::CameraIntrinsics& K,
+                        const std::vector<std::uint8_t>& on_ground,
+                        const common::CameraIntrinsics& K,
                         const Eigen::Isometry3d* prior = nullptr) const;
 
   const RelativePoseParams& params() const { return params_; }

@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 
 #include "ir_terrain/common/camera_intrinsics.h"
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/tracking/feature_matcher.h"
 #include "ir_terrain/tracking/pose_filter.h"
 #include "ir_terrain/tracking/relative_pose.h"
@@ -131,10 +132,11 @@ class TerrainTracker {
   /// The previous frame's membership of feature j (valid after match()).
   const float* previousMembership(int j) const { return previous_.memberships.ptr<float>(j); }
   /// Step 2, after classification (and after match() on the same frame): `memberships` of the
-  /// current features (CV_32F, N x 3).
+  /// current features (CV_32F, a row per feature, a column per class of `classes`); features
+  /// whose strongest class is a ground class give the height scale.
   void finish(double stamp, const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& descriptors,
-              const cv::Mat& memberships, const common::CameraIntrinsics& intrinsics,
-              TrackingFrame& out);
+              const cv::Mat& memberships, const common::ClassSet& classes,
+              const common::CameraIntrinsics& intrinsics, TrackingFrame& out);
 
   /// A frame that repeats the last one (a thermal camera's flat-field correction freezes the
   /// image for 1-3 s while the rover moves on): nothing is measured, the filters and the last

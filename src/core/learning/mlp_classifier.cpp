@@ -1,7 +1,7 @@
 #include "ir_terrain/learning/mlp_classifier.h"
 
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::learning {
 
@@ -14,16 +14,18 @@ MlpClassifier::MlpClassifier(Mlp mlp, ClassifierKind kind, int epochs, double be
     throw common::InvalidParameter(std::string("MLP classifier of kind '") + toString(kind_) +
                                    "': must be mlp-rprop or mlp-lm");
   }
-  if (mlp_.outputSize() != common::kNumClasses) {
+  if (mlp_.outputSize() < common::ClassSet::kMinClasses ||
+      mlp_.outputSize() > common::ClassSet::kMaxClasses) {
     throw common::InvalidParameter("MLP output layer has " + std::to_string(mlp_.outputSize()) +
-                                   " units: a terrain classifier needs " +
-                                   std::to_string(common::kNumClasses));
+                                   " units: a terrain classifier needs one per class (" +
+                                   std::to_string(common::ClassSet::kMinClasses) + "-" +
+                                   std::to_string(common::ClassSet::kMaxClasses) + ")");
   }
 }
 
 void MlpClassifier::classify(const cv::Mat& descriptors, cv::Mat& memberships) const {
   if (descriptors.empty()) {  // a frame without features
-    memberships.create(0, common::kNumClasses, CV_32F);
+    memberships.create(0, classCount(), CV_32F);
     return;
   }
   if (descriptors.type() != CV_32F ||

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::learning {
 
@@ -44,7 +44,13 @@ NearestNeighborClassifier::NearestNeighborClassifier(const NearestNeighborParams
 
 namespace {
 
-void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels) {
+void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count) {
+  if (class_count < common::ClassSet::kMinClasses || class_count > common::ClassSet::kMaxClasses) {
+    throw common::InvalidInput("nearest-neighbour training set: " + std::to_string(class_count) +
+                               " classes (a class set has " +
+                               std::to_string(common::ClassSet::kMinClasses) + "-" +
+                               std::to_string(common::ClassSet::kMaxClasses) + ")");
+  }
   if (descriptors.type() != CV_32F || descriptors.rows < 2) {
     throw common::InvalidInput(
         "nearest-neighbour training set: need at least 2 CV_32F descriptors");
@@ -54,10 +60,9 @@ void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels
                                " labels for " + std::to_string(descriptors.rows) + " descriptors");
   }
   for (int l : labels) {
-    if (l < 1 || l > common::kNumClasses) {
+    if (l < 1 || l > class_count) {
       throw common::InvalidInput("nearest-neighbour training set: label " + std::to_string(l) +
-                                 " is not a terrain class (1-" +
-                                 std::to_string(common::kNumClasses) + ")");
+                                 " is not a terrain class (1-" + std::to_string(class_count) + ")");
     }
   }
 }
@@ -82,20 +87,21 @@ void NearestNeighborClassifier::knn(const cv::Mat& queries, int k, cv::Mat& indi
 }
 
 void NearestNeighborClassifier::restore(const cv::Mat& descriptors, const std::vector<int>& labels,
-                                        double typical_distance) {
-  checkTrainingSet(descriptors, labels);
+                                        int class_count, double typical_distance) {
+  checkTrainingSet(descriptors, labels, class_count);
   if (!(typical_distance > 0 && std::isfinite(typical_distance))) {
     throw common::InvalidInput("nearest-neighbour typical distance must be finite and > 0");
   }
   descriptors_ = descriptors.clone();
   labels_ = labels;
+  class_count_ = class_count;
   typical_distance_ = typical_distance;
   buildIndex();
 }
 
 void NearestNeighborClassifier::train(const cv::Mat& descriptors, const std::vector<int>& labels,
-                                      const cv::Mat& training_features) {
-  checkTrainingSet(descriptors, labels);
+                                      int class_count, const cv::Mat& training_features) {
+  checkTrainingSet(descriptors, labels, class_count);
   const cv::Mat& reference = training_features.empty() ? descriptors : training_features;
   if (reference.type() != CV_32F || reference.cols != descriptors.cols) {
     throw common::InvalidInput("nearest-neighbour training features must be CV_32F with " +
@@ -103,6 +109,7 @@ void NearestNeighborClassifier::train(const cv::Mat& descriptors, const std::vec
   }
   descriptors_ = descriptors.clone();
   labels_ = labels;
+  class_count_ = class_count;
   buildIndex();
   // d0: median distance from each training feature to its nearest prototype other than itself
   // (the first neighbour at a distance > 0: exact duplicates say nothing about the spread).
@@ -135,7 +142,7 @@ double NearestNeighborClassifier::strength(double distance) const {
 void NearestNeighborClassifier::classify(const cv::Mat& descriptors, cv::Mat& memberships) const {
   if (!trained()) throw common::InvalidInput("nearest-neighbour classifier used before training");
   if (descriptors.empty()) {  // a frame without features
-    memberships.create(0, common::kNumClasses, CV_32F);
+    memberships.create(0, class_count_, CV_32F);
     return;
   }
   if (descriptors.type() != CV_32F ||
@@ -145,7 +152,7 @@ void NearestNeighborClassifier::classify(const cv::Mat& descriptors, cv::Mat& me
                                std::to_string(descriptors.cols) + " (type " +
                                std::to_string(descriptors.type()) + ")");
   }
-  memberships.create(descriptors.rows, common::kNumClasses, CV_32F);
+  memberships.create(descriptors.rows, class_count_, CV_32F);
   memberships.setTo(0);
   cv::Mat indices, distances;
   knn(descriptors, params_.k, indices, distances);

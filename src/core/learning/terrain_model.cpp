@@ -32,12 +32,17 @@ void writeFeatures(cv::FileStorage& fs, const features::USurfParams& f) {
   fs << "}";
 }
 
-void writeTraining(cv::FileStorage& fs, const TrainingSummary& t) {
+// Per-class counts; none (a model made without a training set) are written as zeros.
+std::vector<int> countsOf(const std::vector<int>& counts, int class_count) {
+  return counts.empty() ? std::vector<int>(class_count, 0) : counts;
+}
+
+void writeTraining(cv::FileStorage& fs, const TrainingSummary& t, int class_count) {
   fs << "training"
      << "{";
   fs << "dataset" << t.dataset << "split" << t.split << "frames" << t.frames;
-  fs << "extracted" << std::vector<int>(t.extracted.begin(), t.extracted.end());
-  fs << "kept" << std::vector<int>(t.kept.begin(), t.kept.end());
+  fs << "extracted" << countsOf(t.extracted, class_count);
+  fs << "kept" << countsOf(t.kept, class_count);
   fs << "seconds" << t.seconds << "min_label_purity" << t.min_label_purity;
   fs << "editing_k" << t.editing_k << "editing_min_agreeing" << t.editing_min_agreeing;
   fs << "condensing_margin" << t.condensing_margin;
@@ -185,17 +190,71 @@ features::USurfParams readFeatures(const Reader& r) {
   return f;
 }
 
-TrainingSummary readTraining(const Reader& r, int version) {
+// Version 4: class_names, class_colors (r g b per class) and class_ground (1 or 0 per class);
+// before it, the method's three.
+common::ClassSet readClasses(const Reader& r, int version) {
+  const cv::FileNode names = r.node("class_names");
+  if (!names.isSeq()) r.fail("class_names", "is not a list");
+  std::vector<std::string> class_names;
+  for (const auto& n : names) {
+    if (!n.isString()) r.fail("class_names", "holds a value that is not a name");
+    class_names.push_back(static_cast<std::string>(n));
+  }
+  if (version < 4) {
+    if (class_names != common::ClassSet::method().names()) {
+      r.fail("class_names",
+             "must be [grass, trees, road] in a version " + std::to_string(version) + " file");
+    }
+    return common::ClassSet::method();
+  }
+  const int n = static_cast<int>(class_names.size());
+  const std::vector<int> colors = r.integers("class_colors");
+  if (static_cast<int>(colors.size()) != 3 * n) {
+    r.fail("class_colors", "has " + std::to_string(colors.size()) + " values for " +
+                               std::to_string(n) + " classes (r, g, b for each)");
+  }
+  const std::vector<int> ground = r.integers("class_ground");
+  if (static_cast<int>(ground.size()) != n)
+    r.fail("class_ground", "must hold one 0 or 1 per class");
+  std::vector<common::TerrainClassInfo> classes;
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (colors[3 * i + k] < 0 || colors[3 * i + k] > 255)
+        r.fail("class_colors", "holds " + std::to_string(colors[3 * i + k]) + ", not in [0, 255]");
+    }
+    if (ground[i] != 0 && ground[i] != 1) r.fail("class_ground", "holds a value other than 0 or 1");
+    const cv::Vec3b bgr(static_cast<std::uint8_t>(colors[3 * i + 2]),
+                        static_cast<std::uint8_t>(colors[3 * i + 1]),
+                        static_cast<std::uint8_t>(colors[3 * i]));
+    classes.push_back({class_names[i], bgr, ground[i] == 1});
+  }
+  try {
+    return common::ClassSet(std::move(classes));
+  } catch (const common::InvalidParameter& e) {
+    r.fail("class_names", std::string("is not a class set: ") + e.what());
+  }
+}
+
+void writeClasses(cv::FileStorage& fs, const common::ClassSet& classes) {
+  std::vector<int> colors, ground;
+  for (const common::TerrainClassInfo& c : classes.classes()) {
+    colors.insert(colors.end(), {c.bgr[2], c.bgr[1], c.bgr[0]});
+    ground.push_back(c.ground ? 1 : 0);
+  }
+  fs << "class_names" << classes.names();
+  fs << "class_colors" << colors;
+  fs << "class_ground" << ground;
+}
+
+TrainingSummary readTraining(const Reader& r, int version, int class_count) {
   TrainingSummary t;
   t.dataset = r.text("training.dataset");
   t.split = r.text("training.split");
   t.frames = r.integer("training.frames", 0, 1 << 30);
   for (const char* field : {"training.extracted", "training.kept"}) {
     const std::vector<int> v = r.integers(field);
-    if (static_cast<int>(v.size()) != common::kNumClasses)
-      r.fail(field, "must hold one count per class");
-    auto& dst = std::string(field) == "training.extracted" ? t.extracted : t.kept;
-    std::copy(v.begin(), v.end(), dst.begin());
+    if (static_cast<int>(v.size()) != class_count) r.fail(field, "must hold one count per class");
+    (std::string(field) == "training.extracted" ? t.extracted : t.kept) = v;
   }
   t.seconds = r.number("training.seconds");
   t.min_label_purity = r.number("training.min_label_purity");
@@ -213,7 +272,7 @@ TrainingSummary readTraining(const Reader& r, int version) {
 }
 
 std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int version,
-                                                       int descriptor_size) {
+                                                       int descriptor_size, int class_count) {
   NearestNeighborParams p;
   p.k = r.integer("nn.k", 1, 50);
   p.sigma_factor = r.number("nn.sigma_factor");
@@ -255,12 +314,15 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int vers
   }
   std::vector<int> label_vector(labels.begin<int>(), labels.end<int>());
   for (int l : label_vector) {
-    if (l < 1 || l > common::kNumClasses) r.fail("nn.labels", "holds label " + std::to_string(l));
+    if (l < 1 || l > class_count) {
+      r.fail("nn.labels", "holds label " + std::to_string(l) + ", not a class (1-" +
+                              std::to_string(class_count) + ")");
+    }
   }
   std::shared_ptr<NearestNeighborClassifier> nn;
   try {
     nn = std::make_shared<NearestNeighborClassifier>(p);
-    nn->restore(descriptors, label_vector, d0);
+    nn->restore(descriptors, label_vector, class_count, d0);
   } catch (const common::Error& e) {
     r.fail("nn", std::string("cannot be restored: ") + e.what());
   }
@@ -268,7 +330,7 @@ std::shared_ptr<TerrainClassifier> readNearestNeighbor(const Reader& r, int vers
 }
 
 std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, ClassifierKind kind,
-                                           int descriptor_size) {
+                                           int descriptor_size, int class_count) {
   const std::vector<int> sizes = r.integers("mlp.layer_sizes");
   if (sizes.size() < 2) r.fail("mlp.layer_sizes", "needs at least an input and an output layer");
   for (int s : sizes) {
@@ -280,10 +342,10 @@ std::shared_ptr<TerrainClassifier> readMlp(const Reader& r, ClassifierKind kind,
                                   " inputs but features.descriptor_size is " +
                                   std::to_string(descriptor_size));
   }
-  if (sizes.back() != common::kNumClasses) {
+  if (sizes.back() != class_count) {
     r.fail("mlp.layer_sizes", "ends with " + std::to_string(sizes.back()) +
                                   " outputs, expected one per class (" +
-                                  std::to_string(common::kNumClasses) + ")");
+                                  std::to_string(class_count) + ")");
   }
   // Count the weights the shape needs (in 64 bits: a corrupt shape can need more than an int
   // holds) and compare with the file before building a network of that shape.
@@ -331,22 +393,17 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
   const std::optional<ClassifierKind> kind = common::findNamed(kClassifierKindNames, type);
   if (!kind)
     r.fail("type", "= '" + type + "': expected " + common::listOfNames(kClassifierKindNames));
-  const cv::FileNode names = r.node("class_names");
-  std::vector<std::string> class_names;
-  for (const auto& n : names) class_names.push_back(static_cast<std::string>(n));
-  if (class_names != std::vector<std::string>(common::terrainClassNames().begin(),
-                                              common::terrainClassNames().end())) {
-    r.fail("class_names", "must be [grass, trees, road]");
-  }
   TerrainModel model;
   model.name = r.text("name");
+  model.classes = readClasses(r, version);
+  const int class_count = model.classes.size();
   model.features = readFeatures(r);
-  model.training = readTraining(r, version);
+  model.training = readTraining(r, version, class_count);
   const int descriptor_size =
       4 * model.features.descriptor.subregions * model.features.descriptor.subregions;
   model.classifier = *kind == ClassifierKind::kNearestNeighbor
-                         ? readNearestNeighbor(r, version, descriptor_size)
-                         : readMlp(r, *kind, descriptor_size);
+                         ? readNearestNeighbor(r, version, descriptor_size, class_count)
+                         : readMlp(r, *kind, descriptor_size, class_count);
   return model;
 }
 
@@ -354,6 +411,18 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
 
 void saveModel(const std::string& path, const TerrainModel& model) {
   if (!model.classifier) throw common::InvalidInput("saveModel: the model has no classifier");
+  if (model.classifier->classCount() != model.classes.size()) {
+    throw common::InvalidInput(
+        "saveModel: the classifier tells " + std::to_string(model.classifier->classCount()) +
+        " classes apart but the model names " + std::to_string(model.classes.size()));
+  }
+  for (const std::vector<int>* counts : {&model.training.extracted, &model.training.kept}) {
+    if (!counts->empty() && static_cast<int>(counts->size()) != model.classes.size()) {
+      throw common::InvalidInput("saveModel: the training summary counts " +
+                                 std::to_string(counts->size()) + " classes, the model names " +
+                                 std::to_string(model.classes.size()));
+    }
+  }
   cv::FileStorage fs;
   // The NN model holds its whole training set: matrices in base64 take a third of the text's
   // size. MLP weights stay readable text.
@@ -370,11 +439,9 @@ void saveModel(const std::string& path, const TerrainModel& model) {
   fs << "version" << kModelFormatVersion;
   fs << "type" << model.type();
   fs << "name" << (model.name.empty() ? model.type() : model.name);
-  fs << "class_names"
-     << std::vector<std::string>(common::terrainClassNames().begin(),
-                                 common::terrainClassNames().end());
+  writeClasses(fs, model.classes);
   writeFeatures(fs, model.features);
-  writeTraining(fs, model.training);
+  writeTraining(fs, model.training, model.classes.size());
   if (const auto* nn = dynamic_cast<const NearestNeighborClassifier*>(model.classifier.get())) {
     fs << "nn"
        << "{";

@@ -38,6 +38,20 @@ void TerrainPipelineParams::validate() const {
   tracking.validate();
 }
 
+namespace {
+
+void checkModel(const learning::TerrainModel* model) {
+  if (!model || !model->classifier) throw common::InvalidInput("terrain pipeline: no model");
+  if (model->classifier->classCount() != model->classes.size()) {
+    throw common::InvalidInput("terrain pipeline: the classifier tells " +
+                               std::to_string(model->classifier->classCount()) +
+                               " classes apart but the model names " +
+                               std::to_string(model->classes.size()));
+  }
+}
+
+}  // namespace
+
 TerrainPipeline::TerrainPipeline(std::shared_ptr<const learning::TerrainModel> model,
                                  const TerrainPipelineParams& params)
     : model_(std::move(model)),
@@ -46,7 +60,7 @@ TerrainPipeline::TerrainPipeline(std::shared_ptr<const learning::TerrainModel> m
       usurf_(model_ ? model_->features : features::USurfParams()),
       segmenter_(params.segmentation),
       tracker_(params.tracking) {
-  if (!model_ || !model_->classifier) throw common::InvalidInput("terrain pipeline: no model");
+  checkModel(model_.get());
   params_.validate();
 }
 
@@ -70,9 +84,11 @@ void TerrainPipeline::setFeatureParams(const features::USurfParams& params) {
 }
 
 void TerrainPipeline::setModel(std::shared_ptr<const learning::TerrainModel> model) {
-  if (!model || !model->classifier) throw common::InvalidInput("terrain pipeline: no model");
+  checkModel(model.get());
+  // The tracked features' descriptors and memberships must fit the new model.
   const bool same_layout =
-      model->features.descriptor.subregions == model_->features.descriptor.subregions;
+      model->features.descriptor.subregions == model_->features.descriptor.subregions &&
+      model->classes.size() == model_->classes.size();
   usurf_ = features::USurf(model->features);
   model_ = std::move(model);
   if (!same_layout) tracker_.reset();  // the tracked descriptors could not be matched
@@ -148,7 +164,7 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
       out.descriptors.row(unmatched_[k]).copyTo(unmatched_descriptors_.row(static_cast<int>(k)));
     }
     model_->classifier->classify(unmatched_descriptors_, unmatched_memberships_);
-    out.memberships.create(n, common::kNumClasses, CV_32F);
+    out.memberships.create(n, model_->classes.size(), CV_32F);
     for (size_t k = 0; k < unmatched_.size(); ++k) {
       unmatched_memberships_.row(static_cast<int>(k)).copyTo(out.memberships.row(unmatched_[k]));
     }
@@ -167,7 +183,7 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
       if (j < 0) continue;
       const float* previous = tracker_.previousMembership(j);
       float* m = out.memberships.ptr<float>(i);
-      for (int c = 0; c < common::kNumClasses; ++c) {
+      for (int c = 0; c < out.memberships.cols; ++c) {
         m[c] = classified_all ? keep * previous[c] + (1 - keep) * m[c] : previous[c];
       }
     }
@@ -182,7 +198,8 @@ void TerrainPipeline::run(const cv::Mat& image, const double* stamp,
 
   t = Clock::now();
   if (tracking) {
-    tracker_.finish(*stamp, out.keypoints, out.descriptors, out.memberships, *intrinsics, track);
+    tracker_.finish(*stamp, out.keypoints, out.descriptors, out.memberships, model_->classes,
+                    *intrinsics, track);
   }
   out.times.pose_ms = msSince(t);
 

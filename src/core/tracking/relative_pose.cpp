@@ -12,7 +12,6 @@
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/opencv_support.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/common/terrain_class.h"
 #include "skew.h"
 
 namespace ir_terrain::tracking {
@@ -37,11 +36,6 @@ Eigen::Matrix3d toEigen(const cv::Matx33d& m) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) e(r, c) = m(r, c);
   return e;
-}
-
-bool isGround(int label) {
-  return label == static_cast<int>(common::TerrainClass::kGrass) ||
-         label == static_cast<int>(common::TerrainClass::kRoad);
 }
 
 struct GroundObservation {
@@ -536,7 +530,7 @@ RelativePoseEstimator::RelativePoseEstimator(const RelativePoseParams& params) :
 
 RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts1,
                                              const std::vector<cv::Point2f>& pts2,
-                                             const std::vector<int>& classes,
+                                             const std::vector<std::uint8_t>& on_ground,
                                              const common::CameraIntrinsics& intrinsics,
                                              const Eigen::Isometry3d* prior) const {
   if (pts1.size() != pts2.size()) {
@@ -544,9 +538,9 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
         "RelativePoseEstimator: pts1.size() = " + std::to_string(pts1.size()) +
         " differs from pts2.size() = " + std::to_string(pts2.size()));
   }
-  if (!classes.empty() && classes.size() != pts1.size()) {
+  if (!on_ground.empty() && on_ground.size() != pts1.size()) {
     throw common::InvalidInput(
-        "RelativePoseEstimator: classes.size() = " + std::to_string(classes.size()) +
+        "RelativePoseEstimator: on_ground.size() = " + std::to_string(on_ground.size()) +
         ": must be 0 or pts1.size() = " + std::to_string(pts1.size()));
   }
   for (size_t i = 0; i < pts1.size(); ++i) {
@@ -797,7 +791,7 @@ RelativePose RelativePoseEstimator::estimate(const std::vector<cv::Point2f>& pts
     const int match = inlier_index[j];
     out.points1.push_back(p);
     out.point_match_index.push_back(match);
-    if (!classes.empty() && isGround(classes[match])) {
+    if (!on_ground.empty() && on_ground[match]) {
       GroundObservation o;
       o.X1 = p;
       o.y1 = K_inv * Eigen::Vector3d(in1[j].x, in1[j].y, 1.0);

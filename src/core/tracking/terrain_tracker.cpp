@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "ir_terrain/common/angles.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
 #include "ir_terrain/common/optical_frame.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/common/terrain_class.h"
 #include "skew.h"
 
 namespace ir_terrain::tracking {
@@ -209,6 +209,7 @@ void TerrainTracker::match(double stamp, const std::vector<cv::KeyPoint>& keypoi
 
 void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypoints,
                             const cv::Mat& descriptors, const cv::Mat& memberships,
+                            const common::ClassSet& classes,
                             const common::CameraIntrinsics& intrinsics, TrackingFrame& out) {
   const size_t n = keypoints.size();
   intrinsics_ = intrinsics;
@@ -254,16 +255,18 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
   current.points.assign(n, Eigen::Vector3d::Zero());
 
   if (previous_.valid) {
-    // Matched pairs, with the terrain class of each current feature for the height scale.
+    // Matched pairs, with whether each current feature is of a ground class (height scale).
     std::vector<cv::Point2f> p1, p2;
-    std::vector<int> classes, current_index;
+    std::vector<std::uint8_t> on_ground;
+    std::vector<int> current_index;
     for (size_t i = 0; i < n; ++i) {
       const int j = out.match_of[i];
       if (j < 0) continue;
       p1.push_back(previous_.positions[j]);
       p2.push_back(current.positions[i]);
       const float* m = memberships.ptr<float>(static_cast<int>(i));
-      classes.push_back(static_cast<int>(std::max_element(m, m + common::kNumClasses) - m) + 1);
+      const int label = static_cast<int>(std::max_element(m, m + memberships.cols) - m) + 1;
+      on_ground.push_back(classes.isGround(label));
       current_index.push_back(static_cast<int>(i));
     }
     RelativePose rel;
@@ -274,7 +277,7 @@ void TerrainTracker::finish(double stamp, const std::vector<cv::KeyPoint>& keypo
       if (have_prior) prior = filter_.predict(stamp).inverse() * odom_T_camera_;
       common::CameraIntrinsics pinhole = intrinsics;
       pinhole.distortion.clear();
-      rel = estimator_.estimate(p1, p2, classes, pinhole, have_prior ? &prior : nullptr);
+      rel = estimator_.estimate(p1, p2, on_ground, pinhole, have_prior ? &prior : nullptr);
     } catch (const common::Error& e) {
       rel.valid = false;
       rel.failure = e.what();

@@ -5,8 +5,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "ir_terrain/common/terrain_class.h"
-
 namespace ir_terrain::visualization {
 
 cv::Mat toDisplayBgr(const cv::Mat& image) {
@@ -30,26 +28,37 @@ cv::Mat toDisplayBgr(const cv::Mat& image) {
   return bgr;
 }
 
-cv::Mat colorizeLabels(const cv::Mat& labels) {
+namespace {
+
+// Colour of every byte value: one look-up per pixel.
+cv::Mat colorTable(const common::ClassSet& classes) {
+  cv::Mat table(1, 256, CV_8UC3);
+  for (int v = 0; v < 256; ++v) table.at<cv::Vec3b>(0, v) = classes.color(v);
+  return table;
+}
+
+}  // namespace
+
+cv::Mat colorizeLabels(const cv::Mat& labels, const common::ClassSet& classes) {
   CV_Assert(labels.type() == CV_8UC1);
-  cv::Mat color(labels.size(), CV_8UC3);
-  for (int r = 0; r < labels.rows; ++r) {
-    const auto* in = labels.ptr<std::uint8_t>(r);
-    auto* out = color.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < labels.cols; ++c) out[c] = common::terrainClassColor(in[c]);
-  }
+  cv::Mat color;
+  cv::Mat labels3;
+  cv::cvtColor(labels, labels3, cv::COLOR_GRAY2BGR);
+  cv::LUT(labels3, colorTable(classes), color);
   return color;
 }
 
-cv::Mat overlayLabels(const cv::Mat& image, const cv::Mat& labels, double alpha) {
+cv::Mat overlayLabels(const cv::Mat& image, const cv::Mat& labels, const common::ClassSet& classes,
+                      double alpha) {
   cv::Mat out = toDisplayBgr(image);
   CV_Assert(labels.type() == CV_8UC1 && labels.size() == out.size());
+  const cv::Mat table = colorTable(classes);
   for (int r = 0; r < out.rows; ++r) {
     cv::Vec3b* px = out.ptr<cv::Vec3b>(r);
     const std::uint8_t* l = labels.ptr<std::uint8_t>(r);
     for (int c = 0; c < out.cols; ++c) {
       if (l[c] == 0) continue;
-      const cv::Vec3b colour = common::terrainClassColor(l[c]);
+      const cv::Vec3b colour = table.at<cv::Vec3b>(0, l[c]);
       for (int k = 0; k < 3; ++k) {
         px[c][k] = cv::saturate_cast<std::uint8_t>((1 - alpha) * px[c][k] + alpha * colour[k]);
       }

@@ -11,6 +11,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "ir_terrain/common/class_set_file.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
 #include "ir_terrain/common/terrain_class.h"
@@ -96,6 +97,8 @@ Dataset Dataset::open(const std::string& dir) {
   if (d.frames_.empty()) throw common::FileFormatError(images.string() + ": holds no .png image");
   const fs::path camera = fs::path(dir) / "camera.yaml";
   if (fs::exists(camera)) d.intrinsics_ = common::readCameraYaml(camera.string());
+  const fs::path classes = fs::path(dir) / "classes.yaml";
+  if (fs::exists(classes)) d.classes_ = common::readClassSetYaml(classes.string());
   readPoses((fs::path(dir) / "poses.txt").string(), d.frames_, &d.poses_);
   return d;
 }
@@ -125,7 +128,8 @@ cv::Mat Dataset::image(const std::string& name) const {
   return img;
 }
 
-cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size) {
+cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size,
+                       const common::ClassSet& classes) {
   if (!fs::exists(path)) throw common::FileFormatError(path + ": label image is missing");
   cv::Mat labels = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (labels.empty()) throw common::FileFormatError(path + ": not a readable image");
@@ -140,9 +144,11 @@ cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size) {
   }
   double max_value = 0;
   cv::minMaxLoc(labels, nullptr, &max_value);
-  if (max_value > common::kNumClasses) {
+  if (max_value > classes.size()) {
     throw common::FileFormatError(path + ": unknown label value " + std::to_string(int(max_value)) +
-                                  " (expected 0-" + std::to_string(common::kNumClasses) + ")");
+                                  " (expected 0-" + std::to_string(classes.size()) + ": 0 " +
+                                  "unlabelled, then " + classes.listOfNames() +
+                                  "; classes.yaml sets other classes)");
   }
   return labels;
 }
@@ -152,7 +158,8 @@ cv::Mat Dataset::labels(const std::string& name) const {
   cv::Mat header = cv::imread(image_path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   if (header.empty())
     throw common::FileFormatError(image_path + ": missing or not a readable image");
-  return readLabelImage((fs::path(dir_) / "labels" / (name + ".png")).string(), header.size());
+  return readLabelImage((fs::path(dir_) / "labels" / (name + ".png")).string(), header.size(),
+                        classes_);
 }
 
 std::optional<common::StampedPose> Dataset::pose(const std::string& name) const {
@@ -162,7 +169,8 @@ std::optional<common::StampedPose> Dataset::pose(const std::string& name) const 
 }
 
 DatasetWriter::DatasetWriter(const std::string& dir,
-                             const std::optional<common::CameraIntrinsics>& intrinsics)
+                             const std::optional<common::CameraIntrinsics>& intrinsics,
+                             const common::ClassSet& classes)
     : dir_(dir) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "images", ec);
@@ -171,6 +179,9 @@ DatasetWriter::DatasetWriter(const std::string& dir,
     throw common::FileFormatError(dir + ": cannot create the dataset folder (" + ec.message() +
                                   ")");
   if (intrinsics) common::writeCameraYaml((fs::path(dir) / "camera.yaml").string(), *intrinsics);
+  // The method's three need no file (and a folder without one reads as them).
+  if (classes != common::ClassSet::method())
+    common::writeClassSetYaml((fs::path(dir) / "classes.yaml").string(), classes);
 }
 
 namespace {

@@ -7,7 +7,6 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/parameter_checks.h"
-#include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/offline/dataset/dataset.h"
 #include "ir_terrain/offline/dataset/labelme_file.h"
 
@@ -30,21 +29,21 @@ std::string frameOf(const fs::path& json, const LabelMeFile& file, const Dataset
 
 }  // namespace
 
-std::map<std::string, int> defaultLabelValues() {
+std::map<std::string, int> defaultLabelValues(const common::ClassSet& classes) {
   std::map<std::string, int> values = {{"unlabelled", 0}, {"unknown", 0}, {"_background_", 0}};
-  for (int i = 0; i < common::kNumClasses; ++i) values[common::terrainClassNames()[i]] = i + 1;
+  for (int label = 1; label <= classes.size(); ++label) values[classes.name(label)] = label;
   return values;
 }
 
-std::map<int, std::string> defaultLabelNames() {
+std::map<int, std::string> defaultLabelNames(const common::ClassSet& classes) {
   std::map<int, std::string> names = {{0, "unknown"}};
-  for (int i = 0; i < common::kNumClasses; ++i) names[i + 1] = common::terrainClassNames()[i];
+  for (int label = 1; label <= classes.size(); ++label) names[label] = classes.name(label);
   return names;
 }
 
-void addLabelMappings(const std::vector<std::string>& mappings,
+void addLabelMappings(const std::vector<std::string>& mappings, const common::ClassSet& class_set,
                       std::map<std::string, int>& value_of_label) {
-  const std::map<std::string, int> classes = defaultLabelValues();
+  const std::map<std::string, int> classes = defaultLabelValues(class_set);
   for (const std::string& m : mappings) {
     const size_t eq = m.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == m.size()) {
@@ -54,12 +53,15 @@ void addLabelMappings(const std::vector<std::string>& mappings,
     int value = -1;
     if (const auto it = classes.find(target); it != classes.end()) {
       value = it->second;
-    } else if (target.size() == 1 && target[0] >= '0' && target[0] <= '0' + common::kNumClasses) {
-      value = target[0] - '0';
+    } else if (!target.empty() && target.size() <= 2 &&
+               std::all_of(target.begin(), target.end(),
+                           [](char c) { return c >= '0' && c <= '9'; }) &&
+               std::stoi(target) <= class_set.size()) {
+      value = std::stoi(target);
     } else {
       common::failParameter("--map", m,
-                            "the class must be grass, trees, road, unlabelled or a value 0-" +
-                                std::to_string(common::kNumClasses));
+                            "the class must be " + class_set.listOfNames() +
+                                ", unlabelled or a value 0-" + std::to_string(class_set.size()));
     }
     value_of_label[name] = value;
   }

@@ -5,73 +5,90 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "ir_terrain/common/errors.h"
+
 namespace ir_terrain::offline::evaluation {
 
+ConfusionMatrix::ConfusionMatrix(common::ClassSet classes)
+    : classes_(std::move(classes)),
+      counts_(static_cast<size_t>(classes_.size() + 1) * (classes_.size() + 1), 0) {}
+
 void ConfusionMatrix::add(int truth, int predicted, std::int64_t count) {
-  if (truth < 1 || truth > common::kNumClasses) return;
-  if (predicted < 0 || predicted > common::kNumClasses) predicted = 0;
-  counts_[truth][predicted] += count;
+  const int n = classes_.size();
+  if (truth < 1 || truth > n) return;
+  if (predicted < 0 || predicted > n) predicted = 0;
+  at(truth, predicted) += count;
 }
 
 void ConfusionMatrix::addImages(const cv::Mat& truth, const cv::Mat& predicted) {
   CV_Assert(truth.type() == CV_8UC1 && predicted.type() == CV_8UC1 &&
             truth.size() == predicted.size());
-  std::array<std::array<std::int64_t, 256>, common::kNumClasses + 1> local{};
+  // Counted per byte pair first: one increment per pixel, no range checks in the loop.
+  std::vector<std::int64_t> local(256 * 256, 0);
   for (int r = 0; r < truth.rows; ++r) {
     const std::uint8_t* t = truth.ptr<std::uint8_t>(r);
     const std::uint8_t* p = predicted.ptr<std::uint8_t>(r);
-    for (int c = 0; c < truth.cols; ++c) {
-      if (t[c] >= 1 && t[c] <= common::kNumClasses) ++local[t[c]][p[c]];
-    }
+    for (int c = 0; c < truth.cols; ++c) ++local[t[c] * 256 + p[c]];
   }
-  for (int t = 1; t <= common::kNumClasses; ++t) {
+  for (int t = 1; t <= classes_.size(); ++t) {
     for (int p = 0; p < 256; ++p) {
-      if (local[t][p]) add(t, p, local[t][p]);
+      if (local[t * 256 + p]) add(t, p, local[t * 256 + p]);
     }
   }
 }
 
 void ConfusionMatrix::merge(const ConfusionMatrix& other) {
-  for (int t = 0; t <= common::kNumClasses; ++t) {
-    for (int p = 0; p <= common::kNumClasses; ++p) counts_[t][p] += other.counts_[t][p];
+  if (other.classes_.size() != classes_.size()) {
+    throw common::InvalidInput("confusion matrices of " + std::to_string(classes_.size()) +
+                               " and " + std::to_string(other.classes_.size()) +
+                               " classes cannot be merged");
   }
+  for (size_t i = 0; i < counts_.size(); ++i) counts_[i] += other.counts_[i];
+}
+
+std::int64_t ConfusionMatrix::count(int truth, int predicted) const {
+  if (truth < 0 || truth >= size() || predicted < 0 || predicted >= size()) return 0;
+  return at(truth, predicted);
+}
+
+std::int64_t ConfusionMatrix::rowTotal(int truth) const {
+  std::int64_t n = 0;
+  for (int p = 0; p < size(); ++p) n += at(truth, p);
+  return n;
 }
 
 std::int64_t ConfusionMatrix::total() const {
   std::int64_t n = 0;
-  for (const auto& row : counts_) {
-    for (auto v : row) n += v;
-  }
+  for (auto v : counts_) n += v;
   return n;
 }
 
 double ConfusionMatrix::accuracy() const {
   std::int64_t correct = 0;
-  for (int c = 1; c <= common::kNumClasses; ++c) correct += counts_[c][c];
+  for (int c = 1; c < size(); ++c) correct += at(c, c);
   const auto n = total();
   return n ? static_cast<double>(correct) / n : 0.0;
 }
 
 double ConfusionMatrix::recall(int truth) const {
-  std::int64_t n = 0;
-  for (auto v : counts_[truth]) n += v;
-  return n ? static_cast<double>(counts_[truth][truth]) / n : 0.0;
+  if (truth < 1 || truth >= size()) return 0.0;
+  const std::int64_t n = rowTotal(truth);
+  return n ? static_cast<double>(at(truth, truth)) / n : 0.0;
 }
 
 std::string ConfusionMatrix::format() const {
-  const auto& names = common::terrainClassNames();
+  const std::vector<std::string> names = classes_.names();
   std::ostringstream out;
   out << std::setw(14) << "truth \\ pred" << std::setw(18) << "unknown";
   for (const auto& n : names) out << std::setw(18) << n;
   out << "\n";
-  for (int t = 1; t <= common::kNumClasses; ++t) {
-    std::int64_t row = 0;
-    for (auto v : counts_[t]) row += v;
+  for (int t = 1; t < size(); ++t) {
+    const std::int64_t row = rowTotal(t);
     out << std::setw(14) << names[t - 1];
-    for (int p = 0; p <= common::kNumClasses; ++p) {
+    for (int p = 0; p < size(); ++p) {
       std::ostringstream cell;
-      cell << counts_[t][p] << " (" << std::fixed << std::setprecision(1)
-           << (row ? 100.0 * counts_[t][p] / row : 0.0) << "%)";
+      cell << at(t, p) << " (" << std::fixed << std::setprecision(1)
+           << (row ? 100.0 * at(t, p) / row : 0.0) << "%)";
       out << std::setw(18) << cell.str();
     }
     out << "\n";
@@ -80,24 +97,23 @@ std::string ConfusionMatrix::format() const {
 }
 
 cv::Mat ConfusionMatrix::draw(const std::string& title, int cell_px) const {
-  const auto& names = common::terrainClassNames();
+  const std::vector<std::string> names = classes_.names();
   const int left = 90, top = 70;
-  cv::Mat img(top + common::kNumClasses * cell_px + 40,
-              left + (common::kNumClasses + 1) * cell_px + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(top + (size() - 1) * cell_px + 40, left + size() * cell_px + 20, CV_8UC3,
+              cv::Scalar(255, 255, 255));
   cv::putText(img, title, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
-  for (int p = 0; p <= common::kNumClasses; ++p) {
+  for (int p = 0; p < size(); ++p) {
     cv::putText(img, p ? names[p - 1] : "unknown", {left + p * cell_px + 8, top - 10},
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  for (int t = 1; t <= common::kNumClasses; ++t) {
-    std::int64_t row = 0;
-    for (auto v : counts_[t]) row += v;
+  for (int t = 1; t < size(); ++t) {
+    const std::int64_t row = rowTotal(t);
     const int y = top + (t - 1) * cell_px;
     cv::putText(img, names[t - 1], {8, y + cell_px / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    for (int p = 0; p <= common::kNumClasses; ++p) {
-      const double share = row ? static_cast<double>(counts_[t][p]) / row : 0.0;
+    for (int p = 0; p < size(); ++p) {
+      const double share = row ? static_cast<double>(at(t, p)) / row : 0.0;
       const int shade = static_cast<int>(255 * (1 - share));
       const cv::Rect cell(left + p * cell_px, y, cell_px - 2, cell_px - 2);
       cv::rectangle(img, cell, cv::Scalar(255, shade, shade), cv::FILLED);
@@ -106,7 +122,7 @@ cv::Mat ConfusionMatrix::draw(const std::string& title, int cell_px) const {
       const cv::Scalar ink = share > 0.5 ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0);
       cv::putText(img, text.str(), {cell.x + 10, cell.y + cell_px / 2}, cv::FONT_HERSHEY_SIMPLEX,
                   0.5, ink, 1, cv::LINE_AA);
-      cv::putText(img, std::to_string(counts_[t][p]), {cell.x + 10, cell.y + cell_px / 2 + 20},
+      cv::putText(img, std::to_string(at(t, p)), {cell.x + 10, cell.y + cell_px / 2 + 20},
                   cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
     }
   }

@@ -6,7 +6,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/offline/visualization/contact_sheet.h"
 
 namespace ir_terrain::offline::evaluation {
@@ -65,12 +64,13 @@ ErrorStatistics summarizeScores(const std::vector<ImageScore>& scores) {
 }
 
 cv::Mat drawSegmentationComparison(const cv::Mat& image, const cv::Mat& truth,
-                                   const cv::Mat& predicted, const std::string& caption) {
+                                   const cv::Mat& predicted, const common::ClassSet& classes,
+                                   const std::string& caption) {
   const int w = image.cols, h = image.rows, bar = 24;
   cv::Mat out(h + bar, 3 * w, CV_8UC3, cv::Scalar(40, 40, 40));
   ir_terrain::visualization::toDisplayBgr(image).copyTo(out(cv::Rect(0, bar, w, h)));
-  ir_terrain::visualization::colorizeLabels(truth).copyTo(out(cv::Rect(w, bar, w, h)));
-  ir_terrain::visualization::overlayLabels(image, predicted, 0.6)
+  ir_terrain::visualization::colorizeLabels(truth, classes).copyTo(out(cv::Rect(w, bar, w, h)));
+  ir_terrain::visualization::overlayLabels(image, predicted, classes, 0.6)
       .copyTo(out(cv::Rect(2 * w, bar, w, h)));
   const char* titles[3] = {"image", "ground truth", "prediction (grey: unknown)"};
   for (int i = 0; i < 3; ++i) {

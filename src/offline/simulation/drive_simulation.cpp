@@ -31,7 +31,7 @@ DriveSimulation::DriveSimulation(const SimulationParams& params) : params_(param
   world_ = std::make_unique<TerrainWorld>(params_.world);
   trajectory_ = std::make_unique<DriveTrajectory>(*world_, params_.drive);
   IrAppearance::TextureOverrides overrides;
-  for (int c = 0; c < common::kNumClasses; ++c) {
+  for (int c = 0; c < IrAppearance::kTexturedClasses; ++c) {
     if (!params_.texture_files[c].empty()) {
       overrides[c] = ImageTexture::load(params_.texture_files[c], params_.texture_tile_m);
     }

@@ -22,6 +22,7 @@ const FbmParams kPebbles{0.05, 2, 0.5};
 const FbmParams kFoliage{0.45, 4, 0.6};
 const FbmParams kLeaves{0.15, 3, 0.6};
 const FbmParams kBark{0.5, 3, 0.5};
+const FbmParams kRipples{0.6, 2, 0.5};
 
 }  // namespace
 
@@ -57,6 +58,17 @@ double IrAppearance::road(const Eigen::Vector3d& p, double f) const {
   return v;
 }
 
+double IrAppearance::water(const Eigen::Vector3d& p, const Eigen::Vector3d& dir, double f) const {
+  // Reflectance of water in the long-wave infrared: about 0.02 looking down, rising steeply
+  // towards grazing incidence (Schlick's approximation of Fresnel's equations).
+  const double cos_incidence = std::clamp(-dir.z(), 0.0, 1.0);
+  const double reflectance = 0.02 + 0.98 * std::pow(1 - cos_incidence, 5);
+  const Eigen::Vector3d mirrored(dir.x(), dir.y(), -dir.z());
+  const double emitted =
+      params_.water_level + 3 * fbm2(p.x(), p.y(), kRipples, f, params_.seed + 301);
+  return (1 - reflectance) * emitted + reflectance * sky(mirrored);
+}
+
 double IrAppearance::crown(const RayHit& hit, double f) const {
   const Eigen::Vector3d& p = hit.point;
   const Tree& tree = world_.trees()[hit.tree];
@@ -89,8 +101,9 @@ double IrAppearance::radiance(const RayHit& hit, common::TerrainClass label,
     case SurfaceKind::kSky:
       return sky(dir);
     case SurfaceKind::kGround:
-      v = label == common::TerrainClass::kRoad ? road(hit.point, footprint_m)
-                                               : grass(hit.point, footprint_m);
+      v = label == common::TerrainClass::kRoad    ? road(hit.point, footprint_m)
+          : label == common::TerrainClass::kWater ? water(hit.point, dir, footprint_m)
+                                                  : grass(hit.point, footprint_m);
       break;
     case SurfaceKind::kCrown:
       v = crown(hit, footprint_m);

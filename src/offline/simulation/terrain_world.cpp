@@ -34,6 +34,8 @@ void WorldParams::validate() const {
   require(tree_density >= 0 && tree_density <= 1, "tree_density", tree_density,
           "must be in [0, 1]");
   require(tree_clearance_m >= 0, "tree_clearance_m", tree_clearance_m, "must be >= 0");
+  require(ponds_per_hectare >= 0 && ponds_per_hectare <= 25, "ponds_per_hectare", ponds_per_hectare,
+          "must be in [0, 25] (at most one pond per 20 m square)");
   require(x_max_m > x_min_m, "x_max_m", x_max_m, "must exceed x_min_m");
   require(y_half_extent_m > road_half_width_m, "y_half_extent_m", y_half_extent_m,
           "must exceed road_half_width_m");
@@ -49,7 +51,75 @@ TerrainWorld::TerrainWorld(const WorldParams& params) : params_(params) {
   grid_cols_ = static_cast<int>(std::ceil((params_.x_max_m - params_.x_min_m) / cell_size_m_));
   grid_rows_ = static_cast<int>(std::ceil(2 * params_.y_half_extent_m / cell_size_m_));
   grid_.assign(static_cast<size_t>(grid_cols_) * grid_rows_, {});
+  digPonds();  // first: no tree stands in a pond
   plantTrees();
+}
+
+namespace {
+
+// Ponds are drawn on a jittered grid of this spacing, one site per cell anywhere in it, and
+// looked up in the cell of a point and its eight neighbours (a pond is smaller than a cell).
+constexpr double kPondCellM = 20.0;
+constexpr double kPondMinRadiusM = 3.0;
+constexpr double kPondMaxRadiusM = 8.0;
+constexpr double kPondShoreWander = 0.25;  // share of the radius
+
+}  // namespace
+
+common::ClassSet TerrainWorld::classes() const {
+  if (ponds_.empty()) return common::ClassSet::method();
+  std::vector<common::TerrainClassInfo> classes = common::ClassSet::method().classes();
+  classes.push_back({"water", common::paletteColor(4), true});
+  return common::ClassSet(std::move(classes));
+}
+
+void TerrainWorld::digPonds() {
+  if (params_.ponds_per_hectare <= 0) return;
+  const std::uint32_t seed = params_.seed;
+  // A site per cell with the probability that gives the density asked for.
+  const double p = params_.ponds_per_hectare * kPondCellM * kPondCellM / 1e4;
+  const int cols = static_cast<int>(std::ceil((params_.x_max_m - params_.x_min_m) / kPondCellM));
+  const int rows = static_cast<int>(std::ceil(2 * params_.y_half_extent_m / kPondCellM));
+  pond_grid_.assign(static_cast<size_t>(cols) * rows, {});
+  for (int ix = 0; ix < cols; ++ix) {
+    for (int iy = 0; iy < rows; ++iy) {
+      auto draw = [&](int k) { return hashToUnit(hashLattice(ix, iy, k, seed + 31)); };
+      if (draw(0) >= p) continue;
+      Pond pond;
+      pond.radius = kPondMinRadiusM + (kPondMaxRadiusM - kPondMinRadiusM) * draw(1);
+      pond.center = {params_.x_min_m + (ix + draw(2)) * kPondCellM,
+                     -params_.y_half_extent_m + (iy + draw(3)) * kPondCellM};
+      pond.seed = hashLattice(ix, iy, 4, seed + 31);
+      const double lateral = std::abs(roadLateralOffset(pond.center.x(), pond.center.y()));
+      // Beside the road or farther: the road (checked first in groundClass) cuts a pond that
+      // reaches it, as a track's edge does.
+      if (lateral < params_.road_half_width_m + 1.0) continue;
+      pond_grid_[static_cast<size_t>(ix) * rows + iy].push_back(static_cast<int>(ponds_.size()));
+      ponds_.push_back(pond);
+    }
+  }
+}
+
+bool TerrainWorld::inPond(double x, double y) const {
+  if (ponds_.empty()) return false;
+  const int rows = static_cast<int>(std::ceil(2 * params_.y_half_extent_m / kPondCellM));
+  const int cols = static_cast<int>(pond_grid_.size()) / rows;
+  const int ix = static_cast<int>(std::floor((x - params_.x_min_m) / kPondCellM));
+  const int iy = static_cast<int>(std::floor((y + params_.y_half_extent_m) / kPondCellM));
+  static const FbmParams kShore{2.0, 2, 0.5};
+  for (int cx = std::max(0, ix - 1); cx <= std::min(cols - 1, ix + 1); ++cx) {
+    for (int cy = std::max(0, iy - 1); cy <= std::min(rows - 1, iy + 1); ++cy) {
+      for (int index : pond_grid_[static_cast<size_t>(cx) * rows + cy]) {
+        const Pond& pond = ponds_[index];
+        const double d = (Eigen::Vector2d(x, y) - pond.center).norm();
+        if (d > pond.radius * (1 + kPondShoreWander)) continue;
+        const double shore =
+            pond.radius * (1 + kPondShoreWander * fbm2(x, y, kShore, 0.0, pond.seed));
+        if (d < shore) return true;
+      }
+    }
+  }
+  return false;
 }
 
 double TerrainWorld::roadCenterY(double x) const {
@@ -85,8 +155,8 @@ common::TerrainClass TerrainWorld::groundClass(double x, double y) const {
   const double lateral = roadLateralOffset(x, y);
   const double side_wander = 0.5 * params_.road_edge_wander_m *
                              fbm2(x, lateral > 0 ? 1000.0 : -1000.0, kEdge, 0.0, params_.seed + 91);
-  return std::abs(lateral) < roadHalfWidth(x) + side_wander ? common::TerrainClass::kRoad
-                                                            : common::TerrainClass::kGrass;
+  if (std::abs(lateral) < roadHalfWidth(x) + side_wander) return common::TerrainClass::kRoad;
+  return inPond(x, y) ? common::TerrainClass::kWater : common::TerrainClass::kGrass;
 }
 
 common::TerrainClass TerrainWorld::classify(const RayHit& hit) const {
@@ -122,6 +192,7 @@ void TerrainWorld::plantTrees() {
       t.trunk_height = 1.2 + 2.5 * draw(6);
       t.crown_center_z = t.trunk_height + 0.6 * t.crown_half_height;
       t.texture_seed = hashLattice(ix, iy, 7, seed);
+      if (inPond(t.base.x(), t.base.y())) continue;
       const double lateral = std::abs(roadLateralOffset(t.base.x(), t.base.y()));
       if (lateral < params_.road_half_width_m + params_.road_edge_wander_m +
                         params_.tree_clearance_m + t.crown_radius) {

@@ -74,19 +74,22 @@ double meanPairDistance(const cv::Mat& A, const cv::Mat& B, bool same) {
 
 SeparationTable tableFor(const std::string& name, const TrainingSet& set,
                          const std::vector<bool>& member, const SeparationParams& params) {
+  const int n = set.classes.size();
   SeparationTable t;
   t.subset = name;
+  t.size.assign(n, 0);
+  t.distance.assign(n, std::vector<double>(n, 0.0));
   std::mt19937 rng(params.seed);
-  std::array<cv::Mat, common::kNumClasses> samples;
-  for (int c = 0; c < common::kNumClasses; ++c) {
+  std::vector<cv::Mat> samples(n);
+  for (int c = 0; c < n; ++c) {
     for (size_t i = 0; i < set.labels.size(); ++i) {
       if (member[i] && set.labels[i] == c + 1) ++t.size[c];
     }
     samples[c] = gather(set.descriptors,
                         sampleClass(set.labels, member, c + 1, params.max_samples_per_class, rng));
   }
-  for (int a = 0; a < common::kNumClasses; ++a) {
-    for (int b = a; b < common::kNumClasses; ++b) {
+  for (int a = 0; a < n; ++a) {
+    for (int b = a; b < n; ++b) {
       t.distance[a][b] = t.distance[b][a] = meanPairDistance(samples[a], samples[b], a == b);
     }
   }
@@ -95,9 +98,14 @@ SeparationTable tableFor(const std::string& name, const TrainingSet& set,
 
 }  // namespace
 
+int SeparationTable::total() const {
+  return std::accumulate(size.begin(), size.end(), 0);
+}
+
 SeparationAnalysis analyzeSeparation(const TrainingSet& set, const SeparationParams& params) {
   if (set.size() < 3) throw common::InvalidInput("class separation needs at least 3 features");
   SeparationAnalysis out;
+  out.classes = set.classes;
   out.members.push_back(std::vector<bool>(set.size(), true));
   out.tables.push_back(tableFor("all", set, out.members.back(), params));
   learning::DescriptorIndex index;
@@ -129,19 +137,19 @@ SeparationAnalysis analyzeSeparation(const TrainingSet& set, const SeparationPar
 }
 
 std::string formatSeparationTables(const SeparationAnalysis& analysis) {
-  const auto& names = common::terrainClassNames();
+  const std::vector<std::string> names = analysis.classes.names();
+  const int n = analysis.classes.size();
   std::ostringstream out;
   out << std::fixed << std::setprecision(4);
   for (const auto& t : analysis.tables) {
-    out << "subset " << t.subset << ": " << t.size[0] + t.size[1] + t.size[2] << " features (";
-    for (int c = 0; c < common::kNumClasses; ++c)
-      out << (c ? ", " : "") << names[c] << " " << t.size[c];
+    out << "subset " << t.subset << ": " << t.total() << " features (";
+    for (int c = 0; c < n; ++c) out << (c ? ", " : "") << names[c] << " " << t.size[c];
     out << ")\n  mean distance " << std::setw(8) << "";
-    for (int c = 0; c < common::kNumClasses; ++c) out << std::setw(10) << names[c];
+    for (int c = 0; c < n; ++c) out << std::setw(10) << names[c];
     out << "\n";
-    for (int a = 0; a < common::kNumClasses; ++a) {
+    for (int a = 0; a < n; ++a) {
       out << "  " << std::setw(21) << std::left << names[a] << std::right;
-      for (int b = 0; b < common::kNumClasses; ++b) out << std::setw(10) << t.distance[a][b];
+      for (int b = 0; b < n; ++b) out << std::setw(10) << t.distance[a][b];
       out << "\n";
     }
   }
@@ -152,12 +160,13 @@ std::string formatSeparationTables(const SeparationAnalysis& analysis) {
 }
 
 std::string separationCsv(const SeparationAnalysis& analysis) {
-  const auto& names = common::terrainClassNames();
+  const std::vector<std::string> names = analysis.classes.names();
+  const int n = analysis.classes.size();
   std::ostringstream out;
   out << "subset,class_a,class_b,size_a,size_b,mean_distance\n" << std::setprecision(6);
   for (const auto& t : analysis.tables) {
-    for (int a = 0; a < common::kNumClasses; ++a) {
-      for (int b = a; b < common::kNumClasses; ++b) {
+    for (int a = 0; a < n; ++a) {
+      for (int b = a; b < n; ++b) {
         out << t.subset << "," << names[a] << "," << names[b] << "," << t.size[a] << ","
             << t.size[b] << "," << t.distance[a][b] << "\n";
       }
@@ -187,14 +196,13 @@ cv::Mat drawPcaScatter(const SeparationAnalysis& analysis, size_t table_index,
   // being drawn last.
   for (int i = 0; i < p.rows; ++i) {
     if (!member[i]) continue;
-    const cv::Vec3b c = common::terrainClassColor(static_cast<std::uint8_t>(labels[i]));
+    const cv::Vec3b c = analysis.classes.color(labels[i]);
     cv::circle(img, to_px(p.at<float>(i, 0), p.at<float>(i, 1)), 1, cv::Scalar(c[0], c[1], c[2]),
                cv::FILLED);
   }
   const SeparationTable& t = analysis.tables[table_index];
   std::ostringstream title;
-  title << "PCA of U-SURF descriptors, subset " << t.subset << " ("
-        << t.size[0] + t.size[1] + t.size[2] << " features)";
+  title << "PCA of U-SURF descriptors, subset " << t.subset << " (" << t.total() << " features)";
   cv::putText(img, title.str(), {margin, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
   std::ostringstream axes;
@@ -203,18 +211,18 @@ cv::Mat drawPcaScatter(const SeparationAnalysis& analysis, size_t table_index,
   cv::putText(img, axes.str(), {margin, size_px - 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   // Legend on a white box, over the points.
+  const int n = analysis.classes.size();
   cv::rectangle(img, {size_px - margin - 125, margin + 5},
-                {size_px - margin - 5, margin + 15 + 20 * common::kNumClasses},
-                cv::Scalar(255, 255, 255), cv::FILLED);
+                {size_px - margin - 5, margin + 15 + 20 * n}, cv::Scalar(255, 255, 255),
+                cv::FILLED);
   cv::rectangle(img, {size_px - margin - 125, margin + 5},
-                {size_px - margin - 5, margin + 15 + 20 * common::kNumClasses},
-                cv::Scalar(0, 0, 0));
-  for (int c = 0; c < common::kNumClasses; ++c) {
-    const cv::Vec3b col = common::terrainClassColor(static_cast<std::uint8_t>(c + 1));
+                {size_px - margin - 5, margin + 15 + 20 * n}, cv::Scalar(0, 0, 0));
+  for (int c = 0; c < n; ++c) {
+    const cv::Vec3b col = analysis.classes.color(c + 1);
     const cv::Point at(size_px - margin - 110, margin + 20 + 20 * c);
     cv::circle(img, at, 5, cv::Scalar(col[0], col[1], col[2]), cv::FILLED);
-    cv::putText(img, common::terrainClassNames()[c], at + cv::Point(12, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, analysis.classes.name(c + 1), at + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX,
+                0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   return img;
 }

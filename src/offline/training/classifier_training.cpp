@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "ir_terrain/common/errors.h"
-#include "ir_terrain/common/terrain_class.h"
 #include "ir_terrain/learning/mlp_classifier.h"
 
 namespace ir_terrain::offline::training {
@@ -32,20 +31,21 @@ std::shared_ptr<learning::TerrainClassifier> trainClassifier(const TrainingSet& 
   if (params.classifier == learning::ClassifierKind::kNearestNeighbor) {
     auto nn = std::make_shared<learning::NearestNeighborClassifier>(params.nn);
     if (!params.condense) {
-      nn->train(set.descriptors, set.labels);
+      nn->train(set.descriptors, set.labels, set.classes.size());
       return nn;
     }
-    const std::vector<int> rows =
-        condensePrototypes(set.descriptors, set.labels, params.condensing, condensing);
+    const std::vector<int> rows = condensePrototypes(
+        set.descriptors, set.labels, set.classes.size(), params.condensing, condensing);
     std::vector<bool> keep(set.size(), false);
     for (int row : rows) keep[row] = true;
     const TrainingSet prototypes = set.subset(keep);
-    nn->train(prototypes.descriptors, prototypes.labels, set.descriptors);
+    nn->train(prototypes.descriptors, prototypes.labels, set.classes.size(), set.descriptors);
     return nn;
   }
-  // Squared error against one-hot targets, as in the method.
+  // Squared error against one-hot targets, as in the method: 36-40-20-N for N classes.
+  const int class_count = set.classes.size();
   Eigen::MatrixXd X(set.size(), set.descriptors.cols);
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(set.size(), common::kNumClasses);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(set.size(), class_count);
   for (int i = 0; i < set.size(); ++i) {
     const float* row = set.descriptors.ptr<float>(i);
     for (int d = 0; d < set.descriptors.cols; ++d) X(i, d) = row[d];
@@ -53,7 +53,7 @@ std::shared_ptr<learning::TerrainClassifier> trainClassifier(const TrainingSet& 
   }
   std::vector<int> layers = {set.descriptors.cols};
   layers.insert(layers.end(), params.hidden_layers.begin(), params.hidden_layers.end());
-  layers.push_back(common::kNumClasses);
+  layers.push_back(class_count);
   learning::Mlp mlp(layers);
   TrainingReport local;
   TrainingReport& r = report ? *report : local;
@@ -70,10 +70,10 @@ offline::evaluation::ConfusionMatrix scoreFeatures(const learning::TerrainClassi
                                                    const TrainingSet& set) {
   cv::Mat memberships;
   classifier.classify(set.descriptors, memberships);
-  offline::evaluation::ConfusionMatrix confusion;
+  offline::evaluation::ConfusionMatrix confusion(set.classes);
   for (int i = 0; i < set.size(); ++i) {
     const float* m = memberships.ptr<float>(i);
-    const int best = static_cast<int>(std::max_element(m, m + common::kNumClasses) - m);
+    const int best = static_cast<int>(std::max_element(m, m + memberships.cols) - m);
     confusion.add(set.labels[i], best + 1);
   }
   return confusion;

@@ -36,7 +36,13 @@ struct ClassPrototypes {
   }
 };
 
-void checkInput(const cv::Mat& descriptors, const std::vector<int>& labels) {
+void checkInput(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count) {
+  if (class_count < common::ClassSet::kMinClasses || class_count > common::ClassSet::kMaxClasses) {
+    throw common::InvalidInput("condensePrototypes: " + std::to_string(class_count) +
+                               " classes (a class set has " +
+                               std::to_string(common::ClassSet::kMinClasses) + "-" +
+                               std::to_string(common::ClassSet::kMaxClasses) + ")");
+  }
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
     throw common::InvalidInput("condensePrototypes: descriptors must be a non-empty CV_32F matrix");
   }
@@ -45,10 +51,9 @@ void checkInput(const cv::Mat& descriptors, const std::vector<int>& labels) {
                                " labels for " + std::to_string(descriptors.rows) + " descriptors");
   }
   for (int l : labels) {
-    if (l < 1 || l > common::kNumClasses) {
+    if (l < 1 || l > class_count) {
       throw common::InvalidInput("condensePrototypes: label " + std::to_string(l) +
-                                 " is not a terrain class (1-" +
-                                 std::to_string(common::kNumClasses) + ")");
+                                 " is not a terrain class (1-" + std::to_string(class_count) + ")");
     }
   }
 }
@@ -71,14 +76,15 @@ void CondensingParams::validate() const {
 }
 
 std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vector<int>& labels,
-                                    const CondensingParams& params, CondensingReport* report) {
+                                    int class_count, const CondensingParams& params,
+                                    CondensingReport* report) {
   params.validate();
-  checkInput(descriptors, labels);
+  checkInput(descriptors, labels, class_count);
   const int n = descriptors.rows;
   const float factor = static_cast<float>((1 + params.margin) * (1 + params.margin));
   const std::vector<int> order = shuffledRows(n, params.seed);
 
-  std::array<ClassPrototypes, common::kNumClasses> store;
+  std::vector<ClassPrototypes> store(class_count);
   std::vector<bool> is_prototype(n, false);
   auto addPrototype = [&](int row) {
     is_prototype[row] = true;
@@ -99,25 +105,25 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
       cv::Mat queries(count, descriptors.cols, CV_32F);
       for (int i = 0; i < count; ++i) descriptors.row(visit[first + i]).copyTo(queries.row(i));
       // Squared distance of every query to the nearest prototype of each class, as of now.
-      std::vector<std::array<float, common::kNumClasses>> nearest(count);
-      for (int c = 0; c < common::kNumClasses; ++c) {
+      std::vector<float> nearest(static_cast<size_t>(count) * class_count);
+      for (int c = 0; c < class_count; ++c) {
         store[c].rebuild(descriptors);
         if (store[c].indexed == 0) {
-          for (auto& d : nearest) d[c] = kFar;
+          for (int i = 0; i < count; ++i) nearest[i * class_count + c] = kFar;
           continue;
         }
         cv::Mat indices, distances;
         store[c].index.knn(queries, 1, indices, distances);
         for (int i = 0; i < count; ++i) {
           const float d = distances.at<float>(i, 0);
-          nearest[i][c] = d * d;
+          nearest[i * class_count + c] = d * d;
         }
       }
       for (int i = 0; i < count; ++i) {
         const int row = visit[first + i];
         const float* q = descriptors.ptr<float>(row);
-        std::array<float, common::kNumClasses>& d = nearest[i];
-        for (int c = 0; c < common::kNumClasses; ++c) {  // prototypes added since the rebuild
+        float* d = &nearest[static_cast<size_t>(i) * class_count];
+        for (int c = 0; c < class_count; ++c) {  // prototypes added since the rebuild
           const std::vector<int>& rows = store[c].rows;
           for (size_t j = store[c].indexed; j < rows.size(); ++j) {
             d[c] = std::min(
@@ -126,7 +132,7 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
         }
         const int own = labels[row] - 1;
         float other = kFar;
-        for (int c = 0; c < common::kNumClasses; ++c) {
+        for (int c = 0; c < class_count; ++c) {
           if (c != own) other = std::min(other, d[c]);
         }
         if (!(factor * d[own] < other)) {
@@ -142,8 +148,8 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
     if (is_prototype[row]) prototypes.push_back(row);
   }
   if (report) {
-    report->before = {};
-    report->after = {};
+    report->before.assign(class_count, 0);
+    report->after.assign(class_count, 0);
     for (int row = 0; row < n; ++row) {
       ++report->before[labels[row] - 1];
       if (is_prototype[row]) ++report->after[labels[row] - 1];

@@ -12,10 +12,10 @@
 
 namespace ir_terrain::offline::training {
 
-std::array<int, common::kNumClasses> TrainingSet::countPerClass() const {
-  std::array<int, common::kNumClasses> counts{};
+std::vector<int> TrainingSet::countPerClass() const {
+  std::vector<int> counts(classes.size(), 0);
   for (int l : labels) {
-    if (l >= 1 && l <= common::kNumClasses) ++counts[l - 1];
+    if (l >= 1 && l <= classes.size()) ++counts[l - 1];
   }
   return counts;
 }
@@ -23,6 +23,7 @@ std::array<int, common::kNumClasses> TrainingSet::countPerClass() const {
 TrainingSet TrainingSet::subset(const std::vector<bool>& keep) const {
   CV_Assert(static_cast<int>(keep.size()) == size());
   TrainingSet out;
+  out.classes = classes;
   out.frame_names = frame_names;
   const int n = static_cast<int>(std::count(keep.begin(), keep.end(), true));
   out.descriptors.create(n, descriptors.cols, CV_32F);
@@ -55,8 +56,7 @@ namespace {
 
 // Share of `label` in a square window of half-size r around (x, y), from per-class integral
 // images of the label map (a square approximates the disc well enough for a purity check).
-double labelPurity(const std::array<cv::Mat, common::kNumClasses + 1>& integrals, int label,
-                   double x, double y, double r) {
+double labelPurity(const std::vector<cv::Mat>& integrals, int label, double x, double y, double r) {
   const cv::Mat& any = integrals[0];
   const int x0 = std::clamp(static_cast<int>(std::floor(x - r)), 0, any.cols - 1);
   const int x1 = std::clamp(static_cast<int>(std::ceil(x + r)) + 1, 1, any.cols - 1);
@@ -79,10 +79,11 @@ void extractLabelledFeatures(features::USurf& usurf, const cv::Mat& image, const
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   usurf.detectAndDescribe(image, keypoints, descriptors);
-  std::array<cv::Mat, common::kNumClasses + 1> integrals;
+  const int class_count = out.classes.size();
+  std::vector<cv::Mat> integrals(class_count + 1);
   if (params.min_label_purity > 0) {
     cv::integral(cv::Mat(labels.size(), CV_8UC1, cv::Scalar(1)), integrals[0], CV_32S);
-    for (int c = 1; c <= common::kNumClasses; ++c) {
+    for (int c = 1; c <= class_count; ++c) {
       cv::Mat mask = labels == c;
       cv::integral(mask / 255, integrals[c], CV_32S);
     }
@@ -93,7 +94,7 @@ void extractLabelledFeatures(features::USurf& usurf, const cv::Mat& image, const
     const int x = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0, labels.cols - 1);
     const int y = std::clamp(static_cast<int>(std::lround(kp.pt.y)), 0, labels.rows - 1);
     const int label = labels.at<std::uint8_t>(y, x);
-    if (label < 1 || label > common::kNumClasses) continue;
+    if (label < 1 || label > class_count) continue;
     if (params.min_label_purity > 0) {
       const double scale = features::surfScaleOfFilterSize<double>(kp.size);
       if (labelPurity(integrals, label, kp.pt.x, kp.pt.y, params.support_radius_scale * scale) <
@@ -114,6 +115,7 @@ TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
   params.validate();
   features::USurf usurf(params.features);
   TrainingSet set;
+  set.classes = dataset.classes();
   set.frame_names = frames;
   for (size_t f = 0; f < frames.size(); ++f) {
     const cv::Mat image = dataset.image(frames[f]);

@@ -9,7 +9,8 @@
 namespace ir_terrain::offline::visualization {
 
 cv::Mat makeContactSheet(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& labels,
-                         const std::vector<std::string>& captions, int columns, int tile_width) {
+                         const std::vector<std::string>& captions, const common::ClassSet& classes,
+                         int columns, int tile_width) {
   CV_Assert(images.size() == labels.size() && !images.empty() && columns > 0);
   const double scale = 0.5 * tile_width / images[0].cols;
   const cv::Size half(tile_width / 2, static_cast<int>(images[0].rows * scale));
@@ -24,7 +25,7 @@ cv::Mat makeContactSheet(const std::vector<cv::Mat>& images, const std::vector<c
     cv::Mat left, right;
     cv::resize(ir_terrain::visualization::toDisplayBgr(images[i]), left, half, 0, 0,
                cv::INTER_AREA);
-    cv::resize(ir_terrain::visualization::colorizeLabels(labels[i]), right, half, 0, 0,
+    cv::resize(ir_terrain::visualization::colorizeLabels(labels[i], classes), right, half, 0, 0,
                cv::INTER_NEAREST);
     left.copyTo(sheet(cv::Rect(x, y + caption_h, half.width, half.height)));
     right.copyTo(sheet(cv::Rect(x + half.width, y + caption_h, half.width, half.height)));

@@ -31,7 +31,7 @@ TEST(NearestNeighborClassifier, ReturnsThePlantedNearestPoint) {
   std::vector<int> labels;
   clusters(200, 0.05, 3, descriptors, labels);
   NearestNeighborClassifier nn;
-  nn.train(descriptors, labels);
+  nn.train(descriptors, labels, 3);
   // Queries that are copies of training rows get exactly their label at full strength.
   cv::Mat queries = descriptors.rowRange(0, 600).clone(), m;
   nn.classify(queries, m);
@@ -57,7 +57,7 @@ TEST(NearestNeighborClassifier, StrengthFallsWithDistance) {
   std::vector<int> labels;
   clusters(100, 0.05, 4, descriptors, labels);
   NearestNeighborClassifier nn;
-  nn.train(descriptors, labels);
+  nn.train(descriptors, labels, 3);
   EXPECT_GT(nn.typicalDistance(), 0.0);
   // Move a query away from a training point along one axis: the strength must fall
   // monotonically and follow the documented Gaussian of the distance.
@@ -84,11 +84,11 @@ TEST(NearestNeighborClassifier, RefusesBadInput) {
   cv::Mat descriptors;
   std::vector<int> labels;
   clusters(10, 0.05, 5, descriptors, labels);
-  nn.train(descriptors, labels);
+  nn.train(descriptors, labels, 3);
   EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 64, CV_32F), m), common::InvalidInput);
   EXPECT_THROW(nn.classify(cv::Mat::zeros(2, 36, CV_64F), m), common::InvalidInput);
   labels[3] = 7;
-  EXPECT_THROW(nn.train(descriptors, labels), common::InvalidInput);
+  EXPECT_THROW(nn.train(descriptors, labels, 3), common::InvalidInput);
   NearestNeighborParams p;
   p.sigma_factor = -1;
   EXPECT_THROW(NearestNeighborClassifier{p}, common::InvalidParameter);

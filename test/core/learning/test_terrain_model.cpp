@@ -32,7 +32,7 @@ TerrainModel nnModel(NeighborSearch search = NeighborSearch::kExact) {
   NearestNeighborParams params;
   params.search = search;
   auto nn = std::make_shared<NearestNeighborClassifier>(params);
-  nn->train(d, labels);
+  nn->train(d, labels, 3);
   TerrainModel m;
   m.name = "test-nn";
   m.classifier = nn;
@@ -124,11 +124,11 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
   EXPECT_NE(loadError(path("empty.yml")).find("empty"), std::string::npos);
 
   std::string wrong_version = mlp;
-  wrong_version.replace(wrong_version.find("version: 3"), 10, "version: 4");
-  writeText(path("v4.yml"), wrong_version);
-  EXPECT_NE(loadError(path("v4.yml")).find("'version' = 4: this build reads versions 1 to 3"),
+  wrong_version.replace(wrong_version.find("version: 4"), 10, "version: 5");
+  writeText(path("v5.yml"), wrong_version);
+  EXPECT_NE(loadError(path("v5.yml")).find("'version' = 5: this build reads versions 1 to 4"),
             std::string::npos)
-      << loadError(path("v4.yml"));
+      << loadError(path("v5.yml"));
 
   std::string bad_search = nn;
   bad_search.replace(bad_search.find("search: exact"), 13, "search: kdtree");
@@ -170,7 +170,7 @@ TEST(TerrainModel, RefusesBrokenFilesWithClearMessages) {
 TEST(TerrainModel, ReadsVersionOneFiles) {
   saveModel(path("v3_nn.yml"), nnModel(NeighborSearch::kFlann));
   std::string v1 = slurp(path("v3_nn.yml"));
-  v1.replace(v1.find("version: 3"), 10, "version: 1");
+  v1.replace(v1.find("version: 4"), 10, "version: 1");
   for (const std::string field :
        {"   condensing_margin:", "   search:", "   bound_dims:", "   row_budget:"}) {
     const size_t at = v1.find(field);
@@ -184,7 +184,7 @@ TEST(TerrainModel, ReadsVersionOneFiles) {
   expectMembershipsIdentical(nnModel(NeighborSearch::kFlann), loaded);
   // In a version 2 file the new fields are required.
   std::string no_search = slurp(path("v3_nn.yml"));
-  no_search.replace(no_search.find("version: 3"), 10, "version: 2");
+  no_search.replace(no_search.find("version: 4"), 10, "version: 2");
   no_search.replace(no_search.find("   search:"), 10, "   serach:");
   writeText(path("v2_no_search.yml"), no_search);
   EXPECT_NE(loadError(path("v2_no_search.yml")).find("'nn.search' is missing"), std::string::npos)
@@ -318,7 +318,7 @@ TEST(TerrainModel, WrongVersionIsRefusedForEveryKind) {
   for (const TerrainModel& model : {nnModel(), mlpModel(), rprop}) {
     saveModel(path("version.yml"), model);
     const std::string text = slurp(path("version.yml"));
-    for (const std::string version : {"0", "4", "-1", "1.5", "one"}) {
+    for (const std::string version : {"0", "5", "-1", "1.5", "one"}) {
       writeText(path("version.yml"), withValue(text, "version", version));
       const std::string error = loadError(path("version.yml"));
       EXPECT_NE(error.find("version.yml: field 'version'"), std::string::npos)
@@ -332,7 +332,7 @@ TEST(TerrainModel, ReadsVersionTwoFilesAsExact) {
   saveModel(path("budget_nn.yml"), nnModel());
   std::string v2 = slurp(path("budget_nn.yml"));
   ASSERT_NE(v2.find("row_budget: 1500"), std::string::npos);
-  v2.replace(v2.find("version: 3"), 10, "version: 2");
+  v2.replace(v2.find("version: 4"), 10, "version: 2");
   const size_t at = v2.find("   row_budget:");
   v2.erase(at, v2.find('\n', at) - at + 1);
   writeText(path("v2_nn.yml"), v2);
@@ -490,6 +490,151 @@ TEST(TerrainModel, TextIsCheckedBeforeOpenCVParsesIt) {
             std::string::npos)
       << loadError(path("no_trailer.yml.gz"));
   EXPECT_EQ(loadError(path("whole.yml.gz")), "accepted");
+}
+
+// `text` without the top-level `field` and the lines below it that are indented deeper (a block
+// list or base64 data).
+std::string withoutField(std::string text, const std::string& field) {
+  const size_t at = text.find("\n" + field + ":");
+  if (at == std::string::npos) return text;
+  size_t end = text.find('\n', at + 1);
+  while (end != std::string::npos && end + 1 < text.size() && text[end + 1] == ' ') {
+    end = text.find('\n', end + 1);
+  }
+  return text.erase(at, end - at);
+}
+
+// `text` with a top-level field's value replaced, whatever form (block, flow, base64) it had.
+std::string withTopLevelValue(const std::string& text, const std::string& field,
+                              const std::string& value) {
+  const std::string without = withoutField(text, field);
+  const size_t at = without.find("\nfeatures:");
+  return without.substr(0, at) + "\n" + field + ": " + value + without.substr(at);
+}
+
+// A class set of `n` classes, the first three the method's.
+common::ClassSet ownClasses(int n) {
+  std::vector<common::TerrainClassInfo> classes;
+  for (int i = 1; i <= n; ++i) {
+    classes.push_back({i <= 3 ? common::ClassSet::method().name(i) : "own" + std::to_string(i),
+                       common::paletteColor(i), i != 2});
+  }
+  return common::ClassSet(classes);
+}
+
+TerrainModel nnModelOf(int n) {
+  const cv::Mat d = randomDescriptors(40 * n, 5);
+  std::vector<int> labels(d.rows);
+  for (int i = 0; i < d.rows; ++i) labels[i] = 1 + i % n;
+  auto nn = std::make_shared<NearestNeighborClassifier>();
+  nn->train(d, labels, n);
+  TerrainModel m;
+  m.classes = ownClasses(n);
+  m.classifier = nn;
+  m.training.kept.assign(n, 40);
+  return m;
+}
+
+TerrainModel mlpModelOf(int n) {
+  Mlp mlp({36, 40, 20, n});
+  mlp.initialize(3);
+  TerrainModel m;
+  m.classes = ownClasses(n);
+  m.classifier = std::make_shared<MlpClassifier>(mlp, ClassifierKind::kMlpRprop, 5, 0.1);
+  return m;
+}
+
+// Version 4: a model of its own classes (2 to 16) keeps their names, colours and ground flags,
+// and gives a membership per class.
+TEST(TerrainModel, KeepsItsOwnClassSet) {
+  for (const int n : {2, 4, 8, 16}) {
+    for (const TerrainModel& model : {nnModelOf(n), mlpModelOf(n)}) {
+      const std::string file = path("own_" + std::to_string(n) + "_" + model.type() + ".yml");
+      saveModel(file, model);
+      const TerrainModel loaded = loadModel(file);
+      EXPECT_EQ(loaded.classes, model.classes) << file;
+      EXPECT_EQ(loaded.classifier->classCount(), n) << file;
+      EXPECT_EQ(loaded.training.kept,
+                model.training.kept.empty() ? std::vector<int>(n, 0) : model.training.kept);
+      cv::Mat memberships;
+      loaded.classifier->classify(randomDescriptors(7, 2), memberships);
+      EXPECT_EQ(memberships.cols, n) << file;
+      expectMembershipsIdentical(model, loaded);
+    }
+  }
+}
+
+TEST(TerrainModel, RefusesClassesThatDisagreeWithItsClassifier) {
+  TerrainModel four = nnModelOf(4);
+  four.classes = ownClasses(3);
+  EXPECT_THROW(saveModel(path("mismatch.yml"), four), common::InvalidInput);
+  TerrainModel counts = nnModelOf(4);
+  counts.training.kept = {1, 2, 3};
+  EXPECT_THROW(saveModel(path("mismatch.yml"), counts), common::InvalidInput);
+
+  saveModel(path("four_mlp.yml"), mlpModelOf(4));
+  const std::string mlp = slurp(path("four_mlp.yml"));
+  saveModel(path("four_nn.yml"), nnModelOf(4));
+  const std::string nn = slurp(path("four_nn.yml"));
+  const auto refusal = [&](const std::string& name, const std::string& text) {
+    writeText(path(name), text);
+    return loadError(path(name));
+  };
+  // Three names for a four-unit output layer, and for NN labels up to 4.
+  EXPECT_NE(
+      refusal("names3_mlp.yml", withTopLevelValue(mlp, "class_names", "[ grass, trees, road ]"))
+          .find("'class_colors' has 12 values for 3 classes"),
+      std::string::npos);
+  const std::string three = withTopLevelValue(
+      withTopLevelValue(withTopLevelValue(mlp, "class_names", "[ grass, trees, road ]"),
+                        "class_colors", "[ 1, 2, 3, 4, 5, 6, 7, 8, 9 ]"),
+      "class_ground", "[ 1, 0, 1 ]");
+  const std::string three_counted =
+      withValue(withValue(three, "extracted", "[ 0, 0, 0 ]"), "kept", "[ 0, 0, 0 ]");
+  EXPECT_NE(refusal("three_mlp.yml", three_counted)
+                .find("'mlp.layer_sizes' ends with 4 outputs, expected one per class (3)"),
+            std::string::npos)
+      << refusal("three_mlp.yml", three_counted);
+  EXPECT_NE(
+      refusal("colour_mlp.yml",
+              withTopLevelValue(mlp, "class_colors", "[ 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 300 ]"))
+          .find("'class_colors' holds 300"),
+      std::string::npos);
+  EXPECT_NE(refusal("ground_mlp.yml", withTopLevelValue(mlp, "class_ground", "[ 1, 0, 1 ]"))
+                .find("'class_ground' must hold one 0 or 1 per class"),
+            std::string::npos);
+  EXPECT_NE(
+      refusal("name_mlp.yml", withTopLevelValue(mlp, "class_names", "[ grass, trees, road, Pond ]"))
+          .find("'class_names' is not a class set"),
+      std::string::npos);
+  EXPECT_NE(
+      refusal("twice_nn.yml", withTopLevelValue(nn, "class_names", "[ grass, trees, road, road ]"))
+          .find("'road'"),
+      std::string::npos);
+  EXPECT_NE(refusal("kept_mlp.yml", withValue(mlp, "kept", "[ 40, 40, 40 ]"))
+                .find("'training.kept' must hold one count per class"),
+            std::string::npos)
+      << refusal("kept_mlp.yml", withValue(mlp, "kept", "[ 40, 40, 40 ]"));
+}
+
+// Version 1-3 files hold the method's three classes, and say so.
+TEST(TerrainModel, ReadsVersionThreeFilesAsTheMethodsClasses) {
+  saveModel(path("method_nn.yml"), nnModel());
+  std::string v3 = slurp(path("method_nn.yml"));
+  v3.replace(v3.find("version: 4"), 10, "version: 3");
+  ASSERT_NE(v3.find("\nclass_colors:"), std::string::npos);
+  v3 = withoutField(withoutField(v3, "class_colors"), "class_ground");
+  ASSERT_EQ(v3.find("class_colors"), std::string::npos);
+  writeText(path("v3_method_nn.yml"), v3);
+  const TerrainModel loaded = loadModel(path("v3_method_nn.yml"));
+  EXPECT_EQ(loaded.classes, common::ClassSet::method());
+  expectMembershipsIdentical(nnModel(), loaded);
+  writeText(path("v3_water_nn.yml"),
+            withTopLevelValue(v3, "class_names", "[ grass, trees, water ]"));
+  EXPECT_NE(loadError(path("v3_water_nn.yml"))
+                .find("'class_names' must be [grass, trees, road] in a version 3 file"),
+            std::string::npos)
+      << loadError(path("v3_water_nn.yml"));
 }
 
 }  // namespace

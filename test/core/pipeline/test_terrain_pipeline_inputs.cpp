@@ -44,7 +44,7 @@ void expectValidResult(const cv::Mat& image, const FrameResult& r) {
   ASSERT_EQ(r.segmentation.confidence.size(), image.size());
   double max_label = 0;
   cv::minMaxLoc(r.segmentation.labels, nullptr, &max_label);
-  EXPECT_LE(max_label, common::kNumClasses);
+  EXPECT_LE(max_label, r.memberships.cols);
   ASSERT_EQ(r.descriptors.rows, static_cast<int>(r.keypoints.size()));
   ASSERT_EQ(r.memberships.rows, static_cast<int>(r.keypoints.size()));
   if (!r.keypoints.empty()) {

@@ -8,19 +8,19 @@
 namespace ir_terrain::segmentation {
 namespace {
 
-// Features on a jittered grid; the left third is class 1, the middle class 2, the right class 3,
-// with noisy memberships.
+// Features on a jittered grid in `classes` vertical bands (the left third is class 1, the middle
+// class 2, the right class 3 for the method's three), with noisy memberships.
 void plantedFeatures(const cv::Size& size, int step, std::vector<cv::Point2f>& positions,
-                     cv::Mat& memberships) {
+                     cv::Mat& memberships, int classes = 3) {
   cv::RNG rng(3);
   positions.clear();
   memberships.release();
   for (int y = step / 2; y < size.height; y += step) {
     for (int x = step / 2; x < size.width; x += step) {
       positions.emplace_back(x + rng.uniform(-3.f, 3.f), y + rng.uniform(-3.f, 3.f));
-      const int cls = std::min(2, 3 * x / size.width);
-      cv::Mat m(1, 3, CV_32F);
-      for (int c = 0; c < 3; ++c) {
+      const int cls = std::min(classes - 1, classes * x / size.width);
+      cv::Mat m(1, classes, CV_32F);
+      for (int c = 0; c < classes; ++c) {
         m.at<float>(0, c) = (c == cls ? 0.8f : 0.1f) + rng.uniform(0.f, 0.1f);
       }
       memberships.push_back(m);
@@ -111,9 +111,47 @@ TEST(MembershipSegmenter, RefusesBadParametersAndInput) {
   EXPECT_THROW(MembershipSegmenter{p}, common::InvalidParameter);
   MembershipSegmenter seg;
   Segmentation out;
-  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(1, 2, CV_32F), {10, 10}, out),
+  // One class is no class set; two rows for one feature; memberships that are not float.
+  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(1, 1, CV_32F), {10, 10}, out),
+               common::InvalidInput);
+  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(1, 17, CV_32F), {10, 10}, out),
+               common::InvalidInput);
+  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(2, 3, CV_32F), {10, 10}, out),
+               common::InvalidInput);
+  EXPECT_THROW(seg.segment({{1, 1}}, cv::Mat::zeros(1, 3, CV_64F), {10, 10}, out),
                common::InvalidInput);
   EXPECT_THROW(seg.segment({}, cv::Mat(), {0, 10}, out), common::InvalidInput);
+}
+
+// Class sets of their own: 2 to 16 classes (memberships of one to five 4-lane vectors per cell)
+// give what the formula gives, and each band its class.
+TEST(MembershipSegmenter, AnyClassCountIsTheDirectFormula) {
+  const cv::Size size(192, 48);
+  for (const int classes : {2, 3, 4, 7, 8, 16}) {
+    std::vector<cv::Point2f> positions;
+    cv::Mat memberships;
+    plantedFeatures(size, 6, positions, memberships, classes);
+    SegmentationParams p;
+    p.radius_px = 9;
+    p.sigma_px = 5;
+    p.threshold = 0.2;
+    p.grid_factor = 1;
+    Segmentation fast, direct;
+    MembershipSegmenter(p).segment(positions, memberships, size, fast);
+    MembershipSegmenter::segmentDirect(positions, memberships, size, p, direct);
+    EXPECT_LT(cv::norm(fast.confidence, direct.confidence, cv::NORM_INF), 1e-5) << classes;
+    EXPECT_LE(cv::countNonZero(fast.labels != direct.labels), 2) << classes;
+    p.grid_factor = 4;
+    MembershipSegmenter(p).segment(positions, memberships, size, fast);
+    double max_label = 0;
+    cv::minMaxLoc(fast.labels, nullptr, &max_label);
+    EXPECT_EQ(max_label, classes);
+    for (int c = 0; c < classes; ++c) {
+      const int x = (2 * c + 1) * size.width / (2 * classes);  // the middle of band c
+      EXPECT_EQ(fast.labels.at<std::uint8_t>(size.height / 2, x), c + 1)
+          << classes << " classes, band " << c;
+    }
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 
@@ -33,11 +34,11 @@ common::CameraIntrinsics roverCamera() {
 // pitched 7 deg down; ground points 3-40 m ahead, trees (vertical clusters) 10-30 m ahead.
 struct Scene {
   std::vector<cv::Point2f> pts1, pts2;
-  std::vector<int> classes;
-  std::vector<bool> is_inlier;      // planted correspondence (not a random outlier)
-  std::vector<Eigen::Vector3d> X1;  // planted point (camera 1), valid where is_inlier
-  Eigen::Matrix3d R;                // camera2_T_camera1
-  Eigen::Vector3d t;                // metric
+  std::vector<std::uint8_t> on_ground;  // 1 for a ground point (grass, road), 0 for trees
+  std::vector<bool> is_inlier;          // planted correspondence (not a random outlier)
+  std::vector<Eigen::Vector3d> X1;      // planted point (camera 1), valid where is_inlier
+  Eigen::Matrix3d R;                    // camera2_T_camera1
+  Eigen::Vector3d t;                    // metric
   int num_outliers = 0;
 };
 
@@ -80,7 +81,7 @@ Scene plantScene(const SceneSpec& spec) {
     if (!inside(a) || !inside(b)) return false;
     s.pts1.emplace_back(a.x() + noise(rng), a.y() + noise(rng));
     s.pts2.emplace_back(b.x() + noise(rng), b.y() + noise(rng));
-    s.classes.push_back(label);
+    s.on_ground.push_back(label != 2);
     s.is_inlier.push_back(true);
     s.X1.push_back(X1);
     return true;
@@ -106,7 +107,7 @@ Scene plantScene(const SceneSpec& spec) {
   for (int i = 0; i < s.num_outliers; ++i) {
     s.pts1.emplace_back(uni(rng) * (K.width - 1), uni(rng) * (K.height - 1));
     s.pts2.emplace_back(uni(rng) * (K.width - 1), uni(rng) * (K.height - 1));
-    s.classes.push_back(1 + static_cast<int>(uni(rng) * 3) % 3);
+    s.on_ground.push_back((1 + static_cast<int>(uni(rng) * 3) % 3) != 2);
     s.is_inlier.push_back(false);
     s.X1.emplace_back(Eigen::Vector3d::Zero());
   }
@@ -118,7 +119,7 @@ Scene plantScene(const SceneSpec& spec) {
   for (size_t i = 0; i < order.size(); ++i) {
     shuffled.pts1[i] = s.pts1[order[i]];
     shuffled.pts2[i] = s.pts2[order[i]];
-    shuffled.classes[i] = s.classes[order[i]];
+    shuffled.on_ground[i] = s.on_ground[order[i]];
     shuffled.is_inlier[i] = s.is_inlier[order[i]];
     shuffled.X1[i] = s.X1[order[i]];
   }
@@ -204,7 +205,7 @@ void print(const std::string& name, const Scene& s, const RelativePose& pose, co
 TEST(RelativePose, PlantedDriveScene) {
   const Scene s = plantScene(SceneSpec());
   const RelativePoseEstimator estimator{RelativePoseParams()};
-  const RelativePose pose = estimator.estimate(s.pts1, s.pts2, s.classes, roverCamera());
+  const RelativePose pose = estimator.estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   ASSERT_TRUE(pose.valid) << pose.failure;
   EXPECT_EQ(pose.failure, "");
   const Figures f = measure(s, pose);
@@ -236,7 +237,7 @@ TEST(RelativePose, EstimatorsAgreeOnPlantedScene) {
     RelativePoseParams params;
     params.estimator = robustEstimatorFromString(name);
     const RelativePose pose =
-        RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+        RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
     ASSERT_TRUE(pose.valid) << name << ": " << pose.failure;
     const Figures f = measure(s, pose);
     print(name, s, pose, f);
@@ -262,9 +263,9 @@ TEST(RelativePose, UsacFallsBackToRansacWhereOpenCvHasNone) {
   ransac.estimator = RobustEstimator::kRansac;
   magsac.estimator = RobustEstimator::kUsacMagsac;
   const RelativePose a =
-      RelativePoseEstimator(ransac).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+      RelativePoseEstimator(ransac).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   const RelativePose b =
-      RelativePoseEstimator(magsac).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+      RelativePoseEstimator(magsac).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   ASSERT_TRUE(a.valid && b.valid);
   EXPECT_EQ(a.inlier_mask == b.inlier_mask, !common::kHaveUsac)
       << "USAC and RANSAC keep other inliers on this scene: the fallback is told apart by them";
@@ -274,10 +275,10 @@ TEST(RelativePose, RepeatsAndLeavesTheCallersRngAlone) {
   const Scene s = plantScene(SceneSpec());
   const RelativePoseEstimator estimator{RelativePoseParams()};
   cv::theRNG() = cv::RNG(12345);
-  const RelativePose a = estimator.estimate(s.pts1, s.pts2, s.classes, roverCamera());
+  const RelativePose a = estimator.estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   const uint64 state_after = cv::theRNG().state;
   EXPECT_EQ(state_after, cv::RNG(12345).state);
-  const RelativePose b = estimator.estimate(s.pts1, s.pts2, s.classes, roverCamera());
+  const RelativePose b = estimator.estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   EXPECT_EQ(a.inlier_mask, b.inlier_mask);
   EXPECT_EQ(a.R, b.R);
   EXPECT_EQ(a.scale, b.scale);
@@ -286,7 +287,7 @@ TEST(RelativePose, RepeatsAndLeavesTheCallersRngAlone) {
 TEST(RelativePose, NoMotion) {
   const Scene s = plantScene(SceneSpec());
   const RelativePose pose = RelativePoseEstimator(RelativePoseParams())
-                                .estimate(s.pts1, s.pts1, s.classes, roverCamera());
+                                .estimate(s.pts1, s.pts1, s.on_ground, roverCamera());
   EXPECT_FALSE(pose.valid);
   EXPECT_EQ(pose.failure, "no motion");
   EXPECT_TRUE(std::isnan(pose.scale));
@@ -316,7 +317,7 @@ TEST(RelativePose, TooFewInliers) {
   RelativePoseParams params;
   params.min_inliers = 60;
   const RelativePose pose =
-      RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+      RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   EXPECT_FALSE(pose.valid);
   EXPECT_EQ(pose.failure, "too few inliers");
 }
@@ -344,7 +345,7 @@ TEST(RelativePose, PureRotationIsDegenerate) {
     RelativePoseParams params;
     params.estimator = robustEstimatorFromString(name);
     const RelativePose pose =
-        RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+        RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
     EXPECT_FALSE(pose.valid) << name;
     EXPECT_EQ(pose.failure, "degenerate") << name;
     expectFinite(pose);
@@ -365,13 +366,13 @@ TEST(RelativePose, NoScaleWithoutGroundLabels) {
   EXPECT_TRUE(std::isnan(unlabelled.scale));
   EXPECT_EQ(unlabelled.t_metric, Eigen::Vector3d::Zero());
   // Everything labelled trees: no ground points.
-  const std::vector<int> trees(s.pts1.size(), 2);
+  const std::vector<std::uint8_t> trees(s.pts1.size(), 0);
   const RelativePose no_ground = estimator.estimate(s.pts1, s.pts2, trees, roverCamera());
   ASSERT_TRUE(no_ground.valid);
   EXPECT_TRUE(std::isnan(no_ground.scale));
   // Trees labelled as ground: the plane fit must not accept them as the ground.
-  std::vector<int> swapped = s.classes;
-  for (int& c : swapped) c = (c == 2) ? 1 : 2;
+  std::vector<std::uint8_t> swapped = s.on_ground;
+  for (std::uint8_t& g : swapped) g = !g;
   const RelativePose wrong = estimator.estimate(s.pts1, s.pts2, swapped, roverCamera());
   ASSERT_TRUE(wrong.valid);
   EXPECT_TRUE(std::isnan(wrong.scale)) << wrong.scale;
@@ -382,7 +383,7 @@ TEST(RelativePose, ScaleFollowsCameraHeight) {
   RelativePoseParams params;
   params.camera_height_m = 3.2;  // the world is assumed twice as large
   const RelativePose pose =
-      RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+      RelativePoseEstimator(params).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   ASSERT_TRUE(pose.valid);
   EXPECT_NEAR(pose.scale, 2 * s.t.norm(), 0.1 * s.t.norm());
 }
@@ -391,7 +392,7 @@ TEST(RelativePose, InvalidInput) {
   const RelativePoseEstimator estimator{RelativePoseParams()};
   const std::vector<cv::Point2f> a(20, {1, 1}), b(19, {1, 1});
   EXPECT_THROW(estimator.estimate(a, b, {}, roverCamera()), common::InvalidInput);
-  EXPECT_THROW(estimator.estimate(a, a, std::vector<int>(3, 1), roverCamera()),
+  EXPECT_THROW(estimator.estimate(a, a, std::vector<std::uint8_t>(3, 1), roverCamera()),
                common::InvalidInput);
   std::vector<cv::Point2f> nan = a;
   nan[4].x = std::nanf("");
@@ -446,7 +447,7 @@ TEST(RelativePose, InvalidParameters) {
   EXPECT_NO_THROW(p.validate());
   const Scene s = plantScene(SceneSpec());
   const RelativePose pose =
-      RelativePoseEstimator(p).estimate(s.pts1, s.pts2, s.classes, roverCamera());
+      RelativePoseEstimator(p).estimate(s.pts1, s.pts2, s.on_ground, roverCamera());
   ASSERT_TRUE(pose.valid) << pose.failure;
   const Figures f = measure(s, pose);
   EXPECT_LT(f.rot_err_deg, 0.1);

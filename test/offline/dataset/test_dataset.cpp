@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/offline/dataset/dataset.h"
 
@@ -83,6 +84,52 @@ TEST(Dataset, BadLabelsAreRefusedWithTheFileName) {
   EXPECT_NE(message("000003").find("000003.png: label image is missing"), std::string::npos);
 }
 
+// classes.yaml gives a dataset classes of its own; without it, values above 3 are refused with
+// a message that says where other classes come from.
+TEST(Dataset, ClassesYamlGivesItsOwnClasses) {
+  std::vector<common::TerrainClassInfo> four = common::ClassSet::method().classes();
+  four.push_back({"water", common::paletteColor(4), true});
+  const common::ClassSet classes(four);
+  const std::string dir = freshDir("own_classes");
+  DatasetWriter writer(dir, std::nullopt, classes);
+  for (int i = 0; i < 2; ++i) {
+    writer.addFrame(i, cv::Mat(8, 8, CV_8UC1, cv::Scalar(9)), cv::Mat(8, 8, CV_8UC1, cv::Scalar(4)),
+                    poseOf(i));
+  }
+  ASSERT_TRUE(fs::exists(dir + "/classes.yaml"));
+  const Dataset d = Dataset::open(dir);
+  EXPECT_EQ(d.classes(), classes);
+  EXPECT_EQ(d.labels("000001").at<std::uint8_t>(2, 2), 4);
+  cv::imwrite(dir + "/labels/000001.png", cv::Mat(8, 8, CV_8UC1, cv::Scalar(5)));
+  try {
+    d.labels("000001");
+    ADD_FAILURE() << "label value 5 of four classes was accepted";
+  } catch (const common::FileFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown label value 5 (expected 0-4"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("grass, trees, road or water"), std::string::npos)
+        << e.what();
+  }
+  // The method's three need no file; a value of 4 is then unknown, and the message says why.
+  fs::remove(dir + "/classes.yaml");
+  const Dataset three = Dataset::open(dir);
+  EXPECT_EQ(three.classes(), common::ClassSet::method());
+  try {
+    three.labels("000000");
+    ADD_FAILURE() << "label value 4 of the method's three was accepted";
+  } catch (const common::FileFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("classes.yaml"), std::string::npos) << e.what();
+  }
+  // A malformed classes.yaml stops the dataset from opening, naming the file.
+  std::ofstream(dir + "/classes.yaml") << "classes:\n  water:\n    value: 2\n";
+  try {
+    Dataset::open(dir);
+    ADD_FAILURE() << "a classes.yaml of one class was accepted";
+  } catch (const common::FileFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("classes.yaml"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Dataset, MalformedFilesAreRefused) {
   const std::string dir = writeSmallDataset("malformed");
   { std::ofstream(dir + "/train.txt") << "000000\n000099\n"; }
@@ -134,7 +181,7 @@ TEST(Dataset, LabelsOfAnotherTypeOrUnreadableAreRefused) {
       << labels("000002");
   EXPECT_NE(labels("000003").find("000003.png: not a readable image"), std::string::npos)
       << labels("000003");
-  EXPECT_NE(labels("000004").find("000004.png: unknown label value 4 (expected 0-3)"),
+  EXPECT_NE(labels("000004").find("000004.png: unknown label value 4 (expected 0-3"),
             std::string::npos)
       << labels("000004");
 }

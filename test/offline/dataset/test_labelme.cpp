@@ -75,8 +75,8 @@ TEST(LabelMe, RasterisesAsLabelmesOwnShapesToLabel) {
     const cv::Mat reference = cv::imread((kFiles / (std::string(name) + ".reference.png")).string(),
                                          cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(reference.empty()) << "run make_reference.py in " << kFiles;
-    const RasterisedLabels ours =
-        rasteriseLabelMe(readLabelMeFile(json), defaultLabelValues(), json);
+    const RasterisedLabels ours = rasteriseLabelMe(
+        readLabelMeFile(json), defaultLabelValues(common::ClassSet::method()), json);
     ASSERT_EQ(ours.labels.size(), reference.size());
     cv::Mat differ = ours.labels != reference;
     const int different = cv::countNonZero(differ);
@@ -102,7 +102,8 @@ TEST(LabelMe, RasterisesAsLabelmesOwnShapesToLabel) {
 
 TEST(LabelMe, LaterShapesPaintOverEarlierOnesAndLinesMarkNoArea) {
   const std::string json = (kFiles / "rectangle_circle.json").string();
-  const RasterisedLabels r = rasteriseLabelMe(readLabelMeFile(json), defaultLabelValues(), json);
+  const RasterisedLabels r =
+      rasteriseLabelMe(readLabelMeFile(json), defaultLabelValues(common::ClassSet::method()), json);
   EXPECT_EQ(r.ignored, 2) << "the line and the point";
   EXPECT_EQ(r.labels.at<std::uint8_t>(17, 21), 2) << "the small circle over the grass rectangle";
   EXPECT_EQ(r.labels.at<std::uint8_t>(20, 12), 1) << "the grass rectangle";
@@ -114,7 +115,8 @@ TEST(LabelMe, ImportsEachFileIntoTheLabelsOfItsFrame) {
   const std::string dataset = blankDataset("labelme_dataset");
   const std::string files =
       copyOf("labelme_files", {"overlapping.json", "rectangle_circle.json", "thin_and_edges.json"});
-  const LabelMeImport r = importLabelMe(files, dataset, defaultLabelValues());
+  const LabelMeImport r =
+      importLabelMe(files, dataset, defaultLabelValues(common::ClassSet::method()));
   EXPECT_EQ(r.files, 3);
   EXPECT_EQ(r.ignored, 2);
   EXPECT_EQ(r.shapes, 4 + 4 + 4);
@@ -123,8 +125,9 @@ TEST(LabelMe, ImportsEachFileIntoTheLabelsOfItsFrame) {
        {std::pair{"000000", "overlapping"}, std::pair{"000001", "rectangle_circle"},
         std::pair{"000002", "thin_and_edges"}}) {
     const std::string json = (kFiles / (std::string(name) + ".json")).string();
-    const cv::Mat expected =
-        rasteriseLabelMe(readLabelMeFile(json), defaultLabelValues(), json).labels;
+    const cv::Mat expected = rasteriseLabelMe(readLabelMeFile(json),
+                                              defaultLabelValues(common::ClassSet::method()), json)
+                                 .labels;
     EXPECT_EQ(cv::norm(d.labels(frame), expected, cv::NORM_INF), 0.0) << frame;
   }
 }
@@ -139,15 +142,17 @@ TEST(LabelMe, MapsALabelNameOfYoursToAClass) {
   }
   text.replace(text.find("\"grass\""), 7, "\"meadow\"");
   writeText(fs::path(files) / "overlapping.json", text);
-  std::map<std::string, int> values = defaultLabelValues();
+  std::map<std::string, int> values = defaultLabelValues(common::ClassSet::method());
   const std::string refused = errorOf([&] { importLabelMe(files, dataset, values); });
   EXPECT_NE(refused.find("overlapping.json: unknown label 'meadow'"), std::string::npos) << refused;
   EXPECT_TRUE(fs::is_empty(fs::path(dataset) / "labels")) << "nothing written";
-  addLabelMappings({"meadow=grass"}, values);
+  addLabelMappings({"meadow=grass"}, common::ClassSet::method(), values);
   EXPECT_EQ(importLabelMe(files, dataset, values).files, 1);
   EXPECT_EQ(Dataset::open(dataset).labels("000000").at<std::uint8_t>(40, 5), 1);
-  EXPECT_THROW(addLabelMappings({"meadow"}, values), common::InvalidParameter);
-  EXPECT_THROW(addLabelMappings({"meadow=water"}, values), common::InvalidParameter);
+  EXPECT_THROW(addLabelMappings({"meadow"}, common::ClassSet::method(), values),
+               common::InvalidParameter);
+  EXPECT_THROW(addLabelMappings({"meadow=water"}, common::ClassSet::method(), values),
+               common::InvalidParameter);
 }
 
 TEST(LabelMe, RefusesBadFilesNamingThemAndWritesNothing) {
@@ -158,8 +163,9 @@ TEST(LabelMe, RefusesBadFilesNamingThemAndWritesNothing) {
     fs::create_directories(dir);
     fs::copy_file(kFiles / "overlapping.json", dir / "000000.json");
     writeText(dir / (name + ".json"), text);
-    const std::string e =
-        errorOf([&] { importLabelMe(dir.string(), dataset, defaultLabelValues()); });
+    const std::string e = errorOf([&] {
+      importLabelMe(dir.string(), dataset, defaultLabelValues(common::ClassSet::method()));
+    });
     EXPECT_TRUE(fs::is_empty(fs::path(dataset) / "labels")) << name << ": nothing written";
     return e;
   };
@@ -219,13 +225,14 @@ TEST(LabelPolygons, PaintTheLabelImageBackInOrder) {
   cv::circle(labels, {60, 70}, 8, cv::Scalar(1), cv::FILLED);
   cv::line(labels, {100, 119}, {150, 40}, cv::Scalar(3), 5);
   cv::rectangle(labels, cv::Rect(120, 90, 12, 9), cv::Scalar(0), cv::FILLED);
-  const std::map<int, std::string> names = defaultLabelNames();
+  const std::map<int, std::string> names = defaultLabelNames(common::ClassSet::method());
   const std::vector<LabelMeShape> shapes = labelPolygons(labels, names);
   LabelMeFile file;
   file.image_width = labels.cols;
   file.image_height = labels.rows;
   file.shapes = shapes;
-  const cv::Mat back = rasteriseLabelMe(file, defaultLabelValues(), "round trip").labels;
+  const cv::Mat back =
+      rasteriseLabelMe(file, defaultLabelValues(common::ClassSet::method()), "round trip").labels;
   const double agreement = 1.0 - cv::countNonZero(back != labels) / double(labels.total());
   std::printf("%zu polygons paint back %.2f %% of the pixels\n", shapes.size(), 100 * agreement);
   EXPECT_GT(agreement, 0.99);
@@ -241,7 +248,7 @@ TEST(LabelPolygons, PaintTheLabelImageBackInOrder) {
 TEST(LabelPolygons, ARoundTripGivesBackAModelsSegmentation) {
   simulation::DriveSimulation sim(simulation::DefaultDrive::params());
   pipeline::TerrainPipeline segmenter(pipeline::test::shippedModel());
-  const std::map<int, std::string> names = defaultLabelNames();
+  const std::map<int, std::string> names = defaultLabelNames(common::ClassSet::method());
   for (const int index : {0, 120}) {
     cv::Mat image, truth;
     common::StampedPose pose;
@@ -255,7 +262,9 @@ TEST(LabelPolygons, ARoundTripGivesBackAModelsSegmentation) {
     file.shapes = labelPolygons(labels, names);
     const std::string path = testing::TempDir() + "/prelabel.json";
     writeLabelMeFile(path, file);
-    const cv::Mat back = rasteriseLabelMe(readLabelMeFile(path), defaultLabelValues(), path).labels;
+    const cv::Mat back = rasteriseLabelMe(readLabelMeFile(path),
+                                          defaultLabelValues(common::ClassSet::method()), path)
+                             .labels;
     const double agreement = 1.0 - cv::countNonZero(back != labels) / double(labels.total());
     std::printf("frame %d: %zu polygons paint back %.2f %% of the segmentation\n", index,
                 file.shapes.size(), 100 * agreement);

@@ -124,6 +124,51 @@ TEST(DriveSimulation, LabelsAgreeWithTheWorld) {
   EXPECT_GT(counts[3], 100);
 }
 
+// Ponds: a fourth class, water, where the world says, darker than the grass around it (it
+// emits less and mirrors the sky); without ponds, the method's three and the same world.
+TEST(DriveSimulation, PondsAreAFourthClass) {
+  SimulationParams p = smallDrive(2);
+  EXPECT_EQ(TerrainWorld(p.world).classes(), common::ClassSet::method());
+  const size_t trees_without_ponds = TerrainWorld(p.world).trees().size();
+  p.world.ponds_per_hectare = 25;
+  p.sensor.noise_sigma = 0;
+  DriveSimulation sim(p);
+  const TerrainWorld& world = sim.world();
+  ASSERT_EQ(world.classes().size(), 4);
+  EXPECT_EQ(world.classes().name(4), "water");
+  EXPECT_TRUE(world.classes().isGround(4));
+  ASSERT_FALSE(world.ponds().empty());
+  for (const Pond& pond : world.ponds()) {
+    const bool on_road =
+        world.groundClass(pond.center.x(), pond.center.y()) == common::TerrainClass::kRoad;
+    if (!on_road) {
+      EXPECT_EQ(world.groundClass(pond.center.x(), pond.center.y()), common::TerrainClass::kWater);
+    }
+  }
+  for (const Tree& tree : world.trees()) {
+    EXPECT_NE(world.groundClass(tree.base.x(), tree.base.y()), common::TerrainClass::kWater);
+  }
+  EXPECT_LT(world.trees().size(), trees_without_ponds) << "no tree stands in a pond";
+  cv::Mat image, labels;
+  common::StampedPose pose;
+  double sum[5] = {}, n[5] = {};
+  for (int f = 0; f < 10; f += 3) {
+    sim.renderFrame(f, image, labels, pose);
+    for (int v = 0; v < labels.rows; ++v) {
+      for (int u = 0; u < labels.cols; ++u) {
+        const int l = labels.at<std::uint8_t>(v, u);
+        ASSERT_LE(l, 4);
+        sum[l] += image.at<std::uint8_t>(v, u);
+        ++n[l];
+      }
+    }
+  }
+  ASSERT_GT(n[4], 100) << "water in view";
+  EXPECT_LT(sum[4] / n[4], sum[1] / n[1] - 20) << "water darker than grass";
+  p.world.ponds_per_hectare = 26;
+  EXPECT_THROW(p.world.validate(), common::InvalidParameter);
+}
+
 TEST(DriveSimulation, IrAppearanceOrdersTheClasses) {
   // Vegetation is bright, the road darker, the sky darkest: compare class means.
   SimulationParams p = smallDrive(4);

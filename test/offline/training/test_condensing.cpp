@@ -69,7 +69,7 @@ TEST(Condensing, TwoCleanClustersCondenseToFewPrototypesAndClassifyTheSame) {
   for (const double margin : {0.0, 0.1}) {
     CondensingReport report;
     const std::vector<int> chosen =
-        condensePrototypes(descriptors, labels, CondensingParams{margin, 1}, &report);
+        condensePrototypes(descriptors, labels, 3, CondensingParams{margin, 1}, &report);
     EXPECT_GE(chosen.size(), 2u);
     EXPECT_LE(chosen.size(), 6u) << "margin " << margin;
     EXPECT_GE(report.after[0], 1);
@@ -96,7 +96,7 @@ TEST(Condensing, KeepsAPlantedBoundary) {
   halfPlanes(3000, 3, points, labels);
   CondensingReport report;
   const std::vector<int> chosen =
-      condensePrototypes(points, labels, CondensingParams{0.0, 1}, &report);
+      condensePrototypes(points, labels, 3, CondensingParams{0.0, 1}, &report);
   cv::Mat prototypes;
   std::vector<int> prototype_labels;
   selectRows(points, labels, chosen, prototypes, prototype_labels);
@@ -135,7 +135,7 @@ TEST(Condensing, KeepsAPlantedBoundary) {
   EXPECT_GE(right, 2000 * 97 / 100);
 
   // A margin keeps more of the border.
-  const std::vector<int> wider = condensePrototypes(points, labels, CondensingParams{0.3, 1});
+  const std::vector<int> wider = condensePrototypes(points, labels, 3, CondensingParams{0.3, 1});
   EXPECT_GT(wider.size(), chosen.size() * 5 / 4);
 }
 
@@ -143,22 +143,23 @@ TEST(Condensing, IsRepeatableAndDependsOnTheSeed) {
   cv::Mat points;
   std::vector<int> labels;
   halfPlanes(1000, 5, points, labels);
-  const std::vector<int> a = condensePrototypes(points, labels, CondensingParams{0.1, 7});
-  EXPECT_EQ(condensePrototypes(points, labels, CondensingParams{0.1, 7}), a);
-  EXPECT_NE(condensePrototypes(points, labels, CondensingParams{0.1, 8}), a);
+  const std::vector<int> a = condensePrototypes(points, labels, 3, CondensingParams{0.1, 7});
+  EXPECT_EQ(condensePrototypes(points, labels, 3, CondensingParams{0.1, 7}), a);
+  EXPECT_NE(condensePrototypes(points, labels, 3, CondensingParams{0.1, 8}), a);
 }
 
 TEST(Condensing, RefusesBadInput) {
   cv::Mat points;
   std::vector<int> labels;
   halfPlanes(50, 6, points, labels);
-  EXPECT_THROW(condensePrototypes(points, labels, CondensingParams{-0.1, 1}),
+  EXPECT_THROW(condensePrototypes(points, labels, 3, CondensingParams{-0.1, 1}),
                common::InvalidParameter);
-  EXPECT_THROW(condensePrototypes(cv::Mat(), {}, CondensingParams{}), common::InvalidInput);
+  EXPECT_THROW(condensePrototypes(cv::Mat(), {}, 3, CondensingParams{}), common::InvalidInput);
   std::vector<int> short_labels(labels.begin(), labels.begin() + 10);
-  EXPECT_THROW(condensePrototypes(points, short_labels, CondensingParams{}), common::InvalidInput);
+  EXPECT_THROW(condensePrototypes(points, short_labels, 3, CondensingParams{}),
+               common::InvalidInput);
   labels[3] = 4;
-  EXPECT_THROW(condensePrototypes(points, labels, CondensingParams{}), common::InvalidInput);
+  EXPECT_THROW(condensePrototypes(points, labels, 3, CondensingParams{}), common::InvalidInput);
 }
 
 // Trained through the shared entry point, the NN keeps the prototypes and measures d0 from every

@@ -2,8 +2,9 @@
 // easy to make by hand from labelled frames:
 //
 //   images/NNNNNN.png   8- or 16-bit grayscale frames
-//   labels/NNNNNN.png   8-bit labels of the same size: 0 unlabelled, 1 grass and small shrubs,
-//                       2 trees, 3 road, gravel and soil
+//   labels/NNNNNN.png   8-bit labels of the same size: 0 unlabelled, then the class values:
+//                       1 grass and small shrubs, 2 trees, 3 road, gravel and soil, unless
+//   classes.yaml        (optional) names other classes (class_set_file.h)
 //   camera.yaml         ROS camera_info YAML (optional; needed for tracking)
 //   poses.txt           optional; one line per frame in name order:
 //                       `timestamp tx ty tz qx qy qz qw`, world_T_camera (optical frame, REP-103)
@@ -18,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "ir_terrain/common/camera_intrinsics.h"
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/stamped_pose.h"
 
 namespace ir_terrain::offline::dataset {
@@ -40,11 +42,13 @@ class Dataset {
 
   /// The image as stored (CV_8UC1 or CV_16UC1); throws FileFormatError naming the file.
   cv::Mat image(const std::string& name) const;
-  /// The label image (CV_8UC1, values 0-3, same size as the image); throws FileFormatError
-  /// naming the file for a missing label, another size or an unknown label value.
+  /// The label image (CV_8UC1, values 0..classes().size(), same size as the image); throws
+  /// FileFormatError naming the file for a missing label, another size or an unknown value.
   cv::Mat labels(const std::string& name) const;
 
   const std::optional<common::CameraIntrinsics>& intrinsics() const { return intrinsics_; }
+  /// classes.yaml's class set, or the method's three without one.
+  const common::ClassSet& classes() const { return classes_; }
   /// Pose of a frame, if poses.txt has one.
   std::optional<common::StampedPose> pose(const std::string& name) const;
 
@@ -52,14 +56,17 @@ class Dataset {
   std::string dir_;
   std::vector<std::string> frames_;
   std::optional<common::CameraIntrinsics> intrinsics_;
+  common::ClassSet classes_;
   std::map<std::string, common::StampedPose> poses_;
 };
 
 /// Writes a dataset folder frame by frame.
 class DatasetWriter {
  public:
-  /// Creates dir/images and dir/labels and writes camera.yaml when the intrinsics are given.
-  DatasetWriter(const std::string& dir, const std::optional<common::CameraIntrinsics>& intrinsics);
+  /// Creates dir/images and dir/labels, writes camera.yaml when the intrinsics are given and
+  /// classes.yaml for a class set other than the method's.
+  DatasetWriter(const std::string& dir, const std::optional<common::CameraIntrinsics>& intrinsics,
+                const common::ClassSet& classes = common::ClassSet::method());
 
   void addFrame(int index, const cv::Mat& image, const cv::Mat& labels,
                 const common::StampedPose& pose);
@@ -84,7 +91,9 @@ struct DriveSplit {
 constexpr int kEveryFreeFrame = -1;
 DriveSplit makeDriveSplit(int frames, int train, int test, int guard);
 
-/// Reads a label PNG and checks it against an image size (tests and tools share this).
-cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size);
+/// Reads a label PNG and checks it against an image size and a class set (tests and tools share
+/// this).
+cv::Mat readLabelImage(const std::string& path, const cv::Size& expected_size,
+                       const common::ClassSet& classes);
 
 }  // namespace ir_terrain::offline::dataset

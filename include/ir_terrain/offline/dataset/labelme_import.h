@@ -8,19 +8,21 @@
 #include <string>
 #include <vector>
 
+#include "ir_terrain/common/class_set.h"
+
 namespace ir_terrain::offline::dataset {
 
-/// The label names LabelMe files use for the classes: the class names (grass, trees, road) and,
-/// for value 0, "unlabelled", "unknown" and labelme's "_background_".
-std::map<std::string, int> defaultLabelValues();
+/// The label names LabelMe files use for the classes: the class names (the dataset's, e.g.
+/// grass, trees, road) and, for value 0, "unlabelled", "unknown" and labelme's "_background_".
+std::map<std::string, int> defaultLabelValues(const common::ClassSet& classes);
 
 /// The name a label value gets in the LabelMe files `labels prelabel` writes: the class names,
 /// and "unknown" for 0.
-std::map<int, std::string> defaultLabelNames();
+std::map<int, std::string> defaultLabelNames(const common::ClassSet& classes);
 
-/// Adds NAME=CLASS mappings ("grass_tall=grass", "water=0") to a table; CLASS is a class name,
-/// "unlabelled" or a label value 0-3. Throws InvalidParameter naming the mapping.
-void addLabelMappings(const std::vector<std::string>& mappings,
+/// Adds NAME=CLASS mappings ("grass_tall=grass", "water=0") to a table; CLASS is a class name of
+/// `classes`, "unlabelled" or a label value 0..N. Throws InvalidParameter naming the mapping.
+void addLabelMappings(const std::vector<std::string>& mappings, const common::ClassSet& classes,
                       std::map<std::string, int>& value_of_label);
 
 struct LabelMeImport {

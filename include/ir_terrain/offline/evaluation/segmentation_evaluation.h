@@ -11,6 +11,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "ir_terrain/common/class_set.h"
+
 namespace ir_terrain::offline::evaluation {
 
 struct ImageScore {
@@ -35,6 +37,7 @@ ErrorStatistics summarizeScores(const std::vector<ImageScore>& scores);
 
 /// The image, the ground truth and the prediction side by side (colour-coded), captioned.
 cv::Mat drawSegmentationComparison(const cv::Mat& image, const cv::Mat& truth,
-                                   const cv::Mat& predicted, const std::string& caption);
+                                   const cv::Mat& predicted, const common::ClassSet& classes,
+                                   const std::string& caption);
 
 }  // namespace ir_terrain::offline::evaluation

@@ -24,7 +24,7 @@ struct SimulationParams {
   RenderParams render;
   /// Per class (index = label - 1): a grayscale image tiled in world coordinates instead of
   /// the procedural texture, and the metres its width covers.
-  std::array<std::string, common::kNumClasses> texture_files;
+  std::array<std::string, IrAppearance::kTexturedClasses> texture_files;
   double texture_tile_m = 2.0;
 
   /// One seed for everything (world, bumps, textures, noise).

@@ -20,6 +20,9 @@ struct AppearanceParams {
   double crown_level = 192;  ///< sunlit foliage
   double gap_level = 88;     ///< gaps between foliage clusters
   double trunk_level = 118;
+  /// Still water: emits less than the sunlit grass around it and mirrors the cold sky at grazing
+  /// angles (reflectance rising towards the horizon), with only a faint ripple.
+  double water_level = 78;
   double sky_horizon = 64;          ///< sky just above the horizon
   double sky_zenith = 26;           ///< sky straight up
   double atmosphere_range_m = 400;  ///< e-folding distance of the haze
@@ -29,8 +32,10 @@ struct AppearanceParams {
 
 class IrAppearance {
  public:
+  /// The classes that an image texture can replace: grass, trees, road (label values 1-3).
+  static constexpr int kTexturedClasses = 3;
   /// Image textures replace a class's procedural texture; index = label - 1.
-  using TextureOverrides = std::array<std::optional<ImageTexture>, common::kNumClasses>;
+  using TextureOverrides = std::array<std::optional<ImageTexture>, kTexturedClasses>;
 
   IrAppearance(const TerrainWorld& world, const AppearanceParams& params,
                TextureOverrides overrides = {});
@@ -44,6 +49,7 @@ class IrAppearance {
  private:
   double grass(const Eigen::Vector3d& p, double f) const;
   double road(const Eigen::Vector3d& p, double f) const;
+  double water(const Eigen::Vector3d& p, const Eigen::Vector3d& dir, double f) const;
   double crown(const RayHit& hit, double f) const;
   double trunk(const RayHit& hit, double f) const;
 

@@ -1,6 +1,7 @@
 // The procedural 3-D world of the IR drive simulator: a ground plane z = 0 with a winding road,
-// grass and small shrubs beside it, and trees (a vertical cylinder trunk under an ellipsoid
-// crown) scattered in groves. World frame: x along the drive, y to the left, z up, metres.
+// grass and small shrubs beside it, trees (a vertical cylinder trunk under an ellipsoid crown)
+// scattered in groves, and, when asked for, ponds in the meadows (a fourth class, water). World
+// frame: x along the drive, y to the left, z up, metres.
 //
 // The world is generated once for a rectangular region from a seed; trees are kept in a uniform
 // grid (each tree listed in every cell its footprint overlaps) so that a ray visits only the
@@ -12,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/terrain_class.h"
 
 namespace ir_terrain::offline::simulation {
@@ -25,9 +27,20 @@ struct WorldParams {
   double tree_spacing_m = 5.5;       ///< spacing of the jittered grid trees are drawn on
   double tree_density = 0.75;        ///< probability of a tree per grid site inside a grove
   double tree_clearance_m = 1.0;     ///< free space between the road edge and a crown
+  /// Ponds (class water, label 4) per hectare of the region, 0-25 (a site per 20 m square,
+  /// with a pond with probability ponds_per_hectare / 25): round pools of 3-8 m radius with a
+  /// wandering shore, beside the road (which cuts them) or farther, with no tree in them. 0, the
+  /// default, keeps the method's three classes.
+  double ponds_per_hectare = 0;
   double x_min_m = -30, x_max_m = 300, y_half_extent_m = 160;  ///< region holding trees
 
   void validate() const;  ///< throws InvalidParameter naming the field and value
+};
+
+struct Pond {
+  Eigen::Vector2d center;  ///< (x, y), m
+  double radius;           ///< mean radius of the shore, m
+  std::uint32_t seed;      ///< of the shore's wander
 };
 
 struct Tree {
@@ -56,6 +69,9 @@ class TerrainWorld {
 
   const WorldParams& params() const { return params_; }
   const std::vector<Tree>& trees() const { return trees_; }
+  const std::vector<Pond>& ponds() const { return ponds_; }
+  /// The classes it renders: the method's three, and water when it has ponds.
+  common::ClassSet classes() const;
 
   /// Lateral position of the road's centre line at x, and its derivative dy/dx.
   double roadCenterY(double x) const;
@@ -65,7 +81,7 @@ class TerrainWorld {
   /// Half width of the road at x (the edge wanders along the road).
   double roadHalfWidth(double x) const;
 
-  /// The ground class at a ground point: road or grass.
+  /// The ground class at a ground point: road, grass or water.
   common::TerrainClass groundClass(double x, double y) const;
   /// The ground-truth class of a hit.
   common::TerrainClass classify(const RayHit& hit) const;
@@ -79,6 +95,8 @@ class TerrainWorld {
 
  private:
   void plantTrees();
+  void digPonds();
+  bool inPond(double x, double y) const;
   void insertIntoGrid(int index);
   bool intersectTree(const Tree& tree, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                      double t_max, RayHit* hit) const;
@@ -89,6 +107,8 @@ class TerrainWorld {
   double cell_size_m_ = 4.0;
   int grid_cols_ = 0, grid_rows_ = 0;
   std::vector<std::vector<int>> grid_;  // per cell: indices into trees_
+  std::vector<Pond> ponds_;
+  std::vector<std::vector<int>> pond_grid_;  // per pond cell (kPondCellM): indices into ponds_
 };
 
 }  // namespace ir_terrain::offline::simulation

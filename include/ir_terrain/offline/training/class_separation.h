@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/common/terrain_class.h"
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/offline/training/training_set.h"
 
 namespace ir_terrain::offline::training {
@@ -26,14 +26,17 @@ struct SeparationParams {
 };
 
 struct SeparationTable {
-  std::string subset;  ///< "all", "dense3", "rest3", "dense5", "rest5"
-  std::array<int, common::kNumClasses> size{};
+  std::string subset;     ///< "all", "dense3", "rest3", "dense5", "rest5"
+  std::vector<int> size;  ///< features per class, index = label - 1
   /// distance[a][b]: mean distance between classes a and b (a == b: within the class);
   /// NaN where a class has too few features.
-  std::array<std::array<double, common::kNumClasses>, common::kNumClasses> distance{};
+  std::vector<std::vector<double>> distance;
+
+  int total() const;  ///< features in the subset
 };
 
 struct SeparationAnalysis {
+  common::ClassSet classes;  ///< the training set's
   std::vector<SeparationTable> tables;
   /// Membership of each training feature in each subset, parallel to `tables`.
   std::vector<std::vector<bool>> members;

@@ -16,13 +16,12 @@
 // another class that condensing would otherwise keep, each as a prototype.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/common/terrain_class.h"
+#include "ir_terrain/common/class_set.h"
 
 namespace ir_terrain::offline::training {
 
@@ -33,14 +32,14 @@ struct CondensingParams {
 };
 
 struct CondensingReport {
-  std::array<int, common::kNumClasses> before{}, after{};  ///< features and prototypes per class
+  std::vector<int> before, after;  ///< features and prototypes per class, index = label - 1
   int passes = 0;
 };
 
-/// The rows of `descriptors` (CV_32F, labels 1..kNumClasses, one per row) chosen as prototypes,
+/// The rows of `descriptors` (CV_32F, labels 1..class_count, one per row) chosen as prototypes,
 /// in increasing order.
 std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vector<int>& labels,
-                                    const CondensingParams& params,
+                                    int class_count, const CondensingParams& params,
                                     CondensingReport* report = nullptr);
 
 }  // namespace ir_terrain::offline::training

@@ -3,29 +3,29 @@
 // features are dropped (Wilson editing on the k nearest neighbours in descriptor space).
 #pragma once
 
-#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "ir_terrain/common/terrain_class.h"
+#include "ir_terrain/common/class_set.h"
 #include "ir_terrain/features/usurf.h"
 #include "ir_terrain/offline/dataset/dataset.h"
 
 namespace ir_terrain::offline::training {
 
 struct TrainingSet {
+  common::ClassSet classes;              ///< what the labels are: the dataset's class set
   cv::Mat descriptors;                   ///< CV_32F, one row per feature
-  std::vector<int> labels;               ///< 1..kNumClasses, one per row
+  std::vector<int> labels;               ///< 1..classes.size(), one per row
   std::vector<cv::KeyPoint> keypoints;   ///< where each feature was found
   std::vector<int> frame;                ///< index into `frame_names`, one per row
   std::vector<std::string> frame_names;  ///< frames the set was extracted from
 
   int size() const { return descriptors.rows; }
   /// Features per class, index = label - 1.
-  std::array<int, common::kNumClasses> countPerClass() const;
+  std::vector<int> countPerClass() const;
   /// The rows whose `keep` flag is set, in order.
   TrainingSet subset(const std::vector<bool>& keep) const;
 };
@@ -41,13 +41,15 @@ struct ExtractionParams {
 
 using FrameCallback = std::function<void(int done, int total)>;
 
-/// Extracts the labelled features of `frames` of a dataset. Unlabelled features (label 0 under
-/// the centre) are skipped. Throws FileFormatError for a missing or malformed frame.
+/// Extracts the labelled features of `frames` of a dataset, labelled with its class set.
+/// Unlabelled features (label 0 under the centre) are skipped. Throws FileFormatError for a missing
+/// or malformed frame.
 TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
                                const std::vector<std::string>& frames,
                                const ExtractionParams& params, const FrameCallback& progress = {});
 
-/// Labelled features of one frame (the work of extractTrainingSet for one image).
+/// Labelled features of one frame (the work of extractTrainingSet for one image); label values
+/// are those of out.classes.
 void extractLabelledFeatures(features::USurf& usurf, const cv::Mat& image, const cv::Mat& labels,
                              const ExtractionParams& params, int frame, TrainingSet& out);
 
@@ -59,7 +61,7 @@ struct EditingParams {
 };
 
 struct EditingReport {
-  std::array<int, common::kNumClasses> before{}, after{};
+  std::vector<int> before, after;  ///< features per class, index = label - 1
 };
 
 /// Wilson editing: keeps the features of which at least min_agreeing of the k nearest other
