@@ -444,7 +444,7 @@ if(NOT IR_TERRAIN_WITH_ROS)
     string(JOIN " " IR_TERRAIN_EMULATOR ${CMAKE_CROSSCOMPILING_EMULATOR})
     string(STRIP "${IR_TERRAIN_EMULATOR} $<TARGET_FILE:ir_terrain_cli>" IR_TERRAIN_CLI_COMMAND)
     target_compile_definitions(ir_terrain_cli_tests PRIVATE
-      IR_TERRAIN_CLI="${IR_TERRAIN_CLI_COMMAND}")
+      IR_TERRAIN_CLI="${IR_TERRAIN_CLI_COMMAND}" IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(ir_terrain_cli_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
     # Another CMake project links the installed core (README's example program); a cross build
     # builds it with the same toolchain and runs it through the emulator.
@@ -500,7 +500,8 @@ if(CATKIN_ENABLE_TESTING)
     # Here with ROS: `simulate --bag` and `export`.
     catkin_add_gtest(ir_terrain_cli_tests test/gtest_main.cpp test/tools/test_cli.cpp)
     target_compile_definitions(ir_terrain_cli_tests PRIVATE
-      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>" IR_TERRAIN_CLI_WITH_ROSBAG)
+      IR_TERRAIN_CLI="$<TARGET_FILE:ir_terrain_cli>" IR_TERRAIN_CLI_WITH_ROSBAG
+      IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(ir_terrain_cli_tests ir_terrain_cli)
   endif()
 
@@ -549,6 +550,14 @@ if(CATKIN_ENABLE_TESTING)
       --frames 120 --fps 60 --train 12 --test 2)
     ir_terrain_edited_bag(short_drive.bag short_drive_x10.bag --repeat 10)
   endif()
+  # A drive with ponds (water, a fourth class: classes.yaml), and a nearest-neighbour model of
+  # its four classes trained on it (seconds), for the nodelet's own-classes test.
+  ir_terrain_simulated_bag(water_drive.bag "Rendering a short test drive with ponds"
+    --frames 60 --train 20 --test 4 --seed 2 --ponds 25)
+  ir_terrain_test_bag(water_drive_nn.yml "Training a four-class model on the drive with ponds"
+    COMMAND $<TARGET_FILE:ir_terrain_cli> train --dataset ${IR_TERRAIN_TEST_DATA}/water_drive
+            --classifier nn --out ${IR_TERRAIN_TEST_DATA}/water_drive_nn.yml --report-split none
+    DEPENDS ${IR_TERRAIN_TEST_DATA}/water_drive.bag ir_terrain_cli)
   # Compressed images, a 1 s flat-field freeze, frames lost in transport, bgr8, telemetry rows.
   ir_terrain_edited_bag(short_drive.bag short_drive_jpeg.bag --compress jpeg)
   ir_terrain_edited_bag(short_drive16.bag short_drive16_png.bag --compress png)
@@ -588,7 +597,7 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES ir_terrain_test_data ir_terrain_nodelet)
   # The same test on the thermal, compressed and faulty bags (one launch file each, so that
   # the test names stay short; figures measured: README, "Tests").
-  foreach(variant mono16 png16 jpeg8 ffc16 drops bgr8 telemetry16 distorted)
+  foreach(variant mono16 png16 jpeg8 ffc16 drops bgr8 telemetry16 distorted water4)
     add_rostest(test/ros/terrain_nodelet_${variant}.test ARGS data:=${IR_TERRAIN_TEST_DATA}
       DEPENDENCIES ir_terrain_test_terrain_nodelet ir_terrain_test_data ir_terrain_nodelet)
   endforeach()

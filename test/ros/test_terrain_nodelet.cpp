@@ -1,6 +1,7 @@
 // Checks what the terrain nodelet publishes for the simulated drive: one label image per input
-// frame with the input's header, valid label values, and labels close to the ground truth of
-// the dataset the bag was rendered with; and the camera pose on tf (odom -> ir_optical) against
+// frame with the input's header, the label values of the dataset's classes (its classes.yaml:
+// four on the drive with ponds) in their colours, every class of the ground truth predicted,
+// and labels close to the ground truth of the dataset the bag was rendered with; and the camera pose on tf (odom -> ir_optical) against
 // the ground truth in the bag (world -> ir_optical_gt). The bag starts paused
 // (terrain_nodelet.test) and is resumed once the nodelet is up and connected to the player, and
 // every subscription here to the nodelet or the player.
@@ -17,6 +18,8 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <numeric>
+#include <vector>
 
 #include <cv_bridge/cv_bridge.h>
 
@@ -146,7 +149,13 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
   ASSERT_EQ(static_cast<int>(labels.size()), expected_frames) << "not every frame was answered";
   EXPECT_EQ(static_cast<int>(colours.size()), expected_frames);
   EXPECT_EQ(static_cast<int>(confidences.size()), expected_frames);
+  const ir_terrain::common::ClassSet& classes = dataset.classes();
+  const int class_count = classes.size();
   double error_sum = 0;
+  // Per label value over all frames: labelled pixels of the truth, predicted pixels, and the
+  // sum of the colour image's pixels where it was predicted.
+  std::vector<double> truth_pixels(class_count + 1, 0), predicted_pixels(class_count + 1, 0);
+  std::vector<cv::Vec3d> colour_sums(class_count + 1, cv::Vec3d(0, 0, 0));
   for (const auto& [frame, msg] : labels) {
     EXPECT_EQ(msg->header.frame_id, "ir_optical");
     ASSERT_EQ(msg->encoding, "mono8");
@@ -155,9 +164,19 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     ASSERT_EQ(predicted.size(), truth.size());
     double max_label = 0;
     cv::minMaxLoc(predicted, nullptr, &max_label);
-    EXPECT_LE(max_label, 3.0);
+    EXPECT_LE(max_label, class_count);
     error_sum += ir_terrain::offline::evaluation::scoreSegmentation(truth, predicted).error;
-    EXPECT_EQ(colours.at(frame)->encoding, "bgr8");
+    ASSERT_EQ(colours.at(frame)->encoding, "bgr8");
+    const cv::Mat colour = cv_bridge::toCvShare(colours.at(frame))->image;
+    ASSERT_EQ(colour.size(), predicted.size());
+    for (int v = 0; v < predicted.rows; ++v) {
+      for (int u = 0; u < predicted.cols; ++u) {
+        const int p = std::min<int>(predicted.at<std::uint8_t>(v, u), class_count);
+        ++predicted_pixels[p];
+        colour_sums[p] += cv::Vec3d(colour.at<cv::Vec3b>(v, u));
+        ++truth_pixels[std::min<int>(truth.at<std::uint8_t>(v, u), class_count)];
+      }
+    }
     EXPECT_EQ(confidences.at(frame)->header.stamp, msg->header.stamp);
     // The labels' pixels are the frame's (telemetry rows cropped): their camera_info is the
     // dataset's camera, lens included.
@@ -171,6 +190,34 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     EXPECT_NEAR(info->second->K[2], camera.cx, 1e-6);
     EXPECT_NEAR(info->second->K[5], camera.cy, 1e-6);
     EXPECT_EQ(info->second->D, camera.distortion);
+  }
+  // Every class the truth holds (1 % of the labelled pixels or more) is predicted somewhere, in
+  // its own colour: the overlay tints the grey frame towards the class's colour, so the mean
+  // colour of a class's pixels, less its grey part, points towards that colour more than
+  // towards any other class's.
+  const double labelled = std::accumulate(truth_pixels.begin() + 1, truth_pixels.end(), 0.0);
+  const auto chroma = [](const cv::Vec3d& bgr) {
+    const double grey = (bgr[0] + bgr[1] + bgr[2]) / 3;
+    cv::Vec3d c = bgr - cv::Vec3d(grey, grey, grey);
+    const double n = cv::norm(c);
+    return n > 0 ? c / n : c;
+  };
+  for (int label = 1; label <= class_count; ++label) {
+    if (truth_pixels[label] < 0.01 * labelled) continue;
+    EXPECT_GT(predicted_pixels[label], 0.1 * truth_pixels[label])
+        << "class " << classes.name(label) << " (" << label << ") is hardly ever predicted";
+    if (predicted_pixels[label] == 0) continue;
+    const cv::Vec3d seen = chroma(colour_sums[label] / predicted_pixels[label]);
+    int closest = 0;
+    double best = -2;
+    for (int other = 1; other <= class_count; ++other) {
+      const double match = seen.dot(chroma(cv::Vec3d(classes.color(other))));
+      if (match > best) {
+        best = match;
+        closest = other;
+      }
+    }
+    EXPECT_EQ(closest, label) << "the colour of class " << classes.name(label);
   }
   const double mean_error = error_sum / labels.size();
   RecordProperty("mean_error", std::to_string(mean_error));
@@ -220,10 +267,9 @@ TEST(TerrainNodelet, PublishesLabelsCloseToTheGroundTruthForEveryFrame) {
     ASSERT_TRUE(features.count(key)) << "status without features at " << key;
     const auto& f = *features.at(key);
     EXPECT_EQ(f.features.size(), status->features);
-    ASSERT_EQ(f.class_names.size(), 3u);
-    EXPECT_EQ(f.class_names[0], "grass");
+    ASSERT_EQ(f.class_names, classes.names());
     if (!f.features.empty()) {
-      EXPECT_EQ(f.features.front().membership.size(), 3u);
+      EXPECT_EQ(f.features.front().membership.size(), classes.names().size());
     }
     EXPECT_LE(status->tracked, status->features);
     EXPECT_GT(status->total_ms, 0.0f);

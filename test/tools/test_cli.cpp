@@ -88,6 +88,64 @@ TEST(SimulateCommand, WritesTheDatasetFolder) {
   EXPECT_NE(run("simulate --help").output.find("--texture"), std::string::npos);
 }
 
+std::string bytesOf(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A fourth class end to end: the simulator's ponds (water) give a dataset with classes.yaml;
+// the three classifiers train on its four classes and evaluate reports each class, water too.
+// Measured (320x256, 30 frames, seed 2, 2026-12-22): water's pixel recall on the test frames
+// 0.51 (nn), 0.54 (mlp-rprop, 60 epochs), 0.21 (mlp-lm, 6 epochs); per-image error 13-16 %.
+TEST(FourClasses, TrainAndEvaluateOnADriveWithWater) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "cli_water";
+  fs::remove_all(dir);
+  const fs::path drive = dir / "drive";
+  const Result simulated = run("simulate --out " + drive.string() +
+                               " --seed 2 --ponds 25 --width 320 --height 256 --frames 30 "
+                               "--train 12 --test 4 --guard 1");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  const std::string classes = bytesOf(drive / "classes.yaml");
+  EXPECT_NE(classes.find("  water:\n    value: 4"), std::string::npos) << classes;
+  const std::vector<std::pair<std::string, std::string>> trainers = {
+      {"nn", ""}, {"mlp-rprop", " --max-epochs 60"}, {"mlp-lm", " --max-epochs 6"}};
+  std::string models;
+  for (const auto& [classifier, options] : trainers) {
+    const fs::path model = dir / (classifier + ".yml");
+    const Result trained = run("train --dataset " + drive.string() + " --classifier " +
+                               classifier + options + " --out " + model.string());
+    ASSERT_EQ(trained.exit_code, 0) << trained.output;
+    EXPECT_NE(trained.output.find("4 classes (grass, trees, road or water)"), std::string::npos)
+        << trained.output;
+    EXPECT_EQ(trained.output.find("warning"), std::string::npos) << trained.output;
+    EXPECT_NE(bytesOf(model).find("   - water\n"), std::string::npos) << classifier;
+    models += " --model " + model.string();
+  }
+  const Result evaluated = run("evaluate --dataset " + drive.string() + models + " --out " +
+                               (dir / "eval").string() + " --no-frames");
+  ASSERT_EQ(evaluated.exit_code, 0) << evaluated.output;
+  const std::string summary = bytesOf(dir / "eval" / "summary.json");
+  // The test split's recall of water, for each model.
+  const auto waterRecall = [&](const std::string& model) {
+    const size_t at = summary.find("\"water\": ", summary.find("\"test\"", summary.find("\"" + model + "\"")));
+    return at == std::string::npos ? -1.0 : std::stod(summary.substr(at + 9));
+  };
+  EXPECT_GT(waterRecall("nn"), 0.35) << summary;
+  EXPECT_GT(waterRecall("mlp-rprop"), 0.35) << summary;
+  EXPECT_GT(waterRecall("mlp-lm"), 0.1) << summary;
+  EXPECT_NE(bytesOf(dir / "eval" / "nn" / "test" / "confusion.txt").find("water"),
+            std::string::npos);
+  // A model of the method's three cannot be scored against four classes: refused, named.
+  const Result mismatch =
+      run("evaluate --dataset " + drive.string() + " --model " + IR_TERRAIN_SOURCE_DIR +
+          "/config/models/mlp-lm.yml --out " + (dir / "eval3").string() + " --no-frames");
+  EXPECT_NE(mismatch.exit_code, 0);
+  EXPECT_NE(mismatch.output.find("the model knows the classes grass, trees or road"),
+            std::string::npos)
+      << mismatch.output;
+}
+
 TEST(ExportCommand, RefusesBadOptionsByName) {
   expectRefused("export --out /tmp/x", "--bag is required");
 #ifdef IR_TERRAIN_CLI_WITH_ROSBAG
@@ -115,11 +173,6 @@ std::vector<std::vector<double>> poseLines(const std::filesystem::path& path) {
     out.push_back(values);
   }
   return out;
-}
-
-std::string bytesOf(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 std::string frameFile(int index) {
