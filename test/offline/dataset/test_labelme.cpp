@@ -155,6 +155,36 @@ TEST(LabelMe, MapsALabelNameOfYoursToAClass) {
                common::InvalidParameter);
 }
 
+// A dataset of its own classes (classes.yaml): its names are the label names, a name of the
+// method's three it lacks is unknown, and --map takes its values.
+TEST(LabelMe, TakesTheDatasetsOwnClasses) {
+  const std::string dataset = blankDataset("labelme_own_classes");
+  std::ofstream(fs::path(dataset) / "classes.yaml")
+      << "classes:\n  meadow:\n    value: 1\n  trees:\n    value: 2\n    ground: false\n"
+         "  road:\n    value: 3\n  water:\n    value: 4\n";
+  const common::ClassSet classes = Dataset::open(dataset).classes();
+  ASSERT_EQ(classes.size(), 4);
+  const std::string files = copyOf("labelme_own_files", {"overlapping.json"});
+  std::map<std::string, int> values = defaultLabelValues(classes);
+  const std::string refused = errorOf([&] { importLabelMe(files, dataset, values); });
+  EXPECT_NE(refused.find("unknown label 'grass'"), std::string::npos) << refused;
+  addLabelMappings({"grass=water"}, classes, values);
+  EXPECT_EQ(importLabelMe(files, dataset, values).files, 1);
+  const cv::Mat labels = Dataset::open(dataset).labels("000000");
+  EXPECT_EQ(labels.at<std::uint8_t>(40, 5), 4) << "grass drawn, mapped to water";
+  values = defaultLabelValues(classes);
+  addLabelMappings({"grass=4"}, classes, values);
+  EXPECT_EQ(values.at("grass"), 4);
+  EXPECT_EQ(values.at("meadow"), 1);
+  try {
+    addLabelMappings({"grass=5"}, classes, values);
+    ADD_FAILURE() << "a value above the class count was accepted";
+  } catch (const common::InvalidParameter& e) {
+    EXPECT_NE(std::string(e.what()).find("meadow, trees, road or water"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(LabelMe, RefusesBadFilesNamingThemAndWritesNothing) {
   const std::string dataset = blankDataset("labelme_refused");
   auto refusal = [&](const std::string& name, const std::string& text) {

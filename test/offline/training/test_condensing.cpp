@@ -196,5 +196,48 @@ TEST(Condensing, NearestNeighborOnPrototypesMeasuresD0OnTheTrainingFeatures) {
             2 * dynamic_cast<const learning::NearestNeighborClassifier&>(*full).typicalDistance());
 }
 
+// Eight classes (blobs around eight centres in descriptor space) with each classifier: the
+// MLP's output layer and the NN's memberships follow the training set's class set.
+TEST(ClassifierTraining, EightClassesWithEveryClassifier) {
+  std::vector<common::TerrainClassInfo> classes;
+  for (int c = 1; c <= 8; ++c)
+    classes.push_back({"c" + std::to_string(c), common::paletteColor(c)});
+  const auto blobs = [&](int per_class, std::uint32_t seed) {
+    TrainingSet set;
+    set.classes = common::ClassSet(classes);
+    cv::RNG centres(11), rng(seed);
+    cv::Mat centre(8, 36, CV_32F);
+    centres.fill(centre, cv::RNG::UNIFORM, -0.5, 0.5);
+    for (int c = 0; c < 8; ++c) {
+      for (int i = 0; i < per_class; ++i) {
+        cv::Mat row(1, 36, CV_32F);
+        rng.fill(row, cv::RNG::NORMAL, 0.0, 0.12);
+        set.descriptors.push_back(cv::Mat(centre.row(c) + row));
+        set.labels.push_back(c + 1);
+      }
+    }
+    return set;
+  };
+  const TrainingSet train = blobs(80, 1), test = blobs(40, 2);
+  for (const auto kind : {learning::ClassifierKind::kNearestNeighbor,
+                          learning::ClassifierKind::kMlpRprop, learning::ClassifierKind::kMlpLm}) {
+    ClassifierTrainingParams params;
+    params.classifier = kind;
+    params.options.max_epochs = kind == learning::ClassifierKind::kMlpLm ? 20 : 200;
+    params.hidden_layers = {16, 12};  // smaller than the method's 40-20: LM's solve stays quick
+    CondensingReport report;
+    const auto classifier = trainClassifier(train, params, {}, nullptr, &report);
+    EXPECT_EQ(classifier->classCount(), 8) << toString(kind);
+    if (kind == learning::ClassifierKind::kNearestNeighbor) {
+      ASSERT_EQ(report.after.size(), 8u);
+      for (int c = 0; c < 8; ++c) EXPECT_GE(report.after[c], 1) << "class " << c + 1;
+    }
+    const offline::evaluation::ConfusionMatrix confusion = scoreFeatures(*classifier, test);
+    EXPECT_EQ(confusion.classes().size(), 8);
+    EXPECT_GT(confusion.accuracy(), 0.9) << toString(kind) << "\n" << confusion.format();
+    for (int c = 1; c <= 8; ++c) EXPECT_GT(confusion.recall(c), 0.7) << toString(kind) << " " << c;
+  }
+}
+
 }  // namespace
 }  // namespace ir_terrain::offline::training
