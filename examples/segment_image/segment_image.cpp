@@ -15,7 +15,9 @@ int main(int argc, char** argv) {
   ir_terrain::pipeline::TerrainPipeline pipeline(model);
   ir_terrain::pipeline::FrameResult result;
   pipeline.process(cv::imread(argv[2], cv::IMREAD_ANYDEPTH), result);
-  const cv::Mat& labels = result.segmentation.labels;  // 0 unknown, 1 grass, 2 trees, 3 road
-  const cv::Mat overlay = ir_terrain::visualization::overlayLabels(result.image8, labels);
+  // 0 unknown, then the model's classes: model->classes.name(1) ... (grass, trees, road)
+  const cv::Mat& labels = result.segmentation.labels;
+  const cv::Mat overlay =
+      ir_terrain::visualization::overlayLabels(result.image8, labels, model->classes);
   return cv::imwrite(argv[3], overlay) ? 0 : 1;
 }
