@@ -351,6 +351,16 @@ if(benchmark_FOUND AND NOT IR_TERRAIN_SANITIZE)
   target_compile_definitions(ir_terrain_bench PRIVATE IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+# Programs no sanitized test runs: built on request only in the sanitizer build (26 CPU-seconds
+# of CI, doc/benchmarks.md "Test and CI run times"), which is never installed.
+if(IR_TERRAIN_SANITIZE)
+  set_target_properties(ir_terrain_scaling PROPERTIES EXCLUDE_FROM_ALL ON)
+  if(IR_TERRAIN_WITH_ROS)
+    set_target_properties(ir_terrain_latency_probe ir_terrain_bag_montage PROPERTIES
+      EXCLUDE_FROM_ALL ON)
+  endif()
+endif()
+
 # Study behind the descriptor's parameters (doc/benchmarks.md); built on request only.
 add_executable(ir_terrain_descriptor_study EXCLUDE_FROM_ALL bench/descriptor_study.cpp)
 target_link_libraries(ir_terrain_descriptor_study PRIVATE ir_terrain_offline)
