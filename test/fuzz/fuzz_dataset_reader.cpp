@@ -53,7 +53,7 @@ struct ScratchDir {
 
 void writeRecord(const fs::path& dir, const std::string& name, std::string_view bytes) {
   static const std::regex known(
-      R"((camera\.yaml|poses\.txt|train\.txt|test\.txt|(images|labels)/[0-9]{6}\.png))");
+      R"((camera\.yaml|classes\.yaml|poses\.txt|train\.txt|test\.txt|(images|labels)/[0-9]{6}\.png))");
   if (!std::regex_match(name, known)) return;
   const fs::path file = dir / name;
   const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());

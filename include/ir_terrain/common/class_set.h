@@ -5,7 +5,7 @@
 // is the method's three: grass (1), trees (2), road (3).
 //
 // Class names are what files, the command line and ROS messages use: lower-case letters,
-// digits and '_', starting with a letter.
+// digits and '_', starting with a letter; "unknown" and "unlabelled" name value 0.
 #pragma once
 
 #include <cstdint>

@@ -1,10 +1,6 @@
-// classes.yaml: a dataset's own terrain classes (the method's three when the file is absent).
-//
-//   # label value 0 is unlabelled / unknown
-//   classes:
-//     grass: {value: 1, color: [90, 200, 60], ground: true}     (block form below)
-//
-// written in block form, one map per class, keyed by the class name:
+// classes.yaml: a dataset's own terrain classes (the method's three when the file is absent),
+// in block form (flow maps `{...}` are not read), one map per class keyed by the class name
+// (label value 0 is unlabelled / unknown):
 //
 //   classes:
 //     grass:

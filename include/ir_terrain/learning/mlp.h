@@ -1,6 +1,6 @@
 // A fully connected multilayer perceptron with logistic sigmoid units in every layer (hidden and
-// output), for classifying U-SURF descriptors into terrain classes. The default shape 36-40-20-3
-// maps a 36-dimensional descriptor to 3 class memberships in (0, 1) (grass, trees, road).
+// output), for classifying U-SURF descriptors into terrain classes. The method's shape 36-40-20-N
+// maps a 36-dimensional descriptor to N class memberships in (0, 1) (N = 3: grass, trees, road).
 //
 // Conventions used throughout:
 //   * Sample matrices have one sample per row (N x inputSize, N x outputSize).

@@ -83,8 +83,9 @@ class TerrainPipeline {
   void setFeatureParams(const features::USurfParams& params);
 
   /// Replaces the model between frames (its feature settings too). Tracking goes on unless
-  /// the descriptor layout or the class count changed. Throws InvalidInput for a null model;
-  /// `*this` unchanged.
+  /// the descriptor layout or the classes changed. Throws InvalidInput for a null model and for
+  /// one whose classifier tells another number of classes apart than it names; `*this`
+  /// unchanged.
   void setModel(std::shared_ptr<const learning::TerrainModel> model);
 
   const TerrainPipelineParams& params() const { return params_; }

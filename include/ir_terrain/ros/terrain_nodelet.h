@@ -1,7 +1,8 @@
 // ir_terrain/TerrainNodelet: subscribes to an IR camera (image + camera_info through
 // image_transport), runs the terrain pipeline with the model named by ~model, and publishes
-//   labels        mono8, values 0 (unknown) 1 grass 2 trees 3 road, the input's header
-//   labels_color  bgr8, the image with a colour overlay of the classes (for rviz)
+//   labels        mono8, values 0 (unknown) then the model's classes (1 grass 2 trees 3 road for
+//                 the method's three), the input's header
+//   labels_color  bgr8, the image with a colour overlay of the classes in the model's colours
 //   confidence    mono8, the winning membership x 255
 //   camera_info   of the three images (one pixel grid): the input's, binning, ROI and crop applied
 // and, with tracking (~use_tracking, default true), the camera pose:

@@ -51,6 +51,10 @@ ClassSet::ClassSet(std::vector<TerrainClassInfo> classes) : classes_(std::move(c
                              "': a class name is lower-case letters, digits and '_', starting "
                              "with a letter, at most 32 characters");
     }
+    if (name == "unknown" || name == "unlabelled") {
+      throw InvalidParameter("class " + std::to_string(i + 1) + " is named '" + name +
+                             "': that name is label value 0's (no class)");
+    }
     for (int j = 0; j < i; ++j) {
       if (classes_[j].name == name) {
         throw InvalidParameter("class name '" + name + "' is given to label values " +

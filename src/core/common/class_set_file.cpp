@@ -61,9 +61,10 @@ ClassSet readClassSetYaml(const std::string& path) {
         fail(path, "class '" + name + "' needs a whole-number 'value' (its label value)");
       }
       const int value = static_cast<int>(c["value"]);
-      if (value < 1 || value > 255) {
+      if (value < 1 || value > ClassSet::kMaxClasses) {
         fail(path, "class '" + name + "' has value " + std::to_string(value) +
-                       ": label values are 1-255 (0 is unlabelled)");
+                       ": label values are 1.." + std::to_string(ClassSet::kMaxClasses) +
+                       " (0 is unlabelled)");
       }
       if (by_value.count(value)) {
         fail(path, "classes '" + by_value[value].name + "' and '" + name + "' share value " +

@@ -1,5 +1,5 @@
 // A line-by-line check of the YAML that the project reads with OpenCV's FileStorage (model
-// files, camera_info files), before FileStorage parses it.
+// files, camera_info files, classes.yaml), before FileStorage parses it.
 //
 // OpenCV 4.6's YAML parser does not survive every malformed text: fuzzing found inputs on
 // which it loops forever ("---" followed by text on its line; a base64 block whose header names

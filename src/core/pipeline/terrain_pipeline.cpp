@@ -88,7 +88,7 @@ void TerrainPipeline::setModel(std::shared_ptr<const learning::TerrainModel> mod
   // The tracked features' descriptors and memberships must fit the new model.
   const bool same_layout =
       model->features.descriptor.subregions == model_->features.descriptor.subregions &&
-      model->classes.size() == model_->classes.size();
+      model->classes.names() == model_->classes.names();
   usurf_ = features::USurf(model->features);
   model_ = std::move(model);
   if (!same_layout) tracker_.reset();  // the tracked descriptors could not be matched

@@ -37,18 +37,19 @@ void checkInput(const std::vector<cv::Point2f>& positions, const cv::Mat& member
                 int class_count, const cv::Size& size) {
   if (size.width < 1 || size.height < 1)
     throw common::InvalidInput("segmentation: empty image size");
+  if (!positions.empty() &&
+      (memberships.type() != CV_32F || memberships.rows != static_cast<int>(positions.size()))) {
+    throw common::InvalidInput("segmentation: memberships must be CV_32F, one row per feature (" +
+                               std::to_string(positions.size()) + " features, got " +
+                               std::to_string(memberships.rows) + "x" +
+                               std::to_string(memberships.cols) + " of type " +
+                               cv::typeToString(memberships.type()) + ")");
+  }
   if (class_count < common::ClassSet::kMinClasses || class_count > common::ClassSet::kMaxClasses) {
-    throw common::InvalidInput("segmentation: " + std::to_string(class_count) +
+    throw common::InvalidInput("segmentation: memberships of " + std::to_string(class_count) +
                                " classes (a class set has " +
                                std::to_string(common::ClassSet::kMinClasses) + "-" +
                                std::to_string(common::ClassSet::kMaxClasses) + ")");
-  }
-  if (!positions.empty() && (memberships.type() != CV_32F || memberships.cols != class_count ||
-                             memberships.rows != static_cast<int>(positions.size()))) {
-    throw common::InvalidInput(
-        "segmentation: memberships must be CV_32F, one row of " + std::to_string(class_count) +
-        " per feature (" + std::to_string(positions.size()) + " features, got " +
-        std::to_string(memberships.rows) + "x" + std::to_string(memberships.cols) + ")");
   }
 }
 

@@ -41,6 +41,7 @@ cv::Mat colorTable(const common::ClassSet& classes) {
 
 cv::Mat colorizeLabels(const cv::Mat& labels, const common::ClassSet& classes) {
   CV_Assert(labels.type() == CV_8UC1);
+  if (labels.empty()) return cv::Mat(labels.size(), CV_8UC3);
   cv::Mat color;
   cv::Mat labels3;
   cv::cvtColor(labels, labels3, cv::COLOR_GRAY2BGR);

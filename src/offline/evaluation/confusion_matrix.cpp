@@ -23,12 +23,15 @@ void ConfusionMatrix::add(int truth, int predicted, std::int64_t count) {
 void ConfusionMatrix::addImages(const cv::Mat& truth, const cv::Mat& predicted) {
   CV_Assert(truth.type() == CV_8UC1 && predicted.type() == CV_8UC1 &&
             truth.size() == predicted.size());
-  // Counted per byte pair first: one increment per pixel, no range checks in the loop.
-  std::vector<std::int64_t> local(256 * 256, 0);
+  // Counted per (true class, predicted byte) first: no range check of the prediction per pixel.
+  const int n = classes_.size();
+  std::vector<std::int64_t> local(static_cast<size_t>(n + 1) * 256, 0);
   for (int r = 0; r < truth.rows; ++r) {
     const std::uint8_t* t = truth.ptr<std::uint8_t>(r);
     const std::uint8_t* p = predicted.ptr<std::uint8_t>(r);
-    for (int c = 0; c < truth.cols; ++c) ++local[t[c] * 256 + p[c]];
+    for (int c = 0; c < truth.cols; ++c) {
+      if (t[c] >= 1 && t[c] <= n) ++local[t[c] * 256 + p[c]];
+    }
   }
   for (int t = 1; t <= classes_.size(); ++t) {
     for (int p = 0; p < 256; ++p) {

@@ -67,7 +67,8 @@ constexpr double kPondShoreWander = 0.25;  // share of the radius
 }  // namespace
 
 common::ClassSet TerrainWorld::classes() const {
-  if (ponds_.empty()) return common::ClassSet::method();
+  // Asked for ponds: water is a class even where none was dug in view.
+  if (params_.ponds_per_hectare <= 0) return common::ClassSet::method();
   std::vector<common::TerrainClassInfo> classes = common::ClassSet::method().classes();
   classes.push_back({"water", common::paletteColor(4), true});
   return common::ClassSet(std::move(classes));
@@ -113,8 +114,9 @@ bool TerrainWorld::inPond(double x, double y) const {
         const Pond& pond = ponds_[index];
         const double d = (Eigen::Vector2d(x, y) - pond.center).norm();
         if (d > pond.radius * (1 + kPondShoreWander)) continue;
-        const double shore =
-            pond.radius * (1 + kPondShoreWander * fbm2(x, y, kShore, 0.0, pond.seed));
+        // The noise clamped to [-1, 1]: within the bound tested above.
+        const double wander = std::clamp(fbm2(x, y, kShore, 0.0, pond.seed), -1.0, 1.0);
+        const double shore = pond.radius * (1 + kPondShoreWander * wander);
         if (d < shore) return true;
       }
     }

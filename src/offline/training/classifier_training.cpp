@@ -28,6 +28,17 @@ std::shared_ptr<learning::TerrainClassifier> trainClassifier(const TrainingSet& 
                                                              CondensingReport* condensing) {
   params.validate();
   if (set.size() == 0) throw common::InvalidInput("trainClassifier: the training set is empty");
+  if (static_cast<int>(set.labels.size()) != set.size()) {
+    throw common::InvalidInput("trainClassifier: " + std::to_string(set.labels.size()) +
+                               " labels for " + std::to_string(set.size()) + " features");
+  }
+  for (int label : set.labels) {
+    if (label < 1 || label > set.classes.size()) {
+      throw common::InvalidInput("trainClassifier: label " + std::to_string(label) +
+                                 " is not a class of " + set.classes.listOfNames() + " (1-" +
+                                 std::to_string(set.classes.size()) + ")");
+    }
+  }
   if (params.classifier == learning::ClassifierKind::kNearestNeighbor) {
     auto nn = std::make_shared<learning::NearestNeighborClassifier>(params.nn);
     if (!params.condense) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <tuple>
 
 #include "ir_terrain/common/class_set.h"
 #include "ir_terrain/common/class_set_file.h"
@@ -71,7 +72,8 @@ TEST(ClassSet, HoldsTwoToSixteenClassesOfDistinctValidNames) {
   EXPECT_EQ(ClassSet(namedClasses(16)).size(), 16);
   EXPECT_THROW(ClassSet(namedClasses(17)), InvalidParameter);
   for (const std::string& bad :
-       std::vector<std::string>{"", "Water", "1water", "tall-grass", "a b", std::string(33, 'a')}) {
+       std::vector<std::string>{"", "Water", "1water", "tall-grass", "a b", std::string(33, 'a'),
+                                "unknown", "unlabelled"}) {
     std::vector<TerrainClassInfo> classes = namedClasses(3);
     classes[1].name = bad;
     EXPECT_THROW(ClassSet{classes}, InvalidParameter) << "'" << bad << "'";

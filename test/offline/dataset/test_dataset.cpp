@@ -121,12 +121,13 @@ TEST(Dataset, ClassesYamlGivesItsOwnClasses) {
     EXPECT_NE(std::string(e.what()).find("classes.yaml"), std::string::npos) << e.what();
   }
   // A malformed classes.yaml stops the dataset from opening, naming the file.
-  std::ofstream(dir + "/classes.yaml") << "classes:\n  water:\n    value: 2\n";
+  std::ofstream(dir + "/classes.yaml") << "classes:\n  water:\n    value: 1\n";
   try {
     Dataset::open(dir);
     ADD_FAILURE() << "a classes.yaml of one class was accepted";
   } catch (const common::FileFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("classes.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1 classes"), std::string::npos) << e.what();
   }
 }
 

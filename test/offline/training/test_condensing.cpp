@@ -237,6 +237,15 @@ TEST(ClassifierTraining, EightClassesWithEveryClassifier) {
     EXPECT_GT(confusion.accuracy(), 0.9) << toString(kind) << "\n" << confusion.format();
     for (int c = 1; c <= 8; ++c) EXPECT_GT(confusion.recall(c), 0.7) << toString(kind) << " " << c;
   }
+  // A label outside the set's classes is refused by every trainer, not written past a matrix.
+  TrainingSet wrong = train;
+  wrong.labels[5] = 9;
+  for (const auto kind : {learning::ClassifierKind::kNearestNeighbor,
+                          learning::ClassifierKind::kMlpRprop, learning::ClassifierKind::kMlpLm}) {
+    ClassifierTrainingParams params;
+    params.classifier = kind;
+    EXPECT_THROW(trainClassifier(wrong, params), common::InvalidInput) << toString(kind);
+  }
 }
 
 }  // namespace

@@ -27,7 +27,8 @@ struct WorldParams {
   double tree_spacing_m = 5.5;       ///< spacing of the jittered grid trees are drawn on
   double tree_density = 0.75;        ///< probability of a tree per grid site inside a grove
   double tree_clearance_m = 1.0;     ///< free space between the road edge and a crown
-  /// Ponds (class water, label 4) per hectare of the region, 0-25 (a site per 20 m square,
+  /// Ponds (class water, label 4, a class whenever this is above 0) per hectare of the region,
+  /// 0-25 (a site per 20 m square,
   /// with a pond with probability ponds_per_hectare / 25): round pools of 3-8 m radius with a
   /// wandering shore, beside the road (which cuts them) or farther, with no tree in them. 0, the
   /// default, keeps the method's three classes.
