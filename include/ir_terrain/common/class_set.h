@@ -67,6 +67,10 @@ class ClassSet {
   std::vector<TerrainClassInfo> classes_;
 };
 
+/// Throws InvalidInput "<owner>: <count> classes (a class set has 2-16)" unless the count is one
+/// a class set can have: for memberships and labels handed over without their class set.
+void requireClassCount(const std::string& owner, int count);
+
 /// A distinct colour for label value `label` (1..kMaxClasses) of a class set given without
 /// colours: the method's three first, then colours that stay apart on a grey image.
 cv::Vec3b paletteColor(int label);

@@ -210,21 +210,7 @@ void writeCameraYaml(const std::string& path, const CameraIntrinsics& k) {
 }
 
 CameraIntrinsics readCameraYaml(const std::string& path) {
-  // ROS writes these files without the "%YAML:1.0" directive that OpenCV's reader wants first,
-  // so the text is read and handed to FileStorage from memory with the directive added.
-  std::ifstream in(path);
-  if (!in) throw FileFormatError(path + ": cannot be opened");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n---\n" + text;
-  // Line numbers in messages count the two lines added above.
-  checkYamlText(path, text);
-  cv::FileStorage fs;
-  try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const std::exception& e) {  // cv::Exception, and std::length_error seen by fuzzing
-    throw FileFormatError(path + ": not a valid camera_info YAML (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) throw FileFormatError(path + ": not a valid camera_info YAML");
+  const cv::FileStorage fs = openCheckedYaml(path, "camera_info YAML");
   try {
     return readCameraInfo(path, fs.root());
   } catch (const cv::Exception& e) {

@@ -64,6 +64,14 @@ ClassSet::ClassSet(std::vector<TerrainClassInfo> classes) : classes_(std::move(c
   }
 }
 
+void requireClassCount(const std::string& owner, int count) {
+  if (count < ClassSet::kMinClasses || count > ClassSet::kMaxClasses) {
+    throw InvalidInput(owner + ": " + std::to_string(count) + " classes (a class set has " +
+                       std::to_string(ClassSet::kMinClasses) + "-" +
+                       std::to_string(ClassSet::kMaxClasses) + ")");
+  }
+}
+
 const ClassSet& ClassSet::method() {
   static const ClassSet set;
   return set;

@@ -1,7 +1,6 @@
 #include "ir_terrain/common/class_set_file.h"
 
 #include <fstream>
-#include <iterator>
 #include <map>
 
 #include <opencv2/core/persistence.hpp>
@@ -32,19 +31,7 @@ bool readFlag(const std::string& path, const std::string& name, const cv::FileNo
 }  // namespace
 
 ClassSet readClassSetYaml(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) fail(path, "cannot be opened");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n---\n" + text;
-  // Line numbers in messages count the two lines added above.
-  checkYamlText(path, text);
-  cv::FileStorage fs;
-  try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const std::exception& e) {
-    fail(path, std::string("not a valid classes YAML (") + e.what() + ")");
-  }
-  if (!fs.isOpened()) fail(path, "not a valid classes YAML");
+  const cv::FileStorage fs = openCheckedYaml(path, "classes YAML");
   try {
     const cv::FileNode classes = fs["classes"];
     if (classes.empty() || !classes.isMap()) {

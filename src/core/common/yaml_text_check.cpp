@@ -1,6 +1,8 @@
 #include "yaml_text_check.h"
 
 #include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include "ir_terrain/common/errors.h"
 
@@ -189,6 +191,22 @@ void checkYamlText(const std::string& path, const std::string& text) {
     start = end + 1;
   }
   checker.end();
+}
+
+cv::FileStorage openCheckedYaml(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw FileFormatError(path + ": cannot be opened");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n---\n" + text;
+  checkYamlText(path, text);
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error seen by fuzzing
+    throw FileFormatError(path + ": not a valid " + what + " (" + e.what() + ")");
+  }
+  if (!fs.isOpened()) throw FileFormatError(path + ": not a valid " + what);
+  return fs;
 }
 
 }  // namespace ir_terrain::common

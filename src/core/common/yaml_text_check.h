@@ -16,9 +16,17 @@
 
 #include <string>
 
+#include <opencv2/core/persistence.hpp>
+
 namespace ir_terrain::common {
 
 /// Throws FileFormatError naming `path` and the line when `text` is not of the subset above.
 void checkYamlText(const std::string& path, const std::string& text);
+
+/// Opens a YAML file for reading after checkYamlText. ROS and people write these files without
+/// the "%YAML:1.0" directive that OpenCV's reader wants first, so the text is handed to
+/// FileStorage from memory with it added (line numbers in messages count the two lines added).
+/// Throws FileFormatError "<path>: cannot be opened" or "<path>: not a valid <what> (...)".
+cv::FileStorage openCheckedYaml(const std::string& path, const std::string& what);
 
 }  // namespace ir_terrain::common

@@ -45,12 +45,7 @@ NearestNeighborClassifier::NearestNeighborClassifier(const NearestNeighborParams
 namespace {
 
 void checkTrainingSet(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count) {
-  if (class_count < common::ClassSet::kMinClasses || class_count > common::ClassSet::kMaxClasses) {
-    throw common::InvalidInput("nearest-neighbour training set: " + std::to_string(class_count) +
-                               " classes (a class set has " +
-                               std::to_string(common::ClassSet::kMinClasses) + "-" +
-                               std::to_string(common::ClassSet::kMaxClasses) + ")");
-  }
+  common::requireClassCount("nearest-neighbour training set", class_count);
   if (descriptors.type() != CV_32F || descriptors.rows < 2) {
     throw common::InvalidInput(
         "nearest-neighbour training set: need at least 2 CV_32F descriptors");

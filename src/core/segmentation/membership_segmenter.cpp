@@ -45,12 +45,7 @@ void checkInput(const std::vector<cv::Point2f>& positions, const cv::Mat& member
                                std::to_string(memberships.cols) + " of type " +
                                cv::typeToString(memberships.type()) + ")");
   }
-  if (class_count < common::ClassSet::kMinClasses || class_count > common::ClassSet::kMaxClasses) {
-    throw common::InvalidInput("segmentation: memberships of " + std::to_string(class_count) +
-                               " classes (a class set has " +
-                               std::to_string(common::ClassSet::kMinClasses) + "-" +
-                               std::to_string(common::ClassSet::kMaxClasses) + ")");
-  }
+  common::requireClassCount("segmentation: memberships", class_count);
 }
 
 // The label of one pixel's memberships m[0..N): the first largest class, 0 below the threshold.

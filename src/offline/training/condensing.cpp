@@ -37,12 +37,7 @@ struct ClassPrototypes {
 };
 
 void checkInput(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count) {
-  if (class_count < common::ClassSet::kMinClasses || class_count > common::ClassSet::kMaxClasses) {
-    throw common::InvalidInput("condensePrototypes: " + std::to_string(class_count) +
-                               " classes (a class set has " +
-                               std::to_string(common::ClassSet::kMinClasses) + "-" +
-                               std::to_string(common::ClassSet::kMaxClasses) + ")");
-  }
+  common::requireClassCount("condensePrototypes", class_count);
   if (descriptors.type() != CV_32F || descriptors.rows == 0) {
     throw common::InvalidInput("condensePrototypes: descriptors must be a non-empty CV_32F matrix");
   }
