@@ -240,11 +240,17 @@ if(IR_TERRAIN_WITH_ROS)
   target_include_directories(ir_terrain_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(ir_terrain_ros PUBLIC ir_terrain_core ${catkin_LIBRARIES})
   ir_terrain_precompile_headers(ir_terrain_ros <ros/ros.h> <sensor_msgs/Image.h>)
+  # The nodelet's messages from a processed frame (the package's own message types).
+  add_library(ir_terrain_messages STATIC src/ros/terrain_messages.cpp)
+  set_target_properties(ir_terrain_messages PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(ir_terrain_messages SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ir_terrain_messages PUBLIC ir_terrain_ros)
+  add_dependencies(ir_terrain_messages ${PROJECT_NAME}_generate_messages_cpp)
 
   # The nodelet (plugin library, see nodelet_plugins.xml) and a node that loads it.
   add_library(ir_terrain_nodelet src/ros/terrain_nodelet.cpp)
   target_include_directories(ir_terrain_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros)
+  target_link_libraries(ir_terrain_nodelet PUBLIC ir_terrain_ros PRIVATE ir_terrain_messages)
   add_dependencies(ir_terrain_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
   add_executable(ir_terrain_node src/ros/ir_terrain_node.cpp)
   target_include_directories(ir_terrain_node PRIVATE ${catkin_INCLUDE_DIRS})
@@ -497,13 +503,14 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(ir_terrain_ros_tests test/gtest_main.cpp
       test/ros_io/test_bag_edit.cpp test/ros_io/test_bag_export.cpp
       test/ros_io/test_camera_info_conversion.cpp test/ros_io/test_image_conversion.cpp
-      test/ros_io/test_parameter_agreement.cpp)
+      test/ros_io/test_parameter_agreement.cpp test/ros_io/test_terrain_messages.cpp)
     target_include_directories(ir_terrain_ros_tests SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_compile_definitions(ir_terrain_ros_tests PRIVATE
       IR_TERRAIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       IR_TERRAIN_BAG_EDIT="$<TARGET_FILE:ir_terrain_bag_edit>")
     add_dependencies(ir_terrain_ros_tests ir_terrain_bag_edit)
-    target_link_libraries(ir_terrain_ros_tests ir_terrain_ros ir_terrain_bag_export)
+    target_link_libraries(ir_terrain_ros_tests ir_terrain_ros ir_terrain_bag_export
+      ir_terrain_messages)
     ir_terrain_precompile_headers(ir_terrain_ros_tests <gtest/gtest.h> <ros/ros.h>)
 
     # Command-line checks: bad options are refused with messages naming them.

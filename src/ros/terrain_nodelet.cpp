@@ -6,7 +6,6 @@
 #include <ros/master.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/image_encodings.h>
-#include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2_eigen/tf2_eigen.h>
 
 #include <pluginlib/class_list_macros.hpp>
@@ -19,9 +18,9 @@
 
 #include "ir_terrain/common/errors.h"
 #include "ir_terrain/common/name_table.h"
-#include "ir_terrain/features/surf_scale.h"
 #include "ir_terrain/ros/camera_info_conversion.h"
 #include "ir_terrain/ros/image_conversion.h"
+#include "ir_terrain/ros/terrain_messages.h"
 #include "ir_terrain/visualization/label_overlay.h"
 
 namespace ir_terrain::ros_io {
@@ -698,46 +697,10 @@ void TerrainNodelet::processFrame(const std_msgs::Header& header,
 }
 
 void TerrainNodelet::publishFeatures(const std_msgs::Header& header) {
-  const tracking::TrackingFrame& t = result_.tracking;
   if (features_pub_.getNumSubscribers() > 0) {
-    ir_terrain::TerrainFeatures msg;
-    msg.header = header;
-    msg.class_names = pipeline_->model().classes.names();
-    msg.features.resize(result_.keypoints.size());
-    for (size_t i = 0; i < result_.keypoints.size(); ++i) {
-      const cv::KeyPoint& k = result_.keypoints[i];
-      ir_terrain::TerrainFeature& f = msg.features[i];
-      f.x = k.pt.x;
-      f.y = k.pt.y;
-      f.scale = features::surfScaleOfFilterSize(k.size);
-      f.response = k.response;
-      f.laplacian_sign = static_cast<std::int8_t>(k.class_id);
-      const float* m = result_.memberships.ptr<float>(static_cast<int>(i));
-      f.membership.assign(m, m + result_.memberships.cols);
-      f.track_id = i < t.track_id.size() ? t.track_id[i] : -1;
-      f.age = i < t.age.size() ? t.age[i] : 0;
-    }
-    features_pub_.publish(msg);
+    features_pub_.publish(toFeaturesMessage(header, result_, pipeline_->model().classes));
   }
-  if (status_pub_.getNumSubscribers() > 0) {
-    ir_terrain::TerrainStatus status;
-    status.header = header;
-    status.features = static_cast<std::uint32_t>(result_.keypoints.size());
-    status.tracked = static_cast<std::uint32_t>(t.tracked);
-    status.classified = static_cast<std::uint32_t>(result_.classified);
-    status.inliers = static_cast<std::uint32_t>(t.inliers);
-    status.tracking_state = toString(t.state);
-    status.failure = t.failure;
-    const pipeline::StageTimes& times = result_.times;
-    status.gain_ms = times.gain_ms;
-    status.features_ms = times.features_ms;
-    status.match_ms = times.match_ms;
-    status.classify_ms = times.classify_ms;
-    status.segment_ms = times.segment_ms;
-    status.pose_ms = times.pose_ms;
-    status.total_ms = times.total();
-    status_pub_.publish(status);
-  }
+  if (status_pub_.getNumSubscribers() > 0) status_pub_.publish(toStatusMessage(header, result_));
 }
 
 const tracking::CameraMounting* TerrainNodelet::mountingFor(const std::string& camera_frame) {
@@ -826,46 +789,14 @@ void TerrainNodelet::sendPose(const std_msgs::Header& header, const tracking::Tr
     tf_broadcaster_->sendTransform(tf);
   }
   if (odometry_pub_.getNumSubscribers() > 0) {
-    const tracking::ChildOdometry o = mounting.odometry(t);
-    nav_msgs::Odometry odom;
-    odom.header.stamp = header.stamp;
-    odom.header.frame_id = odom_frame_;
-    odom.child_frame_id = child;
-    odom.pose.pose = tf2::toMsg(o.odom_T_child);
-    odom.twist.twist.linear.x = o.twist(0);
-    odom.twist.twist.linear.y = o.twist(1);
-    odom.twist.twist.linear.z = o.twist(2);
-    odom.twist.twist.angular.x = o.twist(3);
-    odom.twist.twist.angular.y = o.twist(4);
-    odom.twist.twist.angular.z = o.twist(5);
-    // Row-major 6x6, [x y z; rotation about x y z], as nav_msgs defines them.
-    for (int r = 0; r < 6; ++r) {
-      for (int c = 0; c < 6; ++c) {
-        odom.pose.covariance[6 * r + c] = o.pose_covariance(r, c);
-        odom.twist.covariance[6 * r + c] = o.twist_covariance(r, c);
-      }
-    }
-    odometry_pub_.publish(odom);
+    odometry_pub_.publish(
+        toOdometryMessage(header.stamp, odom_frame_, child, mounting.odometry(t)));
   }
   if (points_pub_.getNumSubscribers() > 0) {
-    sensor_msgs::PointCloud2 cloud;
-    cloud.header.stamp = header.stamp;
-    cloud.header.frame_id = odom_frame_;
-    sensor_msgs::PointCloud2Modifier modifier(cloud);
-    modifier.setPointCloud2FieldsByString(1, "xyz");
-    modifier.resize(t.points_odom.size());
-    // The iterators take the address of the first point: undefined on a cloud without points.
-    if (!t.points_odom.empty()) {
-      sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-      for (const Eigen::Vector3d& tracker_point : t.points_odom) {
-        const Eigen::Vector3d p = mounting.toOdom(tracker_point);
-        *x = static_cast<float>(p.x());
-        *y = static_cast<float>(p.y());
-        *z = static_cast<float>(p.z());
-        ++x, ++y, ++z;
-      }
-    }
-    points_pub_.publish(cloud);
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(t.points_odom.size());
+    for (const Eigen::Vector3d& p : t.points_odom) points.push_back(mounting.toOdom(p));
+    points_pub_.publish(toPointCloudMessage(header.stamp, odom_frame_, points));
   }
   if (predicted_pub_.getNumSubscribers() > 0) {
     geometry_msgs::PoseStamped predicted;
