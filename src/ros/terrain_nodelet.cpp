@@ -363,6 +363,17 @@ void TerrainNodelet::applyConfig(const ir_terrain::TerrainConfig& config) {
   }
 }
 
+bool TerrainNodelet::anyoneListens() const {
+  for (const ros::Publisher* p : {&camera_info_pub_, &features_pub_, &status_pub_, &odometry_pub_,
+                                  &predicted_pub_, &points_pub_}) {
+    if (p->getNumSubscribers() > 0) return true;
+  }
+  for (const image_transport::Publisher* p : {&labels_pub_, &color_pub_, &confidence_pub_}) {
+    if (p->getNumSubscribers() > 0) return true;
+  }
+  return false;
+}
+
 void TerrainNodelet::updateSubscription() {
   std::lock_guard<std::mutex> lock(connect_mutex_);
   updateSubscriptionLocked();
@@ -370,12 +381,7 @@ void TerrainNodelet::updateSubscription() {
 
 void TerrainNodelet::updateSubscriptionLocked() {
   if (!ready_) return;  // callbacks that fire while onInit() is still advertising
-  const bool wanted =
-      always_subscribe_ || (use_tracking_ && publish_tf_) || labels_pub_.getNumSubscribers() > 0 ||
-      color_pub_.getNumSubscribers() > 0 || confidence_pub_.getNumSubscribers() > 0 ||
-      camera_info_pub_.getNumSubscribers() > 0 || features_pub_.getNumSubscribers() > 0 ||
-      status_pub_.getNumSubscribers() > 0 || odometry_pub_.getNumSubscribers() > 0 ||
-      predicted_pub_.getNumSubscribers() > 0 || points_pub_.getNumSubscribers() > 0;
+  const bool wanted = always_subscribe_ || (use_tracking_ && publish_tf_) || anyoneListens();
   if (wanted && !subscribed_) {
     ros::NodeHandle& nh = getNodeHandle();
     if (compressed_input_) {

@@ -191,6 +191,8 @@ class TerrainNodelet : public nodelet::Nodelet {
   std::string mounting_error_;  // why the pose is not published, "" when it is
   void updateSubscription();
   void updateSubscriptionLocked();
+  /// Someone subscribes to one of the outputs (the publishers of every topic).
+  bool anyoneListens() const;
   void publishFeatures(const std_msgs::Header& header);
   void diagnosePipeline(diagnostic_updater::DiagnosticStatusWrapper& status);
   void onReconfigure(ir_terrain::TerrainConfig& config, uint32_t level);
