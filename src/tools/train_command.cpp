@@ -91,7 +91,13 @@ int runTrain(const Arguments& args) {
   p.addOption("patience", "mlp: stop after this many epochs without validation gain", "", true);
   p.addOption("validation", "mlp: share of the training features held out for early stopping",
               "0.15");
-  p.addOption("seed", "mlp: seed of the weights and the validation split", "1");
+  p.addOption("seed",
+              "mlp: seed of the weights and the validation split; the sample of --max-features",
+              "1");
+  p.addOption("max-features",
+              "train on at most this many of the edited features, a random sample stratified "
+              "by class (0 = all); for thousands of frames, where mlp-lm's epochs grow with them",
+              "0");
   if (!p.parse(args)) {
     std::fputs(p.usage().c_str(), stdout);
     return 0;
@@ -157,6 +163,15 @@ int runTrain(const Arguments& args) {
     std::printf("train: editing (k = %d, min agreeing = %d) kept %s\n", editing.k,
                 editing.min_agreeing, perClass(set.classes, report.after).c_str());
     warnAboutMissingClasses(set.classes, report.after, "left after editing");
+  }
+  const int max_features = p.getInt("max-features");
+  if (max_features < 0) throw UsageError("ir_terrain train: --max-features must be >= 0");
+  if (max_features > 0 && set.size() > max_features) {
+    const int before = set.size();
+    set = offline::training::sampleTrainingSet(set, max_features,
+                                               static_cast<std::uint32_t>(p.getInt("seed")));
+    std::printf("train: --max-features %d: trains on %s of %d (a random sample by class)\n",
+                max_features, perClass(set.classes, set.countPerClass()).c_str(), before);
   }
   summary.kept = set.countPerClass();
 

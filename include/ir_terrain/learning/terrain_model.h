@@ -47,7 +47,7 @@ struct TrainingSummary {
   std::string split;
   int frames = 0;
   std::vector<int> extracted;     ///< features per class before editing
-  std::vector<int> kept;          ///< after editing
+  std::vector<int> kept;          ///< after editing (and --max-features): what it trained on
   double condensing_margin = -1;  ///< nn: margin of condensing; -1 if not condensed
   double seconds = 0;             ///< training time (extraction excluded)
   double min_label_purity = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <opencv2/imgproc.hpp>
 
@@ -124,6 +125,31 @@ TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
     if (progress) progress(static_cast<int>(f) + 1, static_cast<int>(frames.size()));
   }
   return set;
+}
+
+TrainingSet sampleTrainingSet(const TrainingSet& set, int max_features, std::uint32_t seed) {
+  if (max_features < 1) {
+    throw common::InvalidParameter(
+        "sampleTrainingSet: max_features = " + std::to_string(max_features) + ": must be >= 1");
+  }
+  if (set.size() <= max_features) return set;
+  const std::vector<int> counts = set.countPerClass();
+  std::vector<std::vector<int>> rows(counts.size());
+  for (int i = 0; i < set.size(); ++i) rows[set.labels[i] - 1].push_back(i);
+  std::mt19937 rng(seed);
+  std::vector<bool> keep(set.size(), false);
+  for (size_t c = 0; c < rows.size(); ++c) {
+    if (rows[c].empty()) continue;
+    const int take = std::max<int>(
+        1, static_cast<int>(static_cast<double>(max_features) * rows[c].size() / set.size()));
+    // A partial Fisher-Yates on mt19937's raw output: the same sample on every platform.
+    for (int i = 0; i < take; ++i) {
+      const int j = i + static_cast<int>(rng() % (rows[c].size() - i));
+      std::swap(rows[c][i], rows[c][j]);
+      keep[rows[c][i]] = true;
+    }
+  }
+  return set.subset(keep);
 }
 
 TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,

@@ -248,5 +248,33 @@ TEST(ClassifierTraining, EightClassesWithEveryClassifier) {
   }
 }
 
+TEST(TrainingSet, SampleKeepsEveryClassesShare) {
+  TrainingSet set;
+  for (int i = 0; i < 1600; ++i) {
+    set.descriptors.push_back(cv::Mat(1, 36, CV_32F, cv::Scalar(i)));
+    set.labels.push_back(i < 1000 ? 1 : (i < 1500 ? 2 : 3));
+  }
+  const TrainingSet sample = sampleTrainingSet(set, 320, 7);
+  EXPECT_EQ(sample.countPerClass(), (std::vector<int>{200, 100, 20}));
+  // Rows of the set, each once, with their own labels.
+  std::vector<bool> seen(set.size(), false);
+  for (int i = 0; i < sample.size(); ++i) {
+    const int row = static_cast<int>(sample.descriptors.at<float>(i, 0));
+    ASSERT_FALSE(seen[row]) << row;
+    seen[row] = true;
+    EXPECT_EQ(sample.labels[i], set.labels[row]);
+  }
+  const auto rowsOf = [](const TrainingSet& s) {
+    std::vector<float> rows;
+    for (int i = 0; i < s.size(); ++i) rows.push_back(s.descriptors.at<float>(i, 0));
+    return rows;
+  };
+  EXPECT_EQ(rowsOf(sampleTrainingSet(set, 320, 7)), rowsOf(sample)) << "the same seed, the same";
+  EXPECT_NE(rowsOf(sampleTrainingSet(set, 320, 8)), rowsOf(sample));
+  EXPECT_EQ(sampleTrainingSet(set, 5000, 7).size(), set.size()) << "fewer than the cap: all";
+  EXPECT_EQ(sampleTrainingSet(set, 10, 7).countPerClass()[2], 1) << "a class keeps one";
+  EXPECT_THROW(sampleTrainingSet(set, 0, 7), common::InvalidParameter);
+}
+
 }  // namespace
 }  // namespace ir_terrain::offline::training

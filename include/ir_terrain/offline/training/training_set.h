@@ -3,6 +3,7 @@
 // features are dropped (Wilson editing on the k nearest neighbours in descriptor space).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -63,6 +64,12 @@ struct EditingParams {
 struct EditingReport {
   std::vector<int> before, after;  ///< features per class, index = label - 1
 };
+
+/// At most `max_features` of the set's features (all when it has no more), drawn at random
+/// (seeded) from each class in proportion to its size, so that every class keeps its share (and
+/// a class with features keeps at least one). For trainers whose cost grows with the features
+/// (Levenberg-Marquardt: linearly per epoch) at the method's scale of thousands of frames.
+TrainingSet sampleTrainingSet(const TrainingSet& set, int max_features, std::uint32_t seed);
 
 /// Wilson editing: keeps the features of which at least min_agreeing of the k nearest other
 /// features (Euclidean, in descriptor space) share the class.
