@@ -218,13 +218,14 @@ TEST(ClassifierTraining, EightClassesWithEveryClassifier) {
     }
     return set;
   };
-  const TrainingSet train = blobs(80, 1), test = blobs(40, 2);
+  const TrainingSet train = blobs(50, 1), test = blobs(30, 2);
   for (const auto kind : {learning::ClassifierKind::kNearestNeighbor,
                           learning::ClassifierKind::kMlpRprop, learning::ClassifierKind::kMlpLm}) {
     ClassifierTrainingParams params;
     params.classifier = kind;
-    params.options.max_epochs = kind == learning::ClassifierKind::kMlpLm ? 20 : 200;
-    params.hidden_layers = {16, 12};  // smaller than the method's 40-20: LM's solve stays quick
+    params.options.max_epochs = kind == learning::ClassifierKind::kMlpLm ? 10 : 100;
+    // Smaller than the method's 40-20: LM's solve stays quick (also under qemu, arm64's CI).
+    params.hidden_layers = {12};
     CondensingReport report;
     const auto classifier = trainClassifier(train, params, {}, nullptr, &report);
     EXPECT_EQ(classifier->classCount(), 8) << toString(kind);
