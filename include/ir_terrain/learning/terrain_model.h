@@ -70,6 +70,10 @@ struct TerrainModel {
   std::string type() const { return classifier ? classifier->type() : ""; }
 };
 
+/// Throws InvalidInput "<owner>: the classifier tells N classes apart but the model names M"
+/// unless the classifier's memberships are one per class of `model.classes` (it must have one).
+void requireClassifierOfItsClasses(const TerrainModel& model, const std::string& owner);
+
 /// Writes the model; throws FileFormatError naming the file if it cannot be written.
 void saveModel(const std::string& path, const TerrainModel& model);
 

@@ -409,13 +409,17 @@ TerrainModel readModel(const std::string& path, const cv::FileNode& root) {
 
 }  // namespace
 
-void saveModel(const std::string& path, const TerrainModel& model) {
-  if (!model.classifier) throw common::InvalidInput("saveModel: the model has no classifier");
+void requireClassifierOfItsClasses(const TerrainModel& model, const std::string& owner) {
   if (model.classifier->classCount() != model.classes.size()) {
     throw common::InvalidInput(
-        "saveModel: the classifier tells " + std::to_string(model.classifier->classCount()) +
+        owner + ": the classifier tells " + std::to_string(model.classifier->classCount()) +
         " classes apart but the model names " + std::to_string(model.classes.size()));
   }
+}
+
+void saveModel(const std::string& path, const TerrainModel& model) {
+  if (!model.classifier) throw common::InvalidInput("saveModel: the model has no classifier");
+  requireClassifierOfItsClasses(model, "saveModel");
   for (const std::vector<int>* counts : {&model.training.extracted, &model.training.kept}) {
     if (!counts->empty() && static_cast<int>(counts->size()) != model.classes.size()) {
       throw common::InvalidInput("saveModel: the training summary counts " +

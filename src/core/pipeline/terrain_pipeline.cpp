@@ -42,12 +42,7 @@ namespace {
 
 void checkModel(const learning::TerrainModel* model) {
   if (!model || !model->classifier) throw common::InvalidInput("terrain pipeline: no model");
-  if (model->classifier->classCount() != model->classes.size()) {
-    throw common::InvalidInput("terrain pipeline: the classifier tells " +
-                               std::to_string(model->classifier->classCount()) +
-                               " classes apart but the model names " +
-                               std::to_string(model->classes.size()));
-  }
+  learning::requireClassifierOfItsClasses(*model, "terrain pipeline");
 }
 
 }  // namespace
