@@ -47,6 +47,8 @@ TerrainWorld::TerrainWorld(const WorldParams& params) : params_(params) {
   params_.validate();
   phase1_ = hashToUnit(hashLattice(1, 0, 0, params_.seed)) * 2 * M_PI;
   phase2_ = hashToUnit(hashLattice(2, 0, 0, params_.seed)) * 2 * M_PI;
+  sin_phase1_ = std::sin(phase1_);
+  sin_phase2_ = std::sin(phase2_);
   edge_seed_ = hashLattice(3, 0, 0, params_.seed) & 0xFFFF;
   grid_cols_ = static_cast<int>(std::ceil((params_.x_max_m - params_.x_min_m) / cell_size_m_));
   grid_rows_ = static_cast<int>(std::ceil(2 * params_.y_half_extent_m / cell_size_m_));
@@ -129,7 +131,7 @@ double TerrainWorld::roadCenterY(double x) const {
   const double k2 = k1 / kSecondBendRatio;
   return params_.road_amplitude_m *
          (std::sin(k1 * x + phase1_) + kSecondAmplitudeRatio * std::sin(k2 * x + phase2_) -
-          std::sin(phase1_) - kSecondAmplitudeRatio * std::sin(phase2_));
+          sin_phase1_ - kSecondAmplitudeRatio * sin_phase2_);
 }
 
 double TerrainWorld::roadSlope(double x) const {
@@ -213,16 +215,22 @@ void TerrainWorld::addTree(const Tree& tree) {
 
 void TerrainWorld::insertIntoGrid(int index) {
   const Tree& t = trees_[index];
+  highest_tree_top_m_ =
+      std::max({highest_tree_top_m_, t.crown_center_z + t.crown_half_height, t.trunk_height});
   const double r = std::max(t.crown_radius, t.trunk_radius);
-  const int c0 = std::max(0, static_cast<int>((t.base.x() - r - params_.x_min_m) / cell_size_m_));
-  const int c1 =
-      std::min(grid_cols_ - 1, static_cast<int>((t.base.x() + r - params_.x_min_m) / cell_size_m_));
-  const int r0 =
-      std::max(0, static_cast<int>((t.base.y() - r + params_.y_half_extent_m) / cell_size_m_));
-  const int r1 = std::min(
-      grid_rows_ - 1, static_cast<int>((t.base.y() + r + params_.y_half_extent_m) / cell_size_m_));
-  for (int row = r0; row <= r1; ++row) {
-    for (int col = c0; col <= c1; ++col)
+  const auto cell = [&](double grid_m) {
+    return static_cast<int>(std::floor(grid_m / cell_size_m_));
+  };
+  const int c0 = cell(t.base.x() - r - params_.x_min_m),
+            c1 = cell(t.base.x() + r - params_.x_min_m);
+  const int r0 = cell(t.base.y() - r + params_.y_half_extent_m),
+            r1 = cell(t.base.y() + r + params_.y_half_extent_m);
+  // A tree at the region's edge reaches out of the grid: it is kept in the edge cells, and the
+  // walk looks there while the ray is this many cells outside.
+  overhang_cells_ =
+      std::max({overhang_cells_, -c0, c1 - (grid_cols_ - 1), -r0, r1 - (grid_rows_ - 1)});
+  for (int row = std::max(0, r0); row <= std::min(grid_rows_ - 1, r1); ++row) {
+    for (int col = std::max(0, c0); col <= std::min(grid_cols_ - 1, c1); ++col)
       grid_[static_cast<size_t>(row) * grid_cols_ + col].push_back(index);
   }
 }
@@ -274,19 +282,44 @@ bool TerrainWorld::intersectTree(const Tree& tree, const Eigen::Vector3d& o,
   return found;
 }
 
-RayHit TerrainWorld::castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                             double max_range_m) const {
-  RayHit best;
-  double t_limit = max_range_m;
+namespace {
+
+// The ground plane z = 0 seen along a ray, when it is within range.
+RayHit groundHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m) {
+  RayHit hit;
   if (d.z() < -1e-12) {
     const double t_ground = -o.z() / d.z();
-    if (t_ground > 0 && t_ground < t_limit) {
-      t_limit = t_ground;
-      best.kind = SurfaceKind::kGround;
-      best.t = t_ground;
-      best.normal = Eigen::Vector3d::UnitZ();
+    if (t_ground > 0 && t_ground < max_range_m) {
+      hit.kind = SurfaceKind::kGround;
+      hit.t = t_ground;
+      hit.normal = Eigen::Vector3d::UnitZ();
     }
   }
+  return hit;
+}
+
+}  // namespace
+
+RayHit TerrainWorld::castRayTestingEveryTree(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                             double max_range_m) const {
+  RayHit best = groundHit(o, d, max_range_m);
+  double t_limit = best.kind == SurfaceKind::kGround ? best.t : max_range_m;
+  for (int index = 0; index < static_cast<int>(trees_.size()); ++index) {
+    RayHit candidate;
+    if (intersectTree(trees_[index], o, d, t_limit, &candidate)) {
+      best = candidate;
+      best.tree = index;
+      t_limit = candidate.t;
+    }
+  }
+  if (best.kind != SurfaceKind::kSky) best.point = o + best.t * d;
+  return best;
+}
+
+RayHit TerrainWorld::castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                             double max_range_m) const {
+  RayHit best = groundHit(o, d, max_range_m);
+  double t_limit = best.kind == SurfaceKind::kGround ? best.t : max_range_m;
 
   // 2-D digital differential analyser over the tree grid (Amanatides & Woo), in t units.
   const double gx = (o.x() - params_.x_min_m) / cell_size_m_;
@@ -302,11 +335,20 @@ RayHit TerrainWorld::castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   double ty = std::abs(d.y()) > 1e-12
                   ? ((d.y() > 0 ? row + 1 - gy : gy - row) * cell_size_m_) / std::abs(d.y())
                   : inf;
+  // A rising ray is above every tree once it passes the highest top: the walk ends there (most
+  // sky rays would otherwise cross the whole grid). The margin keeps a crown's hit, computed with
+  // rounding, inside the walk: the cut changes no hit.
+  const double t_above_trees = d.z() > 1e-12 ? (highest_tree_top_m_ + 1e-3 - o.z()) / d.z() : inf;
   double t_enter = 0;
   int tree_hit = -1;
-  while (t_enter < t_limit) {
-    if (col >= 0 && col < grid_cols_ && row >= 0 && row < grid_rows_) {
-      for (int index : grid_[static_cast<size_t>(row) * grid_cols_ + col]) {
+  while (t_enter < std::min(t_limit, t_above_trees)) {
+    const int cells_out_c = std::max({0, -col, col - (grid_cols_ - 1)});
+    const int cells_out_r = std::max({0, -row, row - (grid_rows_ - 1)});
+    const int band = overhang_cells_;
+    if (cells_out_c <= band && cells_out_r <= band) {
+      const size_t cell = static_cast<size_t>(std::clamp(row, 0, grid_rows_ - 1)) * grid_cols_ +
+                          std::clamp(col, 0, grid_cols_ - 1);
+      for (int index : grid_[cell]) {
         RayHit candidate;
         if (intersectTree(trees_[index], o, d, t_limit, &candidate)) {
           best.kind = candidate.kind;
@@ -316,9 +358,9 @@ RayHit TerrainWorld::castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
           tree_hit = index;
         }
       }
-    } else if ((col < 0 && step_c < 0) || (col >= grid_cols_ && step_c > 0) ||
-               (row < 0 && step_r < 0) || (row >= grid_rows_ && step_r > 0)) {
-      break;  // left the region for good
+    } else if ((col < -band && step_c < 0) || (col >= grid_cols_ + band && step_c > 0) ||
+               (row < -band && step_r < 0) || (row >= grid_rows_ + band && step_r > 0)) {
+      break;  // left the region and its trees for good
     }
     if (tx < ty) {
       t_enter = tx;

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -87,6 +89,68 @@ SimulationParams smallDrive(std::uint32_t seed) {
   p.setSeed(seed);
   p.fitWorldToDrive(10);
   return p;
+}
+
+// The grid walk and its end above the highest tree top give what testing every tree gives, for
+// rays from the rover's height and from above the crowns, rising and falling, at the highest
+// crown, and out of the region that holds trees at the crowns that reach beyond it.
+TEST(TerrainWorld, CastRayGivesWhatTestingEveryTreeGives) {
+  const TerrainWorld world{WorldParams{}};
+  ASSERT_GT(world.trees().size(), 100u);
+  const auto top = [](const Tree& t) { return t.crown_center_z + t.crown_half_height; };
+  const Tree& highest =
+      *std::max_element(world.trees().begin(), world.trees().end(),
+                        [&](const Tree& a, const Tree& b) { return top(a) < top(b); });
+  std::vector<Tree> edge_trees;  // reaching out of the region at its near end
+  for (const Tree& t : world.trees()) {
+    if (t.base.x() - t.crown_radius < world.params().x_min_m) edge_trees.push_back(t);
+  }
+  ASSERT_FALSE(edge_trees.empty());
+  cv::RNG rng(17);
+  int tree_hits = 0, sky = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Eigen::Vector3d origin(rng.uniform(-60.0, 320.0), rng.uniform(-60.0, 60.0),
+                           i % 5 == 0 ? rng.uniform(6.0, 25.0) : rng.uniform(0.3, 3.0));
+    Eigen::Vector3d dir;
+    if (i % 2 == 0) {
+      // Mostly near the horizon, as a camera sees: rays graze the crowns and rise over them.
+      const double elevation = rng.uniform(-0.3, 0.5), azimuth = rng.uniform(0.0, 2 * M_PI);
+      dir = {std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+             std::sin(elevation)};
+    } else {
+      // At the top of a crown, where an early end of the walk would first miss a hit: the
+      // highest one's (where the walk ends) every other time.
+      const Tree& tree =
+          i % 4 == 1 ? highest
+                     : world.trees()[rng.uniform(0, static_cast<int>(world.trees().size()))];
+      const double r = tree.crown_radius * rng.uniform(0.0, 0.3);
+      const double angle = rng.uniform(0.0, 2 * M_PI);
+      const Eigen::Vector3d aim(tree.base.x() + r * std::cos(angle),
+                                tree.base.y() + r * std::sin(angle),
+                                top(tree) - tree.crown_half_height * rng.uniform(0.0, 0.1));
+      dir = (aim - origin).normalized();
+    }
+    if (i % 10 == 3) {
+      // Out of the region, at the part of an edge tree's crown that reaches beyond it.
+      const Tree& tree = edge_trees[rng.uniform(0, static_cast<int>(edge_trees.size()))];
+      const Eigen::Vector3d aim(tree.base.x() - 0.9 * tree.crown_radius, tree.base.y(),
+                                tree.crown_center_z);
+      origin = aim + Eigen::Vector3d(rng.uniform(2.0, 8.0), rng.uniform(-4.0, 4.0), 0);
+      origin.z() = rng.uniform(0.3, 3.0);
+      dir = (aim - origin).normalized();
+    }
+    const RayHit fast = world.castRay(origin, dir, 300.0);
+    const RayHit plain = world.castRayTestingEveryTree(origin, dir, 300.0);
+    ASSERT_EQ(static_cast<int>(fast.kind), static_cast<int>(plain.kind)) << "ray " << i;
+    ASSERT_EQ(fast.tree, plain.tree) << "ray " << i;
+    ASSERT_EQ(fast.t, plain.t) << "ray " << i;
+    ASSERT_EQ(fast.normal, plain.normal) << "ray " << i;
+    tree_hits += fast.tree >= 0;
+    sky += fast.kind == SurfaceKind::kSky;
+  }
+  // Both kinds of ray are in the sample, so that the test sees the walk end and hit.
+  EXPECT_GT(tree_hits, 100);
+  EXPECT_GT(sky, 100);
 }
 
 TEST(DriveSimulation, LabelsAgreeWithTheWorld) {

@@ -90,6 +90,10 @@ class TerrainWorld {
   /// Nearest surface along origin + t dir, 0 < t <= max_range_m; dir must be a unit vector.
   RayHit castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                  double max_range_m) const;
+  /// What castRay must give, by testing every tree along the whole range: the plain computation
+  /// that its grid walk and early end are checked against (tests; slow).
+  RayHit castRayTestingEveryTree(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                 double max_range_m) const;
 
   /// Places one tree by hand (tests); it is added to the acceleration grid.
   void addTree(const Tree& tree);
@@ -104,8 +108,11 @@ class TerrainWorld {
 
   WorldParams params_;
   double phase1_, phase2_, edge_seed_;
+  double sin_phase1_, sin_phase2_;  // the road's offset at x = 0, once (it is per pixel)
   std::vector<Tree> trees_;
   double cell_size_m_ = 4.0;
+  double highest_tree_top_m_ = 0;  // over trees_: no ray above it hits a tree
+  int overhang_cells_ = 0;         // how far out of the grid a tree reaches, in cells
   int grid_cols_ = 0, grid_rows_ = 0;
   std::vector<std::vector<int>> grid_;  // per cell: indices into trees_
   std::vector<Pond> ponds_;
