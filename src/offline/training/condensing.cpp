@@ -15,26 +15,53 @@ namespace ir_terrain::offline::training {
 
 namespace {
 
-// Features visited between two rebuilds of the prototype indexes; the prototypes added in
-// between are compared one by one, so that the result is the sequential rule's.
+// Features decided per chunk: the index search runs for a chunk at a time, and what was added
+// within it is compared one by one, so that the decisions are the sequential rule's.
 constexpr int kChunk = 1024;
+// A feature whose last check saw all but at most this many of today's prototypes (a later pass:
+// every feature left out was absorbed when last checked) is compared with those alone: distances
+// only shrink, so the nearest of each class is the older nearest or one of the new.
+constexpr size_t kIncrementalLimit = 1024;
+// An index is built again once the one-by-one comparisons with the prototypes added since its
+// build have cost about what building it costs (its principal axes: some dims / 2 comparisons'
+// work per prototype); so the rebuilds cost at most about as much as those comparisons.
+constexpr double kRebuildComparisonsPerPrototype = 32;
 
 constexpr float kFar = std::numeric_limits<float>::infinity();
 
-// The prototypes of one class and an exact index over them.
+// The prototypes of one class and an exact index over the first `indexed` of them.
 struct ClassPrototypes {
   std::vector<int> rows;
   learning::PrunedPrototypeSearch index;
-  int indexed = 0;  ///< rows.size() when the index was built
+  int indexed = 0;
+  double comparisons_since_build = 0;  ///< query x prototype, with rows[indexed..]
 
-  void rebuild(const cv::Mat& descriptors) {
+  int unindexed() const { return static_cast<int>(rows.size()) - indexed; }
+
+  void rebuildWhenWorthIt(const cv::Mat& descriptors) {
+    if (unindexed() == 0) return;
+    if (indexed > 0 && comparisons_since_build < kRebuildComparisonsPerPrototype * indexed) return;
     indexed = static_cast<int>(rows.size());
-    if (rows.empty()) return;
+    comparisons_since_build = 0;
     cv::Mat prototypes(indexed, descriptors.cols, CV_32F);
     for (int i = 0; i < indexed; ++i) descriptors.row(rows[i]).copyTo(prototypes.row(i));
     index.build(prototypes);
   }
 };
+
+float squaredDistance(const cv::Mat& descriptors, int a, int b) {
+  return cv::hal::normL2Sqr_(descriptors.ptr<float>(a), descriptors.ptr<float>(b),
+                             descriptors.cols);
+}
+
+// Absorbed: the nearest prototype of its own class is clearly nearer than any other class's.
+bool absorbed(const float* nearest, int own, int class_count, float factor) {
+  float other = kFar;
+  for (int c = 0; c < class_count; ++c) {
+    if (c != own) other = std::min(other, nearest[c]);
+  }
+  return factor * nearest[own] < other;
+}
 
 void checkInput(const cv::Mat& descriptors, const std::vector<int>& labels, int class_count) {
   common::requireClassCount("condensePrototypes", class_count);
@@ -80,60 +107,86 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
   const std::vector<int> order = shuffledRows(n, params.seed);
 
   std::vector<ClassPrototypes> store(class_count);
+  std::vector<int> added;  // every prototype, in the order added
   std::vector<bool> is_prototype(n, false);
   auto addPrototype = [&](int row) {
     is_prototype[row] = true;
     store[labels[row] - 1].rows.push_back(row);
+    added.push_back(row);
   };
   addPrototype(order[0]);
+  // Of each feature left out: the squared distance to the nearest prototype of each class when
+  // it was last checked, and how many prototypes there were then (-1: never checked).
+  std::vector<float> nearest(static_cast<size_t>(n) * class_count, kFar);
+  std::vector<int> checked_at(n, -1);
 
   int passes = 0;
-  for (bool added = true; added;) {
-    added = false;
+  for (bool grew = true; grew;) {
+    grew = false;
     ++passes;
     std::vector<int> visit;
     for (int row : order) {
       if (!is_prototype[row]) visit.push_back(row);
     }
     for (size_t first = 0; first < visit.size(); first += kChunk) {
-      const int count = static_cast<int>(std::min<size_t>(kChunk, visit.size() - first));
-      cv::Mat queries(count, descriptors.cols, CV_32F);
-      for (int i = 0; i < count; ++i) descriptors.row(visit[first + i]).copyTo(queries.row(i));
-      // Squared distance of every query to the nearest prototype of each class, as of now.
-      std::vector<float> nearest(static_cast<size_t>(count) * class_count);
-      for (int c = 0; c < class_count; ++c) {
-        store[c].rebuild(descriptors);
-        if (store[c].indexed == 0) {
-          for (int i = 0; i < count; ++i) nearest[i * class_count + c] = kFar;
-          continue;
-        }
-        cv::Mat indices, distances;
-        store[c].index.knn(queries, 1, indices, distances);
-        for (int i = 0; i < count; ++i) {
-          const float d = distances.at<float>(i, 0);
-          nearest[i * class_count + c] = d * d;
+      const size_t end = std::min(visit.size(), first + kChunk);
+      // Searched in the indexes: the features never checked, or checked before many of today's
+      // prototypes.
+      std::vector<int> searched;
+      std::vector<bool> is_searched(end - first, false);
+      for (size_t k = first; k < end; ++k) {
+        const int row = visit[k];
+        if (checked_at[row] < 0 || added.size() - checked_at[row] > kIncrementalLimit) {
+          searched.push_back(row);
+          is_searched[k - first] = true;
         }
       }
-      for (int i = 0; i < count; ++i) {
-        const int row = visit[first + i];
-        const float* q = descriptors.ptr<float>(row);
-        float* d = &nearest[static_cast<size_t>(i) * class_count];
-        for (int c = 0; c < class_count; ++c) {  // prototypes added since the rebuild
-          const std::vector<int>& rows = store[c].rows;
-          for (size_t j = store[c].indexed; j < rows.size(); ++j) {
-            d[c] = std::min(
-                d[c], cv::hal::normL2Sqr_(q, descriptors.ptr<float>(rows[j]), descriptors.cols));
+      if (!searched.empty()) {
+        cv::Mat queries(static_cast<int>(searched.size()), descriptors.cols, CV_32F);
+        for (size_t i = 0; i < searched.size(); ++i) {
+          descriptors.row(searched[i]).copyTo(queries.row(static_cast<int>(i)));
+        }
+        for (int c = 0; c < class_count; ++c) {
+          ClassPrototypes& prototypes = store[c];
+          prototypes.rebuildWhenWorthIt(descriptors);
+          cv::Mat indices, distances;
+          if (prototypes.indexed > 0) prototypes.index.knn(queries, 1, indices, distances);
+          for (size_t i = 0; i < searched.size(); ++i) {
+            // The same distance as the one-by-one comparisons compute, of the nearest found.
+            nearest[static_cast<size_t>(searched[i]) * class_count + c] =
+                prototypes.indexed > 0
+                    ? squaredDistance(descriptors, searched[i],
+                                      prototypes.rows[indices.at<int>(static_cast<int>(i), 0)])
+                    : kFar;
           }
         }
-        const int own = labels[row] - 1;
-        float other = kFar;
-        for (int c = 0; c < class_count; ++c) {
-          if (c != own) other = std::min(other, d[c]);
+      }
+      for (size_t k = first; k < end; ++k) {
+        const int row = visit[k];
+        float* d = &nearest[static_cast<size_t>(row) * class_count];
+        if (is_searched[k - first]) {
+          for (int c = 0; c < class_count; ++c) {  // prototypes added since the index's build
+            const std::vector<int>& rows = store[c].rows;
+            for (size_t j = store[c].indexed; j < rows.size(); ++j) {
+              d[c] = std::min(d[c], squaredDistance(descriptors, row, rows[j]));
+            }
+          }
+        } else {
+          for (size_t j = checked_at[row]; j < added.size(); ++j) {
+            float& to_class = d[labels[added[j]] - 1];
+            to_class = std::min(to_class, squaredDistance(descriptors, row, added[j]));
+          }
         }
-        if (!(factor * d[own] < other)) {
+        if (absorbed(d, labels[row] - 1, class_count, factor)) {
+          checked_at[row] = static_cast<int>(added.size());
+        } else {
           addPrototype(row);
-          added = true;
+          grew = true;
         }
+      }
+      for (ClassPrototypes& prototypes : store) {
+        prototypes.comparisons_since_build +=
+            static_cast<double>(searched.size()) * prototypes.unindexed();
       }
     }
   }
@@ -151,6 +204,36 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
     }
     report->passes = passes;
   }
+  return prototypes;
+}
+
+std::vector<int> condensePrototypesOneByOne(const cv::Mat& descriptors,
+                                            const std::vector<int>& labels, int class_count,
+                                            const CondensingParams& params) {
+  params.validate();
+  checkInput(descriptors, labels, class_count);
+  const float factor = static_cast<float>((1 + params.margin) * (1 + params.margin));
+  const std::vector<int> order = shuffledRows(descriptors.rows, params.seed);
+  std::vector<bool> is_prototype(descriptors.rows, false);
+  std::vector<int> prototypes = {order[0]};
+  is_prototype[order[0]] = true;
+  std::vector<float> d(class_count);
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (int row : order) {
+      if (is_prototype[row]) continue;
+      std::fill(d.begin(), d.end(), kFar);
+      for (int p : prototypes) {
+        d[labels[p] - 1] = std::min(d[labels[p] - 1], squaredDistance(descriptors, row, p));
+      }
+      if (!absorbed(d.data(), labels[row] - 1, class_count, factor)) {
+        prototypes.push_back(row);
+        is_prototype[row] = true;
+        grew = true;
+      }
+    }
+  }
+  std::sort(prototypes.begin(), prototypes.end());
   return prototypes;
 }
 

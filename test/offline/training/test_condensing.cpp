@@ -40,6 +40,21 @@ void halfPlanes(int count, std::uint32_t seed, cv::Mat& points, std::vector<int>
   }
 }
 
+// `classes` Gaussian blobs in `dims` dimensions whose centres lie half a standard deviation apart
+// in every coordinate: classes that overlap, so that many features become prototypes.
+void overlappingBlobs(int count, int dims, int classes, std::uint32_t seed, cv::Mat& descriptors,
+                      std::vector<int>& labels) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, 1.0f);
+  descriptors.create(count, dims, CV_32F);
+  labels.clear();
+  for (int i = 0; i < count; ++i) {
+    const int c = i % classes;
+    for (int d = 0; d < dims; ++d) descriptors.at<float>(i, d) = 0.5f * c + noise(rng);
+    labels.push_back(c + 1);
+  }
+}
+
 // The label of each query's nearest row of `rows`.
 std::vector<int> nearestLabels(const cv::Mat& rows, const std::vector<int>& labels,
                                const cv::Mat& queries) {
@@ -137,6 +152,28 @@ TEST(Condensing, KeepsAPlantedBoundary) {
   // A margin keeps more of the border.
   const std::vector<int> wider = condensePrototypes(points, labels, 3, CondensingParams{0.3, 1});
   EXPECT_GT(wider.size(), chosen.size() * 5 / 4);
+}
+
+// Overlapping classes keep more than a chunk of prototypes over several passes, so that the
+// chunked index searches, the rebuilds, the one-by-one comparisons since a rebuild and the later
+// passes' checks against the prototypes added since all take part: together they give what
+// comparing each feature with every prototype gives.
+TEST(Condensing, GivesWhatComparingWithEveryPrototypeGives) {
+  for (const int dims : {8, 36}) {
+    cv::Mat descriptors;
+    std::vector<int> labels;
+    overlappingBlobs(2500, dims, 3, 11, descriptors, labels);
+    for (const double margin : {0.0, 0.2}) {
+      CondensingReport report;
+      const std::vector<int> fast =
+          condensePrototypes(descriptors, labels, 3, CondensingParams{margin, 3}, &report);
+      EXPECT_EQ(fast,
+                condensePrototypesOneByOne(descriptors, labels, 3, CondensingParams{margin, 3}))
+          << dims << " dimensions, margin " << margin;
+      EXPECT_GT(fast.size(), 1100u) << "fewer prototypes than a chunk of features";
+      EXPECT_GE(report.passes, 3);
+    }
+  }
 }
 
 TEST(Condensing, IsRepeatableAndDependsOnTheSeed) {

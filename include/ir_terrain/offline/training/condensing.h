@@ -37,9 +37,17 @@ struct CondensingReport {
 };
 
 /// The rows of `descriptors` (CV_32F, labels 1..class_count, one per row) chosen as prototypes,
-/// in increasing order.
+/// in increasing order. Exact nearest-prototype searches in an index per class, rebuilt when the
+/// prototypes added since cost as much to compare one by one; in later passes a feature is
+/// compared only with the prototypes added since its last check.
 std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vector<int>& labels,
                                     int class_count, const CondensingParams& params,
                                     CondensingReport* report = nullptr);
+
+/// The same rule computed plainly: each feature compared with every prototype, one at a time
+/// (what condensePrototypes must give, for tests; n x prototypes x passes comparisons).
+std::vector<int> condensePrototypesOneByOne(const cv::Mat& descriptors,
+                                            const std::vector<int>& labels, int class_count,
+                                            const CondensingParams& params);
 
 }  // namespace ir_terrain::offline::training
