@@ -157,7 +157,10 @@ int runTrain(const Arguments& args) {
   summary.min_label_purity = extraction.min_label_purity;
   if (editing.k > 0) {
     offline::training::EditingReport report;
-    set = offline::training::editTrainingSet(set, editing, &report);
+    ProgressBar edit_bar("editing", set.size());
+    set = offline::training::editTrainingSet(set, editing, &report,
+                                             [&](int done, int) { edit_bar.update(done); });
+    edit_bar.finish();
     summary.editing_k = editing.k;
     summary.editing_min_agreeing = editing.min_agreeing;
     std::printf("train: editing (k = %d, min agreeing = %d) kept %s\n", editing.k,
@@ -182,6 +185,18 @@ int runTrain(const Arguments& args) {
   }
   offline::training::TrainingReport report;
   offline::training::CondensingReport condensing;
+  // One bar per pass of condensing: each visits the features that are not prototypes yet.
+  std::unique_ptr<ProgressBar> condensing_bar;
+  int condensing_pass = 0;
+  auto on_condensing = [&](int pass, int done, int total) {
+    if (pass != condensing_pass) {
+      if (condensing_bar) condensing_bar->finish();
+      condensing_bar =
+          std::make_unique<ProgressBar>("condensing pass " + std::to_string(pass), total);
+      condensing_pass = pass;
+    }
+    condensing_bar->update(done);
+  };
   auto classifier = offline::training::trainClassifier(
       set, tp,
       [&](const offline::training::EpochRecord& e) {
@@ -190,7 +205,8 @@ int runTrain(const Arguments& args) {
                       e.validation_mse);
         epoch_bar->update(e.epoch, note);
       },
-      &report, &condensing);
+      &report, &condensing, on_condensing);
+  if (condensing_bar) condensing_bar->finish();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (epoch_bar) epoch_bar->finish(report.stop_reason);
   if (tp.classifier == learning::ClassifierKind::kNearestNeighbor && tp.condense) {

@@ -4,6 +4,7 @@
 // against 40,000 descriptors). The trees are built from a fixed seed, so results repeat.
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include <opencv2/core.hpp>
@@ -40,8 +41,10 @@ class DescriptorIndex {
 };
 
 /// For every row, how many of its k nearest other rows (itself excluded) carry its own label.
-/// `labels` has one entry per row.
-std::vector<int> countSameClassNeighbours(const DescriptorIndex& index, const cv::Mat& descriptors,
-                                          const std::vector<int>& labels, int k);
+/// `labels` has one entry per row. `progress` (optional) is told the rows done so far, a block
+/// of rows at a time.
+std::vector<int> countSameClassNeighbours(
+    const DescriptorIndex& index, const cv::Mat& descriptors, const std::vector<int>& labels, int k,
+    const std::function<void(int done, int total)>& progress = {});
 
 }  // namespace ir_terrain::learning

@@ -1,5 +1,6 @@
 #include "ir_terrain/learning/descriptor_index.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "ir_terrain/common/errors.h"
@@ -51,20 +52,27 @@ void DescriptorIndex::knn(const cv::Mat& queries, int k, cv::Mat& indices,
   cv::sqrt(distances, distances);
 }
 
-std::vector<int> countSameClassNeighbours(const DescriptorIndex& index, const cv::Mat& descriptors,
-                                          const std::vector<int>& labels, int k) {
+std::vector<int> countSameClassNeighbours(
+    const DescriptorIndex& index, const cv::Mat& descriptors, const std::vector<int>& labels, int k,
+    const std::function<void(int done, int total)>& progress) {
   CV_Assert(static_cast<int>(labels.size()) == descriptors.rows);
-  cv::Mat indices, distances;
-  index.knn(descriptors, k + 1, indices, distances);
+  // In blocks of rows, each searched as one batch: the same neighbours, with progress between.
+  constexpr int kBlock = 65536;
   std::vector<int> same(labels.size(), 0);
-  for (int i = 0; i < indices.rows; ++i) {
-    const int* row = indices.ptr<int>(i);
-    int seen = 0;
-    for (int j = 0; j < indices.cols && seen < k; ++j) {
-      if (row[j] == i || row[j] < 0) continue;  // itself, or no neighbour found
-      ++seen;
-      if (labels[row[j]] == labels[i]) ++same[i];
+  for (int first = 0; first < descriptors.rows; first += kBlock) {
+    const int end = std::min(descriptors.rows, first + kBlock);
+    cv::Mat indices, distances;
+    index.knn(descriptors.rowRange(first, end), k + 1, indices, distances);
+    for (int i = first; i < end; ++i) {
+      const int* row = indices.ptr<int>(i - first);
+      int seen = 0;
+      for (int j = 0; j < indices.cols && seen < k; ++j) {
+        if (row[j] == i || row[j] < 0) continue;  // itself, or no neighbour found
+        ++seen;
+        if (labels[row[j]] == labels[i]) ++same[i];
+      }
     }
+    if (progress) progress(end, descriptors.rows);
   }
   return same;
 }

@@ -21,11 +21,9 @@ void ClassifierTrainingParams::validate() const {
   options.validate();
 }
 
-std::shared_ptr<learning::TerrainClassifier> trainClassifier(const TrainingSet& set,
-                                                             const ClassifierTrainingParams& params,
-                                                             const EpochCallback& on_epoch,
-                                                             TrainingReport* report,
-                                                             CondensingReport* condensing) {
+std::shared_ptr<learning::TerrainClassifier> trainClassifier(
+    const TrainingSet& set, const ClassifierTrainingParams& params, const EpochCallback& on_epoch,
+    TrainingReport* report, CondensingReport* condensing, const CondensingProgress& on_condensing) {
   params.validate();
   if (set.size() == 0) throw common::InvalidInput("trainClassifier: the training set is empty");
   if (static_cast<int>(set.labels.size()) != set.size()) {
@@ -45,8 +43,9 @@ std::shared_ptr<learning::TerrainClassifier> trainClassifier(const TrainingSet& 
       nn->train(set.descriptors, set.labels, set.classes.size());
       return nn;
     }
-    const std::vector<int> rows = condensePrototypes(
-        set.descriptors, set.labels, set.classes.size(), params.condensing, condensing);
+    const std::vector<int> rows =
+        condensePrototypes(set.descriptors, set.labels, set.classes.size(), params.condensing,
+                           condensing, on_condensing);
     std::vector<bool> keep(set.size(), false);
     for (int row : rows) keep[row] = true;
     const TrainingSet prototypes = set.subset(keep);

@@ -99,7 +99,7 @@ void CondensingParams::validate() const {
 
 std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vector<int>& labels,
                                     int class_count, const CondensingParams& params,
-                                    CondensingReport* report) {
+                                    CondensingReport* report, const CondensingProgress& progress) {
   params.validate();
   checkInput(descriptors, labels, class_count);
   const int n = descriptors.rows;
@@ -188,6 +188,7 @@ std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vecto
         prototypes.comparisons_since_build +=
             static_cast<double>(searched.size()) * prototypes.unindexed();
       }
+      if (progress) progress(passes, static_cast<int>(end), static_cast<int>(visit.size()));
     }
   }
 

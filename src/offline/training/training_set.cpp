@@ -112,7 +112,7 @@ void extractLabelledFeatures(features::USurf& usurf, const cv::Mat& image, const
 
 TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
                                const std::vector<std::string>& frames,
-                               const ExtractionParams& params, const FrameCallback& progress) {
+                               const ExtractionParams& params, const ProgressCallback& progress) {
   params.validate();
   features::USurf usurf(params.features);
   TrainingSet set;
@@ -153,13 +153,13 @@ TrainingSet sampleTrainingSet(const TrainingSet& set, int max_features, std::uin
 }
 
 TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
-                            EditingReport* report) {
+                            EditingReport* report, const ProgressCallback& progress) {
   params.validate();
   if (set.size() == 0) throw common::InvalidInput("editTrainingSet: the training set is empty");
   learning::DescriptorIndex index;
   index.build(set.descriptors);
   const std::vector<int> same =
-      learning::countSameClassNeighbours(index, set.descriptors, set.labels, params.k);
+      learning::countSameClassNeighbours(index, set.descriptors, set.labels, params.k, progress);
   std::vector<bool> keep(set.size());
   for (int i = 0; i < set.size(); ++i) keep[i] = same[i] >= params.min_agreeing;
   TrainingSet edited = set.subset(keep);

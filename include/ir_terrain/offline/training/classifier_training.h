@@ -31,11 +31,11 @@ struct ClassifierTrainingParams {
 
 /// Trains the classifier named by params.classifier. For the MLPs, `report` receives the epochs
 /// and `on_epoch` is called after each one; for the NN, `condensing` receives the prototypes per
-/// class (when params.condense is set).
+/// class (when params.condense is set) and `on_condensing` its progress.
 std::shared_ptr<learning::TerrainClassifier> trainClassifier(
     const TrainingSet& set, const ClassifierTrainingParams& params,
     const EpochCallback& on_epoch = {}, TrainingReport* report = nullptr,
-    CondensingReport* condensing = nullptr);
+    CondensingReport* condensing = nullptr, const CondensingProgress& on_condensing = {});
 
 /// Feature-level scores: each feature of `set` is given the class of its largest membership
 /// and counted against its label.

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -31,6 +32,9 @@ struct CondensingParams {
   void validate() const;   ///< throws InvalidParameter naming the field and value
 };
 
+/// Progress of condensing: of pass `pass` (1, 2, ...), `done` of the `total` features it visits.
+using CondensingProgress = std::function<void(int pass, int done, int total)>;
+
 struct CondensingReport {
   std::vector<int> before, after;  ///< features and prototypes per class, index = label - 1
   int passes = 0;
@@ -42,7 +46,8 @@ struct CondensingReport {
 /// compared only with the prototypes added since its last check.
 std::vector<int> condensePrototypes(const cv::Mat& descriptors, const std::vector<int>& labels,
                                     int class_count, const CondensingParams& params,
-                                    CondensingReport* report = nullptr);
+                                    CondensingReport* report = nullptr,
+                                    const CondensingProgress& progress = {});
 
 /// The same rule computed plainly: each feature compared with every prototype, one at a time
 /// (what condensePrototypes must give, for tests; n x prototypes x passes comparisons).

@@ -40,14 +40,16 @@ struct ExtractionParams {
   void validate() const;              ///< throws InvalidParameter naming the field and value
 };
 
-using FrameCallback = std::function<void(int done, int total)>;
+/// Progress of a long step: `done` of `total` (frames, features) so far.
+using ProgressCallback = std::function<void(int done, int total)>;
 
 /// Extracts the labelled features of `frames` of a dataset, labelled with its class set.
 /// Unlabelled features (label 0 under the centre) are skipped. Throws FileFormatError for a missing
 /// or malformed frame.
 TrainingSet extractTrainingSet(const offline::dataset::Dataset& dataset,
                                const std::vector<std::string>& frames,
-                               const ExtractionParams& params, const FrameCallback& progress = {});
+                               const ExtractionParams& params,
+                               const ProgressCallback& progress = {});
 
 /// Labelled features of one frame (the work of extractTrainingSet for one image); label values
 /// are those of out.classes.
@@ -74,6 +76,6 @@ TrainingSet sampleTrainingSet(const TrainingSet& set, int max_features, std::uin
 /// Wilson editing: keeps the features of which at least min_agreeing of the k nearest other
 /// features (Euclidean, in descriptor space) share the class.
 TrainingSet editTrainingSet(const TrainingSet& set, const EditingParams& params,
-                            EditingReport* report = nullptr);
+                            EditingReport* report = nullptr, const ProgressCallback& progress = {});
 
 }  // namespace ir_terrain::offline::training
